@@ -1,0 +1,45 @@
+# mountlab: two commands on a fresh machine.
+#   make demo   create .venv, install mountlab with plotting, run the bundled example into out/
+#   make test   create .venv, install with test extras, run ruff, mypy and pytest
+PYTHON ?= python3.11
+VENV := .venv
+BIN := $(VENV)/bin
+EXAMPLE := examples/park_singh_sec52_hydraulic.yaml
+
+.PHONY: demo test lint bench clean
+
+$(BIN)/python:
+	@command -v $(PYTHON) >/dev/null 2>&1 || { echo "$(PYTHON) not found; set PYTHON=/path/to/python3.11"; exit 1; }
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+
+$(VENV)/.demo-installed: $(BIN)/python pyproject.toml
+	$(BIN)/python -m pip install --quiet -e ".[plot]"
+	@touch $@
+
+$(VENV)/.test-installed: $(BIN)/python pyproject.toml
+	$(BIN)/python -m pip install --quiet -e ".[test]"
+	@touch $@ $(VENV)/.demo-installed
+
+demo: $(VENV)/.demo-installed
+	@mkdir -p out
+	$(BIN)/mountlab validate $(EXAMPLE)
+	$(BIN)/mountlab modes $(EXAMPLE)
+	$(BIN)/mountlab static $(EXAMPLE)
+	$(BIN)/mountlab frf $(EXAMPLE) --fmin 0.5 --fmax 100 --points 800 --spacing log \
+		--csv out/frf.csv --plot out/frf.png
+	@echo "results written to out/frf.csv and out/frf.png"
+
+lint: $(VENV)/.test-installed
+	$(BIN)/ruff check src tests benchmarks examples
+	$(BIN)/ruff format --check src tests benchmarks examples
+	$(BIN)/mypy
+
+test: lint
+	$(BIN)/python -m pytest -q
+
+bench: $(VENV)/.test-installed
+	$(BIN)/python benchmarks/frf.py
+
+clean:
+	rm -rf $(VENV) out .pytest_cache .mypy_cache .ruff_cache

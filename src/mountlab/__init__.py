@@ -1,0 +1,84 @@
+"""mountlab: rigid-body mounting systems with frequency-dependent mounts.
+
+Public API (imported lazily, so that ``mountlab --help`` stays fast and importing mountlab changes
+nothing global)::
+
+    system = mountlab.load("powertrain.yaml")
+    result = mountlab.modes(system)            # frozen result objects with .to_dict()
+    response = mountlab.frf(system, f_hz)
+    deflection = mountlab.static(system)
+"""
+
+from __future__ import annotations
+
+from importlib import import_module
+from typing import TYPE_CHECKING, Any
+
+__version__ = "0.1.0"
+
+_EXPORTS: dict[str, str] = {
+    "load": "mountlab.io.system_file",
+    "loads": "mountlab.io.system_file",
+    "schema": "mountlab.io.system_file",
+    "modes": "mountlab.analysis._modes",
+    "frf": "mountlab.analysis._frf",
+    "static": "mountlab.analysis._static",
+    "real_modes": "mountlab.analysis._real",
+    "FrequencyResponse": "mountlab.analysis._frf",
+    "RealModes": "mountlab.analysis._real",
+    "StaticResponse": "mountlab.analysis._static",
+    "Body": "mountlab.model.body",
+    "Mount": "mountlab.model.system",
+    "Excitation": "mountlab.model.system",
+    "System": "mountlab.model.system",
+    "DOF_NAMES": "mountlab.model.system",
+    "KelvinVoigt": "mountlab.model.elements",
+    "Hysteretic": "mountlab.model.elements",
+    "Table": "mountlab.model.elements",
+    "TransferFunction": "mountlab.model.elements",
+    "Hydraulic": "mountlab.model.elements",
+    "RationalStiffness": "mountlab.model._rational",
+    "MountlabError": "mountlab.errors",
+    "InputError": "mountlab.errors",
+    "UnrestrainedError": "mountlab.errors",
+    "MethodError": "mountlab.errors",
+    "NumericalError": "mountlab.errors",
+    "NonCausalWarning": "mountlab.errors",
+    "ExtrapolationWarning": "mountlab.errors",
+}
+
+__all__ = sorted([*_EXPORTS, "__version__"])
+
+
+def __getattr__(name: str) -> Any:
+    module = _EXPORTS.get(name)
+    if module is None:
+        raise AttributeError(f"module 'mountlab' has no attribute {name!r}")
+    value = getattr(import_module(module), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return __all__
+
+
+if TYPE_CHECKING:
+    from mountlab.analysis._frf import FrequencyResponse, frf
+    from mountlab.analysis._modes import modes
+    from mountlab.analysis._real import RealModes, real_modes
+    from mountlab.analysis._static import StaticResponse, static
+    from mountlab.errors import (
+        ExtrapolationWarning,
+        InputError,
+        MethodError,
+        MountlabError,
+        NonCausalWarning,
+        NumericalError,
+        UnrestrainedError,
+    )
+    from mountlab.io.system_file import load, loads, schema
+    from mountlab.model._rational import RationalStiffness
+    from mountlab.model.body import Body
+    from mountlab.model.elements import Hydraulic, Hysteretic, KelvinVoigt, Table, TransferFunction
+    from mountlab.model.system import DOF_NAMES, Excitation, Mount, System

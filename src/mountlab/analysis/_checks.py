@@ -1,0 +1,28 @@
+"""Checks a system must pass before any analysis."""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.linalg import eigh
+
+from mountlab.analysis._common import describe_motion
+from mountlab.assembly import mass_matrix, reference_stiffness_matrix
+from mountlab.model.system import System
+
+__all__ = ["UNRESTRAINED_EIGENVALUE_RATIO", "free_motions"]
+
+# A generalised eigenvalue ω² of (K, M) below this fraction of the largest counts as a free (rigid-body)
+# motion: 1e-6 in ω² is 1e-3 in frequency (0.04 Hz against a 40 Hz top mode), far below any real mounting.
+UNRESTRAINED_EIGENVALUE_RATIO = 1e-6
+
+
+def free_motions(system: System, ratio: float = UNRESTRAINED_EIGENVALUE_RATIO) -> list[str]:
+    """Descriptions of the motions the mounts leave free or nearly free (empty list if none)."""
+    m = mass_matrix(system)
+    k = reference_stiffness_matrix(system)
+    values, vectors = eigh(k, m)
+    top = max(float(values.max()), 0.0)
+    if top <= 0:
+        return ["every direction (the mounts carry no stiffness)"]
+    free = np.flatnonzero(values < ratio * top)
+    return [describe_motion(vectors[:, i], np.diag(m)) for i in free]

@@ -1,0 +1,43 @@
+"""Small helpers shared by the analyses."""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from mountlab.model.system import DOF_NAMES
+
+FloatArray = NDArray[np.float64]
+
+
+def describe_motion(shape: FloatArray, weights: FloatArray | None = None, threshold: float = 0.3) -> str:
+    """Human description of a 6-dof motion, e.g. ``'0.98 rx + 0.20 y'`` (components >= threshold x max)."""
+    v = np.asarray(shape, dtype=float)
+    w = np.abs(v) if weights is None else np.abs(v) * np.sqrt(np.abs(weights))
+    if not np.any(w):
+        return "no motion"
+    scale = v / np.max(np.abs(v))
+    order = np.argsort(-w)
+    parts = [f"{scale[i]:+.2f} {DOF_NAMES[i]}" for i in order if w[i] >= threshold * w.max()]
+    return " ".join(parts).lstrip("+")
+
+
+def dof_dict(values: FloatArray) -> dict[str, float]:
+    return {name: float(v) for name, v in zip(DOF_NAMES, values, strict=True)}
+
+
+def tra_direction(mass: FloatArray, torque: FloatArray) -> FloatArray:
+    """Torque roll axis as a 6-vector d = M⁻¹ [0; T], unit length in its rotational part."""
+    load = np.concatenate([np.zeros(3), np.asarray(torque, dtype=float)])
+    d = np.linalg.solve(mass, load)
+    norm = np.linalg.norm(d[3:])
+    if norm == 0:
+        return np.zeros(6)
+    return np.asarray(d / norm, dtype=float)
+
+
+def mass_weighted_cosine(mass: FloatArray, a: FloatArray, b: FloatArray) -> float:
+    """|aᴴ M b| / sqrt(aᴴ M a · bᴴ M b); 1 when the motions are parallel."""
+    num = abs(np.vdot(a, mass @ b))
+    den = np.sqrt(abs(np.vdot(a, mass @ a)) * abs(np.vdot(b, mass @ b)))
+    return float(num / den) if den > 0 else 0.0

@@ -1,0 +1,90 @@
+"""Static response to the excitation."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from mountlab.analysis._common import dof_dict
+from mountlab.assembly import axis_matrix, element_stiffnesses, stiffness_matrix
+from mountlab.errors import InputError
+from mountlab.model.system import AXES, System
+
+__all__ = ["StaticResponse", "static"]
+
+FloatArray = NDArray[np.float64]
+
+
+@dataclass(frozen=True, eq=False)
+class StaticResponse:
+    """Static displacement of the body and deflection and force of every mount element.
+
+    Attributes
+    ----------
+    load : ndarray, shape (6,) [N, N m]
+        Generalised static load [F; T + r × F] at the CG.
+    displacement : ndarray, shape (6,) [m, rad]
+    mount_names : tuple of str
+    deflection : ndarray, shape (n_mounts, 3) [m]
+        Along each mount's local u, v, w (positive = body moves along the axis).
+    force : ndarray, shape (n_mounts, 3) [N]
+        Force each element transmits to the base along u, v, w.
+    force_global : ndarray, shape (n_mounts, 3) [N]
+        The same forces in global x, y, z.
+    residual : float
+        ‖K q − f‖ / ‖f‖.
+    """
+
+    load: FloatArray
+    displacement: FloatArray
+    mount_names: tuple[str, ...]
+    deflection: FloatArray
+    force: FloatArray
+    force_global: FloatArray
+    residual: float
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "load": dof_dict(self.load),
+            "displacement": dof_dict(self.displacement),
+            "mounts": [
+                {
+                    "name": name,
+                    "deflection": dict(zip(AXES, map(float, self.deflection[i]), strict=True)),
+                    "force": dict(zip(AXES, map(float, self.force[i]), strict=True)),
+                    "force_global": dict(zip(("x", "y", "z"), map(float, self.force_global[i]), strict=True)),
+                }
+                for i, name in enumerate(self.mount_names)
+            ],
+            "residual": self.residual,
+        }
+
+
+def static(system: System) -> StaticResponse:
+    """Static response K(0) q = f to the system's excitation applied as a constant load."""
+    f = system.excitation.generalized
+    if not np.any(f):
+        raise InputError(
+            "the system has no excitation; add 'excitation: {torque: [1 N*m, 0 N*m, 0 N*m]}' (or a force)",
+        )
+    k = stiffness_matrix(system, 0.0)
+    q = np.linalg.solve(k, f)
+    emap = axis_matrix(system)
+    deflection = emap.vectors @ q
+    kj = element_stiffnesses(system, np.array([0.0]))[0].real
+    force = kj * deflection
+    n = len(system.mounts)
+    force_global = (emap.directions * force[:, None]).reshape(n, 3, 3).sum(axis=1)
+    residual = float(np.linalg.norm(k @ q - f) / np.linalg.norm(f))
+    return StaticResponse(
+        load=f,
+        displacement=q,
+        mount_names=tuple(m.name for m in system.mounts),
+        deflection=deflection.reshape(n, 3),
+        force=force.reshape(n, 3),
+        force_global=force_global,
+        residual=residual,
+    )

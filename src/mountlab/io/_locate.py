@@ -1,0 +1,72 @@
+"""Map a field path (pydantic ``loc``) to a line in the parsed document and a readable dotted name."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+from mountlab.errors import SourceLocation
+
+__all__ = ["Locator"]
+
+
+class Locator:
+    """Finds lines of values in a ruamel.yaml round-trip document (None lines for TOML)."""
+
+    def __init__(self, document: Any, file: str | None) -> None:
+        self.document = document
+        self.file = file
+
+    def locate(self, loc: Sequence[str | int], skip: frozenset[str] = frozenset()) -> SourceLocation:
+        """Location of ``loc``; items in ``skip`` (union tags) that are not keys of the data are dropped."""
+        node = self.document
+        line: int | None = 1 if _has_lines(node) else None
+        names: list[str] = []
+        items = list(loc)
+        for position, item in enumerate(items):
+            last = position == len(items) - 1
+            if isinstance(item, int) and isinstance(node, list) and 0 <= item < len(node):
+                line = _item_line(node, item, line)
+                names.append(f"[{item}]")
+                node = node[item]
+                continue
+            if isinstance(item, str) and isinstance(node, dict) and item in node:
+                value = node[item]
+                line = _key_line(node, item, line, value_line=not isinstance(value, dict | list))
+                names.append(("." if names else "") + item)
+                node = value
+                continue
+            if isinstance(item, str) and item in skip and not last:
+                continue
+            if last:
+                # A missing or unknown key: name it, keep the parent's line.
+                names.append(("." if names else "") + str(item) if not isinstance(item, int) else f"[{item}]")
+            # else: a path step that is not in the data (e.g. inside a converted value): stop descending.
+            break
+        return SourceLocation(file=self.file, line=line, field="".join(names) or None)
+
+
+def _has_lines(node: Any) -> bool:
+    return hasattr(node, "lc")
+
+
+def _key_line(node: Any, key: str, default: int | None, *, value_line: bool) -> int | None:
+    lc = getattr(node, "lc", None)
+    if lc is None:
+        return default
+    try:
+        pos = lc.value(key) if value_line else lc.key(key)
+    except (KeyError, TypeError, AttributeError):
+        return default
+    return int(pos[0]) + 1 if pos and pos[0] is not None else default
+
+
+def _item_line(node: Any, index: int, default: int | None) -> int | None:
+    lc = getattr(node, "lc", None)
+    if lc is None:
+        return default
+    try:
+        pos = lc.item(index)
+    except (KeyError, TypeError, AttributeError, IndexError):
+        return default
+    return int(pos[0]) + 1 if pos and pos[0] is not None else default

@@ -1,0 +1,220 @@
+"""The system file schema (frozen pydantic models at the file boundary).
+
+Quantities are strings with units (``"280 N/mm"``) or bare SI numbers; each field is converted to an SI
+float by its validator, so that the JSON Schema documents the units and pydantic's error locations point
+at the offending field. The models are then turned into :mod:`mountlab.model` objects by ``_build``.
+"""
+
+from __future__ import annotations
+
+from functools import partial
+from typing import Annotated, Any, Literal
+
+from pydantic import (
+    BaseModel,
+    BeforeValidator,
+    ConfigDict,
+    Discriminator,
+    Field,
+    Tag,
+    WithJsonSchema,
+    model_validator,
+)
+
+from mountlab._units import DIMENSIONS, QuantityError, parse_quantity
+
+__all__ = ["SystemSpec"]
+
+
+def _convert(value: object, kind: str) -> float:
+    try:
+        return parse_quantity(value, kind)
+    except QuantityError as exc:
+        raise ValueError(str(exc)) from None
+
+
+def _quantity(kind: str, description: str) -> Any:
+    example = DIMENSIONS[kind][1]
+    return Annotated[
+        float,
+        BeforeValidator(partial(_convert, kind=kind)),
+        WithJsonSchema(
+            {
+                "anyOf": [{"type": "string"}, {"type": "number"}],
+                "description": f"{description}: a {kind} with units, e.g. '{example}'; a bare number is SI",
+            }
+        ),
+    ]
+
+
+Mass = _quantity("mass", "mass")
+Inertia = _quantity("inertia", "moment or product of inertia")
+Length = _quantity("length", "length")
+Angle = _quantity("angle", "angle")
+Stiffness = _quantity("stiffness", "stiffness")
+Damping = _quantity("damping", "viscous damping")
+Force = _quantity("force", "force")
+Torque = _quantity("torque", "torque")
+Frequency = _quantity("frequency", "frequency")
+Ratio = _quantity("dimensionless", "dimensionless number")
+
+Vector3Length = Annotated[list[Length], Field(min_length=3, max_length=3)]
+Vector3Force = Annotated[list[Force], Field(min_length=3, max_length=3)]
+Vector3Torque = Annotated[list[Torque], Field(min_length=3, max_length=3)]
+Vector3Angle = Annotated[list[Angle], Field(min_length=3, max_length=3)]
+UnitVector = Annotated[list[Ratio], Field(min_length=3, max_length=3)]
+
+
+class _Frozen(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class InertiaSpec(_Frozen):
+    """Inertia tensor about the CG in global axes; off-diagonals as they enter M (tensor components)."""
+
+    xx: Inertia
+    yy: Inertia
+    zz: Inertia
+    xy: Inertia = 0.0
+    xz: Inertia = 0.0
+    yz: Inertia = 0.0
+
+
+class BodySpec(_Frozen):
+    mass: Mass
+    inertia: InertiaSpec
+    cg: Vector3Length | None = Field(
+        default=None, description="CG in the frame of the mount positions; omitted: positions are CG-relative"
+    )
+
+
+class ExcitationSpec(_Frozen):
+    torque: Vector3Torque | None = Field(default=None, description="torque about the CG [N m]")
+    force: Vector3Force | None = Field(default=None, description="force [N]")
+    point: Vector3Length | None = Field(default=None, description="where the force acts (default: the CG)")
+
+
+class KelvinVoigtSpec(_Frozen):
+    """Spring and dashpot in parallel: K(s) = k + c s."""
+
+    k: Stiffness
+    c: Damping = 0.0
+
+
+class HystereticSpec(_Frozen):
+    """K = k (1 + j loss_factor); frequency domain only, not causal."""
+
+    k: Stiffness
+    loss_factor: Ratio
+
+
+class TableData(_Frozen):
+    """Measured k(f), c(f): inline lists or a CSV file (relative to the system file)."""
+
+    file: str | None = None
+    f: list[Frequency] | None = None
+    k: list[Stiffness] | None = None
+    c: list[Damping] | None = None
+    extrapolate: Literal["error", "hold"] = "error"
+
+    @model_validator(mode="after")
+    def _one_source(self) -> TableData:
+        inline = [self.f is not None, self.k is not None, self.c is not None]
+        if self.file is not None and any(inline):
+            raise ValueError("give either 'file' or the inline lists 'f', 'k', 'c', not both")
+        if self.file is None and not all(inline):
+            raise ValueError("give 'file: data.csv' or all three inline lists 'f', 'k' and 'c'")
+        return self
+
+
+class TableSpec(_Frozen):
+    table: TableData
+
+
+class TfData(_Frozen):
+    """K(s) = num(s)/den(s), SI coefficients in descending powers of s."""
+
+    num: Annotated[list[Ratio], Field(min_length=1)]
+    den: Annotated[list[Ratio], Field(min_length=1)]
+
+
+class TfSpec(_Frozen):
+    tf: TfData
+
+
+class HydraulicData(_Frozen):
+    """Analogous mechanical model of a hydraulic mount (Eq. 3, Fig. 3b)."""
+
+    k_r: Stiffness
+    c_r: Damping
+    m_M: Mass
+    c_M: Damping
+    k_M: Stiffness
+
+
+class HydraulicSpec(_Frozen):
+    hydraulic: HydraulicData
+
+
+def _element_tag(value: Any) -> str:
+    if isinstance(value, dict):
+        for key in ("table", "tf", "hydraulic"):
+            if key in value:
+                return key
+        if "loss_factor" in value:
+            return "hysteretic"
+        return "kelvin-voigt"
+    if isinstance(value, BaseModel):
+        return {
+            KelvinVoigtSpec: "kelvin-voigt",
+            HystereticSpec: "hysteretic",
+            TableSpec: "table",
+            TfSpec: "tf",
+            HydraulicSpec: "hydraulic",
+        }[type(value)]
+    return "kelvin-voigt"
+
+
+ElementSpec = Annotated[
+    Annotated[KelvinVoigtSpec, Tag("kelvin-voigt")]
+    | Annotated[HystereticSpec, Tag("hysteretic")]
+    | Annotated[TableSpec, Tag("table")]
+    | Annotated[TfSpec, Tag("tf")]
+    | Annotated[HydraulicSpec, Tag("hydraulic")],
+    Discriminator(_element_tag),
+]
+
+
+class AxesSpec(_Frozen):
+    """Explicit unit vectors of the mount's local axes in global coordinates (orthonormal, right-handed)."""
+
+    u: UnitVector
+    v: UnitVector
+    w: UnitVector
+
+
+class MountSpec(_Frozen):
+    name: str
+    position: Vector3Length
+    orientation: Vector3Angle | None = Field(
+        default=None, description="angles about global X, then Y, then Z: R = Rz Ry Rx; columns = u, v, w"
+    )
+    axes: AxesSpec | None = None
+    u: ElementSpec
+    v: ElementSpec
+    w: ElementSpec
+
+    @model_validator(mode="after")
+    def _one_orientation(self) -> MountSpec:
+        if self.orientation is not None and self.axes is not None:
+            raise ValueError("give either 'orientation' or 'axes', not both")
+        return self
+
+
+class SystemSpec(_Frozen):
+    """A rigid body on tri-axial mounts."""
+
+    name: str = ""
+    body: BodySpec
+    excitation: ExcitationSpec | None = None
+    mounts: list[MountSpec]

@@ -1,0 +1,402 @@
+"""Load a system file (YAML 1.2, JSON or TOML) into a frozen :class:`~mountlab.model.System`.
+
+Every problem is reported as an :class:`~mountlab.errors.InputError` that names the file, the line and
+the field, and says what would be right.
+"""
+
+from __future__ import annotations
+
+import difflib
+import json
+from pathlib import Path
+from typing import Any, get_args
+
+import numpy as np
+
+from mountlab.errors import InputError, SourceLocation, UnrestrainedError
+from mountlab.io._locate import Locator
+from mountlab.io._schema import (
+    AxesSpec,
+    BodySpec,
+    ExcitationSpec,
+    HydraulicData,
+    HydraulicSpec,
+    HystereticSpec,
+    InertiaSpec,
+    KelvinVoigtSpec,
+    MountSpec,
+    SystemSpec,
+    TableData,
+    TableSpec,
+    TfData,
+    TfSpec,
+)
+from mountlab.io.table_csv import read_table_csv
+from mountlab.model.body import Body, rotation_xyz
+from mountlab.model.elements import (
+    Element,
+    Hydraulic,
+    Hysteretic,
+    KelvinVoigt,
+    RationalStiffness,
+    Table,
+    TableRowError,
+    TransferFunction,
+    check_table,
+    check_transfer_function,
+)
+from mountlab.model.system import Excitation, Mount, System
+
+__all__ = ["load", "loads", "schema"]
+
+_TAGS: dict[str, type] = {
+    "kelvin-voigt": KelvinVoigtSpec,
+    "hysteretic": HystereticSpec,
+    "table": TableSpec,
+    "tf": TfSpec,
+    "hydraulic": HydraulicSpec,
+}
+_SKIP = frozenset(_TAGS)
+# Relative tolerance of the orthonormality check of explicit axes and of the inertia triangle inequality.
+AXES_TOLERANCE = 1e-6
+TRIANGLE_TOLERANCE = 1e-9
+
+
+def schema() -> dict[str, Any]:
+    """JSON Schema of the system file."""
+    return SystemSpec.model_json_schema()
+
+
+def load(path: str | Path) -> System:
+    """Read, validate and build a system from a file (``.yaml``/``.yml``, ``.json`` or ``.toml``).
+
+    Raises
+    ------
+    InputError
+        With file, line and field of the first problem found.
+    """
+    p = Path(path)
+    shown = str(path)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise InputError("no such file", SourceLocation(file=shown)) from None
+    except OSError as exc:
+        raise InputError(f"cannot read the file: {exc.strerror}", SourceLocation(file=shown)) from None
+    fmt = "toml" if p.suffix.lower() == ".toml" else "yaml"
+    return loads(text, fmt=fmt, file=shown, base_dir=p.parent)
+
+
+def loads(text: str, *, fmt: str = "yaml", file: str | None = None, base_dir: Path | None = None) -> System:
+    """Build a system from the text of a system file (``fmt``: ``"yaml"`` (also JSON) or ``"toml"``)."""
+    document = _parse(text, fmt, file)
+    locator = Locator(document, file)
+    if not isinstance(document, dict):
+        raise InputError(
+            "the file must hold a mapping with 'body' and 'mounts' at the top level",
+            SourceLocation(file=file, line=1),
+        )
+    spec = _validate(document, locator)
+    return _build(spec, locator, base_dir or Path.cwd(), file)
+
+
+def _parse(text: str, fmt: str, file: str | None) -> Any:
+    if fmt == "toml":
+        import tomllib
+
+        try:
+            return tomllib.loads(text)
+        except tomllib.TOMLDecodeError as exc:
+            line = getattr(exc, "lineno", None)
+            raise InputError(f"not valid TOML: {exc.args[0] if exc.args else exc}", SourceLocation(file, line)) from None
+    from ruamel.yaml import YAML
+    from ruamel.yaml.constructor import DuplicateKeyError
+    from ruamel.yaml.error import MarkedYAMLError, YAMLError
+
+    yaml = YAML(typ="rt")
+    yaml.allow_duplicate_keys = False
+    try:
+        return yaml.load(text)
+    except DuplicateKeyError as exc:
+        mark = exc.problem_mark
+        key = _duplicate_key_name(exc)
+        raise InputError(
+            f"duplicate key {key!r}; each key may appear once in a mapping (remove or rename one)",
+            SourceLocation(file, mark.line + 1 if mark else None, key),
+        ) from None
+    except MarkedYAMLError as exc:
+        mark = exc.problem_mark or exc.context_mark
+        problem = exc.problem or "syntax error"
+        raise InputError(f"not valid YAML: {problem}", SourceLocation(file, mark.line + 1 if mark else None)) from None
+    except YAMLError as exc:
+        raise InputError(f"not valid YAML: {exc}", SourceLocation(file)) from None
+
+
+def _duplicate_key_name(exc: Exception) -> str:
+    problem = getattr(exc, "problem", "") or ""
+    if '"' in problem:
+        return problem.split('"')[1]
+    return problem.replace("found duplicate key", "").strip() or "?"
+
+
+def _validate(document: Any, locator: Locator) -> SystemSpec:
+    from pydantic import ValidationError
+
+    try:
+        return SystemSpec.model_validate(_plain(document))
+    except ValidationError as exc:
+        error = exc.errors(include_url=False)[0]
+        loc = tuple(error["loc"])
+        where = locator.locate(loc, skip=_SKIP)
+        raise InputError(_message(error, loc), where) from None
+
+
+def _plain(node: Any) -> Any:
+    """ruamel containers and scalars -> plain Python (keeps pydantic's error messages clean)."""
+    if isinstance(node, dict):
+        return {str(k): _plain(v) for k, v in node.items()}
+    if isinstance(node, list):
+        return [_plain(v) for v in node]
+    if isinstance(node, bool):
+        return bool(node)
+    if isinstance(node, int):
+        return int(node)
+    if isinstance(node, float):
+        return float(node)
+    if isinstance(node, str):
+        return str(node)
+    return node
+
+
+def _message(error: Any, loc: tuple[Any, ...]) -> str:
+    kind = error["type"]
+    if kind == "extra_forbidden":
+        key = str(loc[-1])
+        allowed = sorted(_model_at(loc[:-1]).model_fields)
+        close = difflib.get_close_matches(key, allowed, n=1)
+        hint = f"did you mean {close[0]!r}? " if close else ""
+        return f"unknown key {key!r}; {hint}allowed here: {', '.join(allowed)}"
+    if kind == "missing":
+        return f"missing required key {str(loc[-1])!r}"
+    message = str(error["msg"])
+    for prefix in ("Value error, ", "Assertion failed, "):
+        message = message.removeprefix(prefix)
+    if kind in ("too_short", "too_long") and "List" in message:
+        message += " (a vector has three components [x, y, z])"
+    return message
+
+
+def _model_at(loc: tuple[Any, ...]) -> type:
+    model: type = SystemSpec
+    for item in loc:
+        if isinstance(item, int):
+            continue
+        if item in _TAGS and item not in getattr(model, "model_fields", {}):
+            model = _TAGS[item]
+            continue
+        field = model.model_fields.get(item)  # type: ignore[attr-defined]
+        if field is None:
+            return model
+        inner = _inner_model(field.annotation)
+        if inner is not None:
+            model = inner
+    return model
+
+
+def _inner_model(annotation: Any) -> type | None:
+    if isinstance(annotation, type) and hasattr(annotation, "model_fields"):
+        return annotation
+    for arg in get_args(annotation):
+        found = _inner_model(arg)
+        if found is not None:
+            return found
+    return None
+
+
+# --- building model objects -------------------------------------------------------------------------
+
+
+class _Builder:
+    def __init__(self, locator: Locator, base_dir: Path, file: str | None) -> None:
+        self.locator = locator
+        self.base_dir = base_dir
+        self.file = file
+
+    def error(self, message: str, *loc: str | int) -> InputError:
+        return InputError(message, self.locator.locate(loc, skip=_SKIP))
+
+    def body(self, spec: BodySpec) -> Body:
+        if not spec.mass > 0:
+            raise self.error(f"mass must be positive, got {spec.mass:g} kg", "body", "mass")
+        return Body(mass=spec.mass, inertia=self.inertia(spec.inertia))
+
+    def inertia(self, spec: InertiaSpec) -> np.ndarray:
+        tensor = np.array(
+            [[spec.xx, spec.xy, spec.xz], [spec.xy, spec.yy, spec.yz], [spec.xz, spec.yz, spec.zz]], dtype=float
+        )
+        principal = np.linalg.eigvalsh(tensor)
+        if not principal[0] > 0:
+            raise self.error(
+                f"the inertia tensor is not positive definite (principal moments {_fmt(principal)} kg m^2); "
+                "every principal moment must be positive: check the signs and sizes of xy, xz, yz",
+                "body",
+                "inertia",
+            )
+        a, b, c = principal
+        if c > (a + b) * (1 + TRIANGLE_TOLERANCE):
+            raise self.error(
+                f"the principal moments {_fmt(principal)} kg m^2 violate the triangle inequality "
+                f"({c:.6g} > {a:.6g} + {b:.6g}); no rigid body has them: check xx, yy, zz",
+                "body",
+                "inertia",
+            )
+        return tensor
+
+    def excitation(self, spec: ExcitationSpec | None, cg: np.ndarray) -> Excitation:
+        if spec is None:
+            return Excitation()
+        torque = np.zeros(3) if spec.torque is None else np.array(spec.torque)
+        force = np.zeros(3) if spec.force is None else np.array(spec.force)
+        point = cg.copy() if spec.point is None else np.array(spec.point)
+        return Excitation(torque=torque, force=force, point=point - cg)
+
+    def mounts(self, specs: list[MountSpec], cg: np.ndarray) -> tuple[Mount, ...]:
+        if not specs:
+            raise self.error("no mounts; a mounting system needs at least one mount (usually 3 or 4)", "mounts")
+        seen: dict[str, int] = {}
+        mounts = []
+        for i, spec in enumerate(specs):
+            if spec.name in seen:
+                raise self.error(
+                    f"mount name {spec.name!r} is already used by mounts[{seen[spec.name]}]; names must be unique",
+                    "mounts",
+                    i,
+                    "name",
+                )
+            seen[spec.name] = i
+            rotation = self.rotation(spec, i)
+            elements = (
+                self.element(spec.u, i, "u"),
+                self.element(spec.v, i, "v"),
+                self.element(spec.w, i, "w"),
+            )
+            mounts.append(Mount(spec.name, np.array(spec.position) - cg, rotation, elements))
+        return tuple(mounts)
+
+    def rotation(self, spec: MountSpec, i: int) -> np.ndarray:
+        if spec.axes is not None:
+            return self.axes(spec.axes, i)
+        angles = np.zeros(3) if spec.orientation is None else np.array(spec.orientation)
+        return rotation_xyz(angles)
+
+    def axes(self, spec: AxesSpec, i: int) -> np.ndarray:
+        r = np.column_stack([spec.u, spec.v, spec.w]).astype(float)
+        norms = np.linalg.norm(r, axis=0)
+        if np.any(norms == 0):
+            raise self.error("an axis vector is zero; give unit vectors for u, v, w", "mounts", i, "axes")
+        r = r / norms
+        if not np.allclose(r.T @ r, np.eye(3), atol=AXES_TOLERANCE):
+            raise self.error("the axes u, v, w are not mutually perpendicular", "mounts", i, "axes")
+        if np.linalg.det(r) < 0:
+            raise self.error("the axes u, v, w are left-handed; w must be u × v", "mounts", i, "axes")
+        return r
+
+    def element(self, spec: Any, i: int, axis: str) -> Element:
+        at = ("mounts", i, axis)
+        if isinstance(spec, KelvinVoigtSpec):
+            self.nonnegative(spec.k, "stiffness", "N/m", *at, "k")
+            self.nonnegative(spec.c, "damping", "N s/m", *at, "c")
+            return KelvinVoigt(k=spec.k, c=spec.c)
+        if isinstance(spec, HystereticSpec):
+            self.nonnegative(spec.k, "stiffness", "N/m", *at, "k")
+            self.nonnegative(spec.loss_factor, "loss factor", "", *at, "loss_factor")
+            return Hysteretic(k=spec.k, loss_factor=spec.loss_factor)
+        if isinstance(spec, HydraulicSpec):
+            return self.hydraulic(spec.hydraulic, at)
+        if isinstance(spec, TfSpec):
+            return self.tf(spec.tf, at)
+        if isinstance(spec, TableSpec):
+            return self.table(spec.table, at)
+        raise AssertionError(f"unhandled element spec {type(spec).__name__}")
+
+    def nonnegative(self, value: float, what: str, unit: str, *loc: str | int) -> None:
+        if value < 0:
+            raise self.error(f"{what} must not be negative, got {value:g} {unit}".rstrip(), *loc)
+
+    def hydraulic(self, data: HydraulicData, at: tuple[str | int, ...]) -> Hydraulic:
+        for key in ("k_r", "m_M", "k_M"):
+            value = getattr(data, key)
+            if not value > 0:
+                raise self.error(f"{key} must be positive, got {value:g} (SI)", *at, "hydraulic", key)
+        for key in ("c_r", "c_M"):
+            self.nonnegative(getattr(data, key), key, "N s/m", *at, "hydraulic", key)
+        return Hydraulic(k_r=data.k_r, c_r=data.c_r, m_M=data.m_M, c_M=data.c_M, k_M=data.k_M)
+
+    def tf(self, data: TfData, at: tuple[str | int, ...]) -> TransferFunction:
+        try:
+            rational = RationalStiffness(np.array(data.num), np.array(data.den))
+        except ValueError as exc:
+            raise self.error(str(exc), *at, "tf", "den") from None
+        try:
+            check_transfer_function(rational)
+        except ValueError as exc:
+            field = "num" if "numerator" in str(exc) or "static" in str(exc) else "den"
+            raise self.error(str(exc), *at, "tf", field) from None
+        return TransferFunction(rational)
+
+    def table(self, data: TableData, at: tuple[str | int, ...]) -> Table:
+        if data.file is not None:
+            path = Path(data.file)
+            if not path.is_absolute():
+                path = self.base_dir / path
+            if not path.exists():
+                raise self.error(f"table file {data.file!r} not found (looked for {path})", *at, "table", "file")
+            columns = read_table_csv(path, shown=str(path))
+            return Table(columns.f_hz, columns.k, columns.c, extrapolate=data.extrapolate, source=columns.path)
+        assert data.f is not None and data.k is not None and data.c is not None
+        f, k, c = np.array(data.f), np.array(data.k), np.array(data.c)
+        if not (f.size == k.size == c.size):
+            raise self.error(
+                f"f, k and c have {f.size}, {k.size} and {c.size} entries; give one k and one c per frequency",
+                *at,
+                "table",
+            )
+        try:
+            check_table(f, k, c)
+        except TableRowError as exc:
+            column = "f" if "frequency" in str(exc) else ("k" if "stiffness" in str(exc) else "c")
+            raise self.error(f"row {exc.row}: {exc}", *at, "table", column, exc.row) from None
+        except ValueError as exc:
+            raise self.error(str(exc), *at, "table") from None
+        where = self.locator.locate((*at, "table"), skip=_SKIP)
+        source = f"{where.prefix()}" if where.file else "inline table"
+        return Table(f, k, c, extrapolate=data.extrapolate, source=source)
+
+
+def _fmt(values: np.ndarray) -> str:
+    return "[" + ", ".join(f"{v:.6g}" for v in values) + "]"
+
+
+def _build(spec: SystemSpec, locator: Locator, base_dir: Path, file: str | None) -> System:
+    builder = _Builder(locator, base_dir, file)
+    body = builder.body(spec.body)
+    cg = np.zeros(3) if spec.body.cg is None else np.array(spec.body.cg)
+    mounts = builder.mounts(spec.mounts, cg)
+    excitation = builder.excitation(spec.excitation, cg)
+    system = System(body=body, mounts=mounts, excitation=excitation, name=spec.name, source=file)
+    from mountlab.analysis._checks import free_motions
+
+    free = free_motions(system)
+    if free:
+        where = locator.locate(("mounts",), skip=_SKIP)
+        raise UnrestrainedError(
+            "the mounts leave the body free or nearly free to move: "
+            + "; ".join(f"motion {m}" for m in free)
+            + ". Give the mounts stiffness in that direction (or add a mount)",
+            where,
+        )
+    return system
+
+
+def dumps_json(data: Any) -> str:
+    return json.dumps(data, indent=2)

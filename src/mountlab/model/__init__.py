@@ -1,0 +1,33 @@
+"""Frozen inputs: body, mounts, element models, system."""
+
+from mountlab.model.body import Body, rotation_xyz, skew_L
+from mountlab.model.elements import (
+    Element,
+    Hydraulic,
+    Hysteretic,
+    KelvinVoigt,
+    MechanicalModel,
+    RationalStiffness,
+    Table,
+    TransferFunction,
+)
+from mountlab.model.system import AXES, DOF_NAMES, Excitation, Mount, System
+
+__all__ = [
+    "AXES",
+    "DOF_NAMES",
+    "Body",
+    "Element",
+    "Excitation",
+    "Hydraulic",
+    "Hysteretic",
+    "KelvinVoigt",
+    "MechanicalModel",
+    "Mount",
+    "RationalStiffness",
+    "System",
+    "Table",
+    "TransferFunction",
+    "rotation_xyz",
+    "skew_L",
+]

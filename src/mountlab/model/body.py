@@ -1,0 +1,55 @@
+"""The rigid body: mass and inertia tensor about its centre of gravity."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+__all__ = ["Body", "rotation_xyz", "skew_L"]
+
+FloatArray = NDArray[np.float64]
+
+
+@dataclass(frozen=True, eq=False)
+class Body:
+    """A rigid body with coordinates q = [x, y, z, θx, θy, θz] at its CG (paper notes, item 1).
+
+    Parameters
+    ----------
+    mass : float [kg]
+    inertia : ndarray, shape (3, 3) [kg m^2]
+        Inertia tensor about the CG in global axes, as it enters M (Eq. 20d-f): off-diagonal entries are the
+        tensor components, i.e. minus the products of inertia ∫xy dm.
+    """
+
+    mass: float
+    inertia: FloatArray
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "inertia", np.array(self.inertia, dtype=float).reshape(3, 3))
+
+    @property
+    def mass_matrix(self) -> FloatArray:
+        """M, shape (6, 6) [kg, kg m^2]."""
+        m = np.zeros((6, 6))
+        m[:3, :3] = self.mass * np.eye(3)
+        m[3:, 3:] = self.inertia
+        return m
+
+
+def skew_L(r: FloatArray) -> FloatArray:
+    """L of Eq. 9: mount-point displacement q_m = q_t + θ × r = [I, L] q (paper notes, item 2)."""
+    rx, ry, rz = (float(v) for v in r)
+    return np.array([[0.0, rz, -ry], [-rz, 0.0, rx], [ry, -rx, 0.0]])
+
+
+def rotation_xyz(angles_rad: FloatArray) -> FloatArray:
+    """R = Rz · Ry · Rx for rotations about global X, then Y, then Z (paper notes, item 3)."""
+    ax, ay, az = (float(v) for v in angles_rad)
+    cx, sx, cy, sy, cz, sz = np.cos(ax), np.sin(ax), np.cos(ay), np.sin(ay), np.cos(az), np.sin(az)
+    rx = np.array([[1, 0, 0], [0, cx, -sx], [0, sx, cx]])
+    ry = np.array([[cy, 0, sy], [0, 1, 0], [-sy, 0, cy]])
+    rz = np.array([[cz, -sz, 0], [sz, cz, 0], [0, 0, 1]])
+    return np.asarray(rz @ ry @ rx, dtype=float)
