@@ -120,9 +120,11 @@ def _parse(text: str, fmt: str, file: str | None) -> Any:
     except DuplicateKeyError as exc:
         mark = exc.problem_mark
         key = _duplicate_key_name(exc)
+        parent = _mapping_path(text, exc.context_mark)
+        field = f"{parent}.{key}" if parent else key
         raise InputError(
             f"duplicate key {key!r}; each key may appear once in a mapping (remove or rename one)",
-            SourceLocation(file, mark.line + 1 if mark else None, key),
+            SourceLocation(file, mark.line + 1 if mark else None, field),
         ) from None
     except MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
@@ -130,6 +132,42 @@ def _parse(text: str, fmt: str, file: str | None) -> Any:
         raise InputError(f"not valid YAML: {problem}", SourceLocation(file, mark.line + 1 if mark else None)) from None
     except YAMLError as exc:
         raise InputError(f"not valid YAML: {exc}", SourceLocation(file)) from None
+
+
+def _mapping_path(text: str, mark: Any) -> str:
+    """Dotted path of the mapping that starts at ``mark`` (re-parsed with duplicates allowed)."""
+    if mark is None:
+        return ""
+    from ruamel.yaml import YAML
+
+    yaml = YAML(typ="rt")
+    yaml.allow_duplicate_keys = True
+    try:
+        import warnings
+
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            document = yaml.load(text)
+    except Exception:
+        return ""
+
+    def walk(node: Any, path: str) -> str | None:
+        lc = getattr(node, "lc", None)
+        if isinstance(node, dict):
+            if lc is not None and (lc.line, lc.col) == (mark.line, mark.column):
+                return path
+            for key, value in node.items():
+                found = walk(value, f"{path}.{key}" if path else str(key))
+                if found is not None:
+                    return found
+        elif isinstance(node, list):
+            for index, value in enumerate(node):
+                found = walk(value, f"{path}[{index}]")
+                if found is not None:
+                    return found
+        return None
+
+    return walk(document, "") or ""
 
 
 def _duplicate_key_name(exc: Exception) -> str:
@@ -145,7 +183,9 @@ def _validate(document: Any, locator: Locator) -> SystemSpec:
     try:
         return SystemSpec.model_validate(_plain(document))
     except ValidationError as exc:
-        error = exc.errors(include_url=False)[0]
+        errors = exc.errors(include_url=False)
+        # An unknown key explains a "missing" one (a misspelling): report it first.
+        error = next((e for e in errors if e["type"] == "extra_forbidden"), errors[0])
         loc = tuple(error["loc"])
         where = locator.locate(loc, skip=_SKIP)
         raise InputError(_message(error, loc), where) from None

@@ -1,0 +1,404 @@
+"""Extended systems for Methods II and III (pure functions from a System to matrices).
+
+Method III (Sec. 4): every element with an analogous mechanical model contributes its internal dofs;
+M_Me, C_Me, K_Me are symmetric (Eqs. 27-28).
+
+Method II (Sec. 3), two exact second-order forms (paper notes, item 20):
+
+* ``"tf"`` (remainder form, default): K(s) = P(s) + E(s)/D(s) with deg P <= 2. P(s) is an ordinary
+  element along the axis; the strictly proper part gets a force coordinate r with D(d/dt) r = E(d/dt) x
+  when D is of order 2, or a first-order (controllable canonical) realisation of order n for any other
+  denominator order n >= 1. No forcing on the extra coordinates.
+* ``"tf-paper"`` (the paper's form, Eqs. 20-22): r is the total axial force, D r = N x with N of order up
+  to 4; x'', x''' and x'''' are removed with the body equation, which brings the forcing σ_fd (f, ḟ, f̈).
+
+State space (Eqs. 29-31, paper notes item 8): p = [q̇_e; q_e; w], A = [[M_e, 0, 0], [0, −K_e, 0],
+[0, 0, I]], B = [[C_e, K_e, B_qw], [K_e, 0, 0], [0, B_wq, −F]], A ṗ + B p = g = Σ_i G_i f^(i).
+
+Force coordinates are scaled, r = κ r̃ with κ the element's static stiffness |E(0)/D(0)| (or |N(0)/D(0)|):
+unscaled, the r rows carry k_M² ≈ 2e11 against 1 and the eigenvectors lose six digits. Results are
+reported in physical units (``internal_scale``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+from numpy.typing import NDArray
+
+from mountlab.assembly import axis_matrix, mass_matrix
+from mountlab.errors import MethodError
+from mountlab.model.elements import Element
+from mountlab.model.system import System
+
+__all__ = [
+    "EXTENDED_METHODS",
+    "ExtendedMethod",
+    "ExtendedSystem",
+    "extended_system",
+    "methods_supported",
+    "supported_methods",
+]
+
+FloatArray = NDArray[np.float64]
+
+ExtendedMethod = Literal["mechanical", "tf", "tf-paper"]
+EXTENDED_METHODS: tuple[str, ...] = ("mechanical", "tf", "tf-paper")
+METHOD_ALIASES: dict[str, str] = {"III": "mechanical", "II": "tf", "II-paper": "tf-paper", "I": "direct"}
+
+
+@dataclass(frozen=True, eq=False)
+class ExtendedSystem:
+    """An extended linear system M_e q̈_e + C_e q̇_e + K_e q_e (+ first-order states) = f_e.
+
+    Attributes
+    ----------
+    method : str
+    mass, damping, stiffness : ndarray, shape (n_e, n_e)
+        M_e, C_e, K_e over q_e = [q (6); extra second-order coordinates] (scaled coordinates).
+    A, B : ndarray, shape (n_s, n_s)
+        State-space pencil, n_s = 2 n_e + n_w.
+    forcing : tuple of ndarray, shape (n_s, 6)
+        g(t) = Σ_i forcing[i] @ f^(i)(t); length 1 except for ``"tf-paper"`` (σ_fd holds ḟ, f̈).
+    internal_labels : tuple of str
+        One per extra coordinate (second-order ones first, then first-order states).
+    internal_scale : ndarray, shape (n_internal,)
+        Physical value = scale × scaled coordinate ([m] for x_M, [N] for forces, [-] for w).
+    """
+
+    method: str
+    mass: FloatArray
+    damping: FloatArray
+    stiffness: FloatArray
+    A: FloatArray
+    B: FloatArray
+    forcing: tuple[FloatArray, ...]
+    internal_labels: tuple[str, ...]
+    internal_scale: FloatArray
+    n_first_order: int
+
+    @property
+    def n_second_order(self) -> int:
+        return int(self.mass.shape[0])
+
+    @property
+    def n_states(self) -> int:
+        return int(self.A.shape[0])
+
+    @property
+    def body_rows(self) -> NDArray[np.int_]:
+        """State indices of the body displacement q (6,)."""
+        return np.arange(self.n_second_order, self.n_second_order + 6)
+
+    @property
+    def internal_rows(self) -> NDArray[np.int_]:
+        """State indices of the extra coordinates (displacement level), then the first-order states."""
+        n = self.n_second_order
+        return np.concatenate([np.arange(n + 6, 2 * n), np.arange(2 * n, 2 * n + self.n_first_order)])
+
+
+def supported_methods(element: Element) -> tuple[str, ...]:
+    """The analysis methods an element can serve (Method I always)."""
+    methods = ["direct"]
+    if element.mechanical_model() is not None:
+        methods.append("mechanical")
+    tf = element.transfer_function()
+    if tf is not None:
+        methods.append("tf")
+        if tf.denominator_order in (0, 2) and tf.numerator_order <= 4:
+            methods.append("tf-paper")
+    return tuple(methods)
+
+
+def methods_supported(system: System) -> tuple[str, ...]:
+    """Methods that every element of the system supports, richest first after ``direct``."""
+    common = set(EXTENDED_METHODS) | {"direct"}
+    for _, _, element in system.elements():
+        common &= set(supported_methods(element))
+    return tuple(m for m in ("direct", "mechanical", "tf", "tf-paper") if m in common)
+
+
+def _refuse(system: System, method: str) -> None:
+    for mount, axis, element in system.elements():
+        ok = supported_methods(element)
+        if method not in ok:
+            why = {
+                "mechanical": "has no analogous mechanical model",
+                "tf": "has no rational transfer function",
+                "tf-paper": "does not fit the paper's form (a denominator of order 2 and numerator order <= 4)",
+            }[method]
+            raise MethodError(
+                f"mount {mount.name!r} axis {axis}: the {element.kind} element {why}, so method {method!r} "
+                f"cannot be used; methods that work for this element: {', '.join(ok)}"
+                + (
+                    "; fit a rational or mechanical model to make it usable in Methods II and III"
+                    if element.kind in ("table", "hysteretic")
+                    else ""
+                )
+            )
+
+
+def extended_system(system: System, method: ExtendedMethod | str) -> ExtendedSystem:
+    """Assemble the extended system of ``method`` (``"mechanical"``, ``"tf"``, ``"tf-paper"`` or aliases)."""
+    name = METHOD_ALIASES.get(method, method)
+    if name not in EXTENDED_METHODS:
+        raise MethodError(f"unknown method {method!r}; use one of {', '.join(EXTENDED_METHODS)}")
+    _refuse(system, name)
+    if name == "mechanical":
+        return _mechanical(system)
+    if name == "tf":
+        return _remainder(system)
+    return _paper(system)
+
+
+def _state_space(
+    method: str,
+    m: FloatArray,
+    c: FloatArray,
+    k: FloatArray,
+    f_e: list[FloatArray],
+    labels: list[str],
+    scale: list[float],
+    first: tuple[FloatArray, FloatArray, FloatArray] | None = None,
+) -> ExtendedSystem:
+    """Build A, B (Eq. 30) and the forcing; ``first`` = (B_qw, B_wq, F) for first-order states."""
+    n = m.shape[0]
+    nw = 0 if first is None else first[2].shape[0]
+    ns = 2 * n + nw
+    a = np.zeros((ns, ns))
+    b = np.zeros((ns, ns))
+    a[:n, :n] = m
+    a[n : 2 * n, n : 2 * n] = -k
+    b[:n, :n] = c
+    b[:n, n : 2 * n] = k
+    b[n : 2 * n, :n] = k
+    if first is not None:
+        b_qw, b_wq, f_w = first
+        a[2 * n :, 2 * n :] = np.eye(nw)
+        b[:n, 2 * n :] = b_qw
+        b[2 * n :, n : 2 * n] = b_wq
+        b[2 * n :, 2 * n :] = -f_w
+    forcing = []
+    for g in f_e:
+        full = np.zeros((ns, 6))
+        full[:n] = g
+        forcing.append(full)
+    return ExtendedSystem(
+        method=method,
+        mass=m,
+        damping=c,
+        stiffness=k,
+        A=a,
+        B=b,
+        forcing=tuple(forcing),
+        internal_labels=tuple(labels),
+        internal_scale=np.array(scale, dtype=float),
+        n_first_order=nw,
+    )
+
+
+def _body_forcing(n: int) -> FloatArray:
+    g = np.zeros((n, 6))
+    g[:6] = np.eye(6)
+    return g
+
+
+def _mechanical(system: System) -> ExtendedSystem:
+    """Method III: symmetric extended matrices (Eqs. 27-28)."""
+    emap = axis_matrix(system)
+    models = [element.mechanical_model() for _, _, element in system.elements()]
+    n_int = sum(mm.n_internal for mm in models if mm is not None)
+    n = 6 + n_int
+    mats = [np.zeros((n, n)) for _ in range(3)]
+    mats[0][:6, :6] = mass_matrix(system)
+    labels: list[str] = []
+    offset = 6
+    for j, model in enumerate(models):
+        assert model is not None
+        t = emap.vectors[j]
+        ni = model.n_internal
+        idx = np.arange(offset, offset + ni)
+        for target, local in zip(mats, (model.mass, model.damping, model.stiffness), strict=True):
+            target[:6, :6] += local[0, 0] * np.outer(t, t)
+            if ni:
+                target[:6, idx] += np.outer(t, local[0, 1:])
+                target[idx, :6] += np.outer(local[1:, 0], t)
+                target[np.ix_(idx, idx)] += local[1:, 1:]
+        labels += [f"{emap.labels[j]}.{name}" for name in model.internal_names]
+        offset += ni
+    m, c, k = (0.5 * (x + x.T) for x in mats)
+    return _state_space("mechanical", m, c, k, [_body_forcing(n)], labels, [1.0] * n_int)
+
+
+def _static_scale(numerator: FloatArray, denominator: FloatArray) -> float:
+    """κ = |num(0)/den(0)|, or a norm ratio when either vanishes."""
+    n0, d0 = float(numerator[-1]), float(denominator[-1])
+    if n0 != 0.0 and d0 != 0.0:
+        return abs(n0 / d0)
+    return float(np.max(np.abs(numerator)) / max(np.max(np.abs(denominator)), 1e-300)) or 1.0
+
+
+def _remainder(system: System) -> ExtendedSystem:
+    """Method II, remainder form (paper notes item 20a)."""
+    emap = axis_matrix(system)
+    m0 = mass_matrix(system).copy()
+    c0 = np.zeros((6, 6))
+    k0 = np.zeros((6, 6))
+    second: list[tuple[FloatArray, FloatArray, FloatArray, float, str]] = []
+    first: list[tuple[FloatArray, FloatArray, FloatArray, float, str]] = []
+    for j, (_, _, element) in enumerate(system.elements()):
+        tf = element.transfer_function()
+        assert tf is not None
+        t = emap.vectors[j]
+        tt = np.outer(t, t)
+        poly = np.zeros(3)
+        poly[3 - tf.polynomial_part.size :] = tf.polynomial_part
+        m0 += poly[0] * tt
+        c0 += poly[1] * tt
+        k0 += poly[2] * tt
+        order = tf.denominator_order
+        if order == 0 or not np.any(tf.remainder):
+            continue
+        entry = (t, tf.den, tf.remainder, _static_scale(tf.remainder, tf.den), emap.labels[j])
+        (second if order == 2 else first).append(entry)
+    n = 6 + len(second)
+    m = np.zeros((n, n))
+    c = np.zeros((n, n))
+    k = np.zeros((n, n))
+    m[:6, :6], c[:6, :6], k[:6, :6] = m0, c0, k0
+    labels: list[str] = []
+    scale: list[float] = []
+    for i, (t, den, rem, kappa, label) in enumerate(second):
+        row = 6 + i
+        # r = κ r̃ ; body: + κ t r̃ ; row: r̃'' + d1 r̃' + d0 r̃ − (e1 ẋ + e0 x)/κ = 0, x = tᵀq.
+        k[:6, row] = kappa * t
+        m[row, row] = den[0]
+        c[row, row] = den[1]
+        k[row, row] = den[2]
+        c[row, :6] = -(rem[0] / kappa) * t
+        k[row, :6] = -(rem[1] / kappa) * t
+        labels.append(f"{label}.r")
+        scale.append(kappa)
+    parts = None
+    if first:
+        nw = sum(den.size - 1 for _, den, _, _, _ in first)
+        b_qw = np.zeros((n, nw))
+        b_wq = np.zeros((nw, n))
+        f_w = np.zeros((nw, nw))
+        offset = 0
+        for t, den, rem, kappa, label in first:
+            order = den.size - 1
+            idx = np.arange(offset, offset + order)
+            # Controllable canonical form of E(s)/D(s): w' = F w + β e_n x, r = (c/β)ᵀ w.
+            companion = np.zeros((order, order))
+            companion[:-1, 1:] = np.eye(order - 1)
+            companion[-1, :] = -den[1:][::-1]
+            out = rem[::-1].copy()  # ascending powers: c_i multiplies s^i
+            beta = max(float(np.max(np.abs(out))), 1e-300) / kappa
+            f_w[np.ix_(idx, idx)] = companion
+            b_wq[idx[-1], :6] = -beta * t
+            b_qw[:6, idx] = np.outer(t, out / beta)
+            labels += [f"{label}.w{i + 1}" for i in range(order)]
+            scale += [1.0] * order
+            offset += order
+        parts = (b_qw, b_wq, f_w)
+    return _state_space("tf", m, c, k, [_body_forcing(n)], labels, scale, parts)
+
+
+def _paper(system: System) -> ExtendedSystem:
+    """Method II in the paper's elimination form (Eqs. 20-22, paper notes item 20b)."""
+    emap = axis_matrix(system)
+    mass = mass_matrix(system)
+    c0 = np.zeros((6, 6))
+    k0 = np.zeros((6, 6))
+    m_extra = np.zeros((6, 6))
+    coords: list[tuple[FloatArray, FloatArray, FloatArray, float, str]] = []
+    for j, (_, _, element) in enumerate(system.elements()):
+        tf = element.transfer_function()
+        assert tf is not None
+        t = emap.vectors[j]
+        if tf.denominator_order == 0:
+            poly = np.zeros(3)
+            poly[3 - tf.num.size :] = tf.num / tf.den[0]
+            m_extra += poly[0] * np.outer(t, t)
+            c0 += poly[1] * np.outer(t, t)
+            k0 += poly[2] * np.outer(t, t)
+        else:
+            num = np.zeros(5)
+            num[5 - tf.num.size :] = tf.num
+            coords.append((t, tf.den, num[::-1].copy(), _static_scale(tf.num, tf.den), emap.labels[j]))
+    m_body = mass + m_extra
+    n_fd = len(coords)
+    n = 6 + n_fd
+    minv = np.linalg.inv(m_body)
+    tmat = np.column_stack([t for t, *_ in coords]) if coords else np.zeros((6, 0))
+    kappa = np.array([kap for *_, kap, _ in coords])
+    # Body equation: M q'' + C0 q' + K0 q + T r = f  =>  q'' = M⁻¹ (f − C0 q' − K0 q − T r).
+    m = np.zeros((n, n))
+    c = np.zeros((n, n))
+    k = np.zeros((n, n))
+    m[:6, :6], c[:6, :6], k[:6, :6] = m_body, c0, k0
+    k[:6, 6:] = tmat * kappa  # r = κ r̃
+    sigma = [np.zeros((n, 6)) for _ in range(3)]
+    sigma[0][:6] = np.eye(6)
+    labels: list[str] = []
+    for i, (t, den, num_asc, kap, label) in enumerate(coords):
+        # Derivatives of x = tᵀq as rows over (q, q', r, r', r'', f, f', f'') (r in physical units).
+        rows = _derivative_rows(t, minv, c0, k0, tmat, len(num_asc) - 1)
+        total = {key: sum(num_asc[p] * rows[p][key] for p in range(len(rows))) for key in rows[0]}
+        row = 6 + i
+        # d2 r'' + d1 r' + d0 r − Σ n_p x^(p) = 0, divided by κ_i, with r = κ r̃.
+        m[row, 6:] = (-total["r2"] * kappa) / kap
+        m[row, row] += den[0]
+        c[row, :6] = -total["q1"] / kap
+        c[row, 6:] = (-total["r1"] * kappa) / kap
+        c[row, row] += den[1]
+        k[row, :6] = -total["q0"] / kap
+        k[row, 6:] = (-total["r0"] * kappa) / kap
+        k[row, row] += den[2]
+        for order_f in range(3):
+            sigma[order_f][row] = total[f"f{order_f}"] / kap
+        labels.append(f"{label}.r")
+    forcing = [s for p, s in enumerate(sigma) if p == 0 or np.any(s)]
+    return _state_space("tf-paper", m, c, k, forcing, labels, list(kappa))
+
+
+def _derivative_rows(
+    t: FloatArray, minv: FloatArray, c0: FloatArray, k0: FloatArray, tmat: FloatArray, order: int
+) -> list[dict[str, FloatArray]]:
+    """x^(p) for p = 0..order as linear forms in q, q', r, r', r'', f, f', f''."""
+    n_fd = tmat.shape[1]
+    zero6, zerof = np.zeros(6), np.zeros(n_fd)
+    current = {
+        "q0": t.copy(),
+        "q1": zero6.copy(),
+        "r0": zerof.copy(),
+        "r1": zerof.copy(),
+        "r2": zerof.copy(),
+        "f0": zero6.copy(),
+        "f1": zero6.copy(),
+        "f2": zero6.copy(),
+    }
+    rows = [current]
+    for p in range(order):
+        if np.any(current["r2"]) or np.any(current["f2"]):
+            raise MethodError(
+                f"numerator order {order} is too high for the paper's form (at most 4); use method 'tf'"
+            )
+        b = current["q1"] @ minv  # q'' = M⁻¹(f − C0 q' − K0 q − T r)
+        nxt = {
+            "q0": -b @ k0,
+            "q1": current["q0"] - b @ c0,
+            "r0": -b @ tmat,
+            "r1": current["r0"].copy(),
+            "r2": current["r1"].copy(),
+            "f0": b.copy(),
+            "f1": current["f0"].copy(),
+            "f2": current["f1"].copy(),
+        }
+        del p
+        current = nxt
+        rows.append(current)
+    return rows
