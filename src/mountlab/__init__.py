@@ -24,6 +24,10 @@ _EXPORTS: dict[str, str] = {
     "frf": "mountlab.analysis._frf",
     "static": "mountlab.analysis._static",
     "real_modes": "mountlab.analysis._real",
+    "complex_modes": "mountlab.analysis._complex",
+    "ComplexModes": "mountlab.analysis._complex",
+    "extended_system": "mountlab.extended",
+    "ExtendedSystem": "mountlab.extended",
     "FrequencyResponse": "mountlab.analysis._frf",
     "RealModes": "mountlab.analysis._real",
     "StaticResponse": "mountlab.analysis._static",
@@ -64,6 +68,7 @@ def __dir__() -> list[str]:
 
 
 if TYPE_CHECKING:
+    from mountlab.analysis._complex import ComplexModes, complex_modes
     from mountlab.analysis._frf import FrequencyResponse, frf
     from mountlab.analysis._modes import modes
     from mountlab.analysis._real import RealModes, real_modes
@@ -77,6 +82,7 @@ if TYPE_CHECKING:
         NumericalError,
         UnrestrainedError,
     )
+    from mountlab.extended import ExtendedSystem, extended_system
     from mountlab.io.system_file import load, loads, schema
     from mountlab.model._rational import RationalStiffness
     from mountlab.model.body import Body

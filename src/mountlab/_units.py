@@ -84,7 +84,7 @@ def _parse_with_units(text: str, kind: str, example: str) -> float:
 
     ureg = _registry()
     try:
-        quantity = ureg.Quantity(text)
+        quantity: Any = ureg.Quantity(text)
     except pint.UndefinedUnitError as exc:
         raise QuantityError(
             f"unknown unit {exc.unit_names!s} in {text!r}; write a {kind} such as '{example}'"

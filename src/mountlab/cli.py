@@ -73,12 +73,25 @@ class Spacing(str, Enum):
 
 
 class ModesMethodChoice(str, Enum):
+    auto = "auto"
     real = "real"
+    mechanical = "mechanical"
+    tf = "tf"
+    tf_paper = "tf-paper"
+    III = "III"
+    II = "II"
+    II_paper = "II-paper"
 
 
 class FrfMethodChoice(str, Enum):
     direct = "direct"
-    I = "I"  # noqa: E741 - the paper's name of the method
+    mechanical = "mechanical"
+    tf = "tf"
+    tf_paper = "tf-paper"
+    I = "I"
+    II = "II"
+    II_paper = "II-paper"
+    III = "III"
 
 
 @app.command()
@@ -122,14 +135,24 @@ def schema_command() -> None:
 @_guard
 def modes(
     file: FileArg,
-    method: Annotated[ModesMethodChoice, typer.Option(help="Eigensolution method.")] = ModesMethodChoice.real,
+    method: Annotated[
+        ModesMethodChoice,
+        typer.Option(
+            help="real (undamped), mechanical (III), tf (II), tf-paper (II in the paper's form); "
+            "auto: the richest method every element supports."
+        ),
+    ] = ModesMethodChoice.auto,
+    adjoint: Annotated[
+        bool, typer.Option("--adjoint", help="Show KE fractions of the adjoint vectors.")
+    ] = False,
     reference_frequency: Annotated[
-        float, typer.Option("--reference-frequency", help="Frequency [Hz] at which mount stiffness is taken.")
+        float, typer.Option("--reference-frequency", help="Frequency [Hz] for mount stiffness (real modes).")
     ] = 0.0,
     json_out: JsonOpt = False,
 ) -> None:
-    """Natural frequencies, kinetic-energy fractions and TRA alignment of each mode."""
+    """Natural frequencies, damping ratios and kinetic-energy fractions of each mode."""
     from mountlab.analysis._modes import modes as modes_fn
+    from mountlab.analysis._real import RealModes
     from mountlab.errors import InputError
     from mountlab.io.system_file import load
 
@@ -144,22 +167,37 @@ def modes(
 
     from mountlab.model.system import DOF_NAMES
 
-    table = Table(title=f"{system.name or file}: {result.method} modes (mount stiffness at {reference_frequency:g} Hz)")
-    table.add_column("mode", justify="right")
-    table.add_column("f [Hz]", justify="right")
-    table.add_column("dominant")
+    if isinstance(result, RealModes):
+        title = f"{system.name or file}: real modes (mount stiffness at {reference_frequency:g} Hz)"
+        fractions = result.ke_fractions
+        kinds = ("body",) * len(result.dominant)
+    else:
+        which = "adjoint" if adjoint else "right"
+        title = f"{system.name or file}: complex modes, method {result.method}, KE from {which} vectors"
+        fractions = result.ke_fractions_adjoint if adjoint else result.ke_fractions
+        kinds = result.kinds
+    table = Table(title=title)
+    for header in ("mode", "f [Hz]", "zeta [%]", "kind", "dominant"):
+        table.add_column(header, justify="left" if header in ("kind", "dominant") else "right")
     for name in DOF_NAMES:
         table.add_column(f"KE {name} %", justify="right")
-    table.add_column("TRA align", justify="right")
     for r, f in enumerate(result.natural_frequencies_hz):
         table.add_row(
             str(r + 1),
             f"{f:.3f}",
+            f"{100 * result.damping_ratios[r]:.2f}",
+            kinds[r],
             result.dominant[r],
-            *(f"{100 * v:.1f}" for v in result.ke_fractions[r]),
-            f"{result.tra_alignment[r]:.3f}",
+            *(f"{100 * v:.1f}" for v in fractions[r]),
         )
-    _console().print(table)
+    console = _console()
+    console.print(table)
+    if not isinstance(result, RealModes):
+        console.print(
+            f"residuals: right {result.residual_right:.1e}, adjoint {result.residual_left:.1e}, "
+            f"biorthonormality {result.biorthonormality:.1e}",
+            markup=False,
+        )
 
 
 @app.command()
@@ -209,7 +247,7 @@ def frf(
     plot: Annotated[Path | None, typer.Option("--plot", help="Write a plot (PNG, PDF, SVG).")] = None,
     json_out: JsonOpt = False,
 ) -> None:
-    """Frequency response of the CG to the file's excitation (Method I, direct inversion)."""
+    """Frequency response of the CG to the file's excitation (direct inversion or modal superposition)."""
     from mountlab.analysis._frf import frequency_grid
     from mountlab.analysis._frf import frf as frf_fn
     from mountlab.io.system_file import load
@@ -227,12 +265,15 @@ def frf(
         from mountlab.plotting import plot_frf, save_figure
 
         axes = plot_frf(result)
-        figure = axes[0].get_figure()
+        figure = axes[0].get_figure(root=True)
+        assert figure is not None
         figure.suptitle(f"{system.name or file}: response to the file's excitation")
         save_figure(figure, plot)
     if json_out:
         data = result.to_dict()
-        _emit_json({"method": data["method"], "frequency_hz": data["frequency_hz"], "response": data["response"]})
+        _emit_json(
+            {"method": data["method"], "frequency_hz": data["frequency_hz"], "response": data["response"]}
+        )
         return
     import numpy as np
 
@@ -243,7 +284,9 @@ def frf(
         f"{name}: {result.f_hz[int(np.argmax(np.abs(result.response[:, i])))]:.2f} Hz"
         for i, name in enumerate(DOF_NAMES)
     ]
-    console.print(f"{len(result.f_hz)} frequencies {f_hz[0]:g}-{f_hz[-1]:g} Hz, method {result.method}", markup=False)
+    console.print(
+        f"{len(result.f_hz)} frequencies {f_hz[0]:g}-{f_hz[-1]:g} Hz, method {result.method}", markup=False
+    )
     console.print("peak of |response| per dof: " + ", ".join(peaks), markup=False)
     for target in (csv, plot):
         if target is not None:

@@ -332,7 +332,7 @@ def _paper(system: System) -> ExtendedSystem:
     m_body = mass + m_extra
     n_fd = len(coords)
     n = 6 + n_fd
-    minv = np.linalg.inv(m_body)
+    minv = np.asarray(np.linalg.inv(m_body), dtype=float)
     tmat = np.column_stack([t for t, *_ in coords]) if coords else np.zeros((6, 0))
     kappa = np.array([kap for *_, kap, _ in coords])
     # Body equation: M q'' + C0 q' + K0 q + T r = f  =>  q'' = M⁻¹ (f − C0 q' − K0 q − T r).

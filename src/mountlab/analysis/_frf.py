@@ -10,16 +10,17 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from mountlab.assembly import axis_matrix, dynamic_stiffness_matrix, element_stiffnesses, mass_matrix
-from mountlab.errors import InputError
+from mountlab.errors import InputError, MethodError
 from mountlab.model.body import skew_L
 from mountlab.model.system import DOF_NAMES, System
 
-__all__ = ["FrequencyResponse", "check_frequency_grid", "frf", "frequency_grid"]
+__all__ = ["FRF_METHODS", "FrequencyResponse", "check_frequency_grid", "frequency_grid", "frf"]
 
 FloatArray = NDArray[np.float64]
 ComplexArray = NDArray[np.complex128]
 
-FrfMethod = Literal["direct", "I"]
+FrfMethod = Literal["direct", "mechanical", "tf", "tf-paper", "I", "II", "II-paper", "III"]
+FRF_METHODS: tuple[str, ...] = ("direct", "mechanical", "tf", "tf-paper")
 
 
 @dataclass(frozen=True, eq=False)
@@ -159,13 +160,21 @@ def frf(
     system : System
     f_hz : array_like, shape (n,) [Hz]
         Strictly increasing, non-negative.
-    method : {"direct", "I"}
-        Method I: q(ω) = [−ω²M + K(ω) + jωC(ω)]⁻¹ f with every element's K(jω) (Eq. 1).
+    method : {"direct", "mechanical", "tf", "tf-paper"} or an alias ("I", "III", "II", "II-paper")
+        ``"direct"`` (Method I): q(ω) = [−ω²M + K(ω) + jωC(ω)]⁻¹ f with every element's K(jω) (Eq. 1).
+        The others: modal superposition p = U (jωI − Λ)⁻¹ Vᵀ G of the extended system's complex modes
+        (Eq. 33 as corrected in paper notes item 10). Mount forces are K_j(jω) times the element
+        deflection in every method (exact in steady state).
     points : mapping of name to position, shape (3,) [m] relative to the CG, optional
         Body points whose displacement is reported.
     """
-    if method not in ("direct", "I"):
-        raise InputError(f"unknown frequency-response method {method!r}; use 'direct' (alias 'I')")
+    from mountlab.extended import METHOD_ALIASES
+
+    name = METHOD_ALIASES.get(method, method)
+    if name not in FRF_METHODS:
+        raise MethodError(
+            f"unknown frequency-response method {method!r}; use one of {', '.join(FRF_METHODS)}"
+        )
     f = check_frequency_grid(f_hz)
     force = system.excitation.generalized
     if not np.any(force):
@@ -173,14 +182,21 @@ def frf(
             "the system has no excitation; add 'excitation: {torque: [1 N*m, 0 N*m, 0 N*m]}' (or a force)"
         )
     omega = 2.0 * np.pi * f
-    kj = element_stiffnesses(system, omega)
-    dyn = dynamic_stiffness_matrix(system, omega, element_k=kj)
-    dyn -= (omega**2)[:, None, None] * mass_matrix(system)[None, :, :]
-    rhs = np.broadcast_to(force.astype(complex)[None, :, None], (omega.size, 6, 1))
-    q = np.linalg.solve(dyn, rhs)[..., 0]
+    if name == "direct":
+        kj = element_stiffnesses(system, omega)
+        dyn = dynamic_stiffness_matrix(system, omega, element_k=kj)
+        dyn -= (omega**2)[:, None, None] * mass_matrix(system)[None, :, :]
+        rhs = np.broadcast_to(force.astype(complex)[None, :, None], (omega.size, 6, 1))
+        q = np.asarray(np.linalg.solve(dyn, rhs)[..., 0], dtype=complex)
+    else:
+        from mountlab.analysis._complex import eigensolution, modal_response
+        from mountlab.extended import extended_system
+
+        q, _ = modal_response(eigensolution(extended_system(system, name)), omega, force)
+        kj = element_stiffnesses(system, omega)
     names, point_disp, mount_force = assemble_outputs(system, omega, q, kj, points)
     return FrequencyResponse(
-        method="direct",
+        method=name,
         f_hz=f,
         response=q,
         point_names=names,

@@ -66,7 +66,10 @@ class RealModes:
                     "frequency_hz": float(f),
                     "damping_ratio": 0.0,
                     "ke_fraction": dof_dict(self.ke_fractions[r]),
+                    # Real modes are self-adjoint: the adjoint fractions are the right ones.
+                    "ke_fraction_adjoint": dof_dict(self.ke_fractions[r]),
                     "dominant": self.dominant[r],
+                    "kind": "body",
                     "tra_alignment": float(self.tra_alignment[r]),
                     "shape": dof_dict(self.mode_shapes[:, r]),
                 }

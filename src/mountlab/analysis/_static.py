@@ -71,7 +71,7 @@ def static(system: System) -> StaticResponse:
             "the system has no excitation; add 'excitation: {torque: [1 N*m, 0 N*m, 0 N*m]}' (or a force)",
         )
     k = stiffness_matrix(system, 0.0)
-    q = np.linalg.solve(k, f)
+    q = np.asarray(np.linalg.solve(k, f), dtype=float)
     emap = axis_matrix(system)
     deflection = emap.vectors @ q
     kj = element_stiffnesses(system, np.array([0.0]))[0].real

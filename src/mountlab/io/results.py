@@ -10,7 +10,6 @@ import tempfile
 from collections.abc import Callable, Iterator
 from pathlib import Path
 
-
 from mountlab.analysis._frf import FrequencyResponse
 from mountlab.errors import InputError, SourceLocation
 from mountlab.model.system import DOF_NAMES
@@ -59,7 +58,7 @@ def frf_csv_text(result: FrequencyResponse) -> str:
     return buffer.getvalue()
 
 
-def write_frf_csv(result: FrequencyResponse, path: str | Path, writer: Callable[[str | Path, str], None] = write_atomic) -> None:
+def write_frf_csv(
+    result: FrequencyResponse, path: str | Path, writer: Callable[[str | Path, str], None] = write_atomic
+) -> None:
     writer(path, frf_csv_text(result))
-
-

@@ -108,7 +108,9 @@ def _parse(text: str, fmt: str, file: str | None) -> Any:
             return tomllib.loads(text)
         except tomllib.TOMLDecodeError as exc:
             line = getattr(exc, "lineno", None)
-            raise InputError(f"not valid TOML: {exc.args[0] if exc.args else exc}", SourceLocation(file, line)) from None
+            raise InputError(
+                f"not valid TOML: {exc.args[0] if exc.args else exc}", SourceLocation(file, line)
+            ) from None
     from ruamel.yaml import YAML
     from ruamel.yaml.constructor import DuplicateKeyError
     from ruamel.yaml.error import MarkedYAMLError, YAMLError
@@ -129,7 +131,9 @@ def _parse(text: str, fmt: str, file: str | None) -> Any:
     except MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         problem = exc.problem or "syntax error"
-        raise InputError(f"not valid YAML: {problem}", SourceLocation(file, mark.line + 1 if mark else None)) from None
+        raise InputError(
+            f"not valid YAML: {problem}", SourceLocation(file, mark.line + 1 if mark else None)
+        ) from None
     except YAMLError as exc:
         raise InputError(f"not valid YAML: {exc}", SourceLocation(file)) from None
 
@@ -212,7 +216,7 @@ def _message(error: Any, loc: tuple[Any, ...]) -> str:
     kind = error["type"]
     if kind == "extra_forbidden":
         key = str(loc[-1])
-        allowed = sorted(_model_at(loc[:-1]).model_fields)
+        allowed = sorted(getattr(_model_at(loc[:-1]), "model_fields", {}))
         close = difflib.get_close_matches(key, allowed, n=1)
         hint = f"did you mean {close[0]!r}? " if close else ""
         return f"unknown key {key!r}; {hint}allowed here: {', '.join(allowed)}"
@@ -234,7 +238,7 @@ def _model_at(loc: tuple[Any, ...]) -> type:
         if item in _TAGS and item not in getattr(model, "model_fields", {}):
             model = _TAGS[item]
             continue
-        field = model.model_fields.get(item)  # type: ignore[attr-defined]
+        field = getattr(model, "model_fields", {}).get(item)
         if field is None:
             return model
         inner = _inner_model(field.annotation)
@@ -272,7 +276,8 @@ class _Builder:
 
     def inertia(self, spec: InertiaSpec) -> np.ndarray:
         tensor = np.array(
-            [[spec.xx, spec.xy, spec.xz], [spec.xy, spec.yy, spec.yz], [spec.xz, spec.yz, spec.zz]], dtype=float
+            [[spec.xx, spec.xy, spec.xz], [spec.xy, spec.yy, spec.yz], [spec.xz, spec.yz, spec.zz]],
+            dtype=float,
         )
         principal = np.linalg.eigvalsh(tensor)
         if not principal[0] > 0:
@@ -302,7 +307,9 @@ class _Builder:
 
     def mounts(self, specs: list[MountSpec], cg: np.ndarray) -> tuple[Mount, ...]:
         if not specs:
-            raise self.error("no mounts; a mounting system needs at least one mount (usually 3 or 4)", "mounts")
+            raise self.error(
+                "no mounts; a mounting system needs at least one mount (usually 3 or 4)", "mounts"
+            )
         seen: dict[str, int] = {}
         mounts = []
         for i, spec in enumerate(specs):
@@ -390,11 +397,15 @@ class _Builder:
             if not path.is_absolute():
                 path = self.base_dir / path
             if not path.exists():
-                raise self.error(f"table file {data.file!r} not found (looked for {path})", *at, "table", "file")
+                raise self.error(
+                    f"table file {data.file!r} not found (looked for {path})", *at, "table", "file"
+                )
             columns = read_table_csv(path, shown=str(path))
-            return Table(columns.f_hz, columns.k, columns.c, extrapolate=data.extrapolate, source=columns.path)
+            return Table(
+                columns.f_hz, columns.k, columns.c, extrapolate=data.extrapolate, source=columns.path
+            )
         assert data.f is not None and data.k is not None and data.c is not None
-        f, k, c = np.array(data.f), np.array(data.k), np.array(data.c)
+        f, k, c = (np.array(v, dtype=float) for v in (data.f, data.k, data.c))
         if not (f.size == k.size == c.size):
             raise self.error(
                 f"f, k and c have {f.size}, {k.size} and {c.size} entries; give one k and one c per frequency",

@@ -56,9 +56,13 @@ def read_table_csv(path: Path, shown: str | None = None) -> TableColumns:
         text = path.read_text(encoding="utf-8-sig")
     except OSError as exc:
         raise InputError(f"cannot read the table file: {exc.strerror}", SourceLocation(file=name)) from None
-    rows = [(i + 1, row) for i, row in enumerate(csv.reader(text.splitlines())) if any(c.strip() for c in row)]
+    rows = [
+        (i + 1, row) for i, row in enumerate(csv.reader(text.splitlines())) if any(c.strip() for c in row)
+    ]
     if not rows:
-        raise InputError("the table file is empty; write a header 'f,k,c' and data rows", SourceLocation(name))
+        raise InputError(
+            "the table file is empty; write a header 'f,k,c' and data rows", SourceLocation(name)
+        )
     header_line, header = rows[0]
     columns: dict[str, int] = {}
     units: dict[str, str] = {}
@@ -79,7 +83,7 @@ def read_table_csv(path: Path, shown: str | None = None) -> TableColumns:
         )
     data = rows[1:]
     if data and all(_float(data[0][1][columns[k]]) is None for k in columns if columns[k] < len(data[0][1])):
-        unit_line, unit_row = data[0]
+        _, unit_row = data[0]
         for key, index in columns.items():
             if index < len(unit_row) and unit_row[index].strip():
                 units[key] = unit_row[index].strip()

@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 __all__ = ["RationalStiffness"]
 
@@ -79,6 +79,6 @@ class RationalStiffness:
             return np.zeros(0, dtype=complex)
         return np.roots(self.den).astype(complex)
 
-    def __call__(self, s: ComplexArray | complex) -> ComplexArray:
+    def __call__(self, s: ArrayLike) -> ComplexArray:
         s_arr = np.asarray(s, dtype=complex)
         return np.asarray(np.polyval(self.num, s_arr) / np.polyval(self.den, s_arr), dtype=complex)

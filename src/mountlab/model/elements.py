@@ -291,7 +291,8 @@ def check_table(f: FloatArray, k: FloatArray, c: FloatArray) -> None:
         i = int(steps[0]) + 1
         what = "duplicates" if f[i] == f[i - 1] else "is below"
         raise TableRowError(
-            i, f"frequency {f[i]:.6g} Hz {what} the previous row's {f[i - 1]:.6g} Hz; frequencies must increase"
+            i,
+            f"frequency {f[i]:.6g} Hz {what} the previous row's {f[i - 1]:.6g} Hz; frequencies must increase",
         )
     bad = np.flatnonzero(k <= 0)
     if bad.size:
@@ -412,7 +413,7 @@ class Hydraulic:
         den = np.array([self.m_M, self.c_M, self.k_M])
         outer = np.polymul([self.c_r, self.k_r + self.k_M], den)
         num = np.polysub(outer, [self.k_M**2])
-        return RationalStiffness(num, den)
+        return RationalStiffness(np.asarray(num, dtype=float), den)
 
     def mechanical_model(self) -> MechanicalModel:
         return MechanicalModel(

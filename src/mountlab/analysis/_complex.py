@@ -1,0 +1,331 @@
+"""Complex modes of the extended systems (Methods II and III): right and adjoint eigenproblems.
+
+λ A U + B U = 0 and λ Aᵀ V + Bᵀ V = 0 (Eq. 31), biorthonormalised so that Vᵀ A U = I and
+Vᵀ B U = −Λ (paper notes item 8), also within clusters of repeated or nearly repeated eigenvalues,
+where LAPACK's vectors are not biorthogonal.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.linalg import eig, lu_factor, lu_solve
+
+from mountlab.analysis._common import dof_dict
+from mountlab.errors import NumericalError
+from mountlab.extended import ExtendedSystem, extended_system
+from mountlab.model.system import DOF_NAMES, System
+
+__all__ = [
+    "CLUSTER_TOLERANCE",
+    "DEFECTIVE_CONDITION",
+    "MOUNT_MODE_PARTICIPATION",
+    "REAL_EIGENVALUE_TOLERANCE",
+    "ComplexModes",
+    "Eigensolution",
+    "complex_modes",
+    "eigensolution",
+]
+
+FloatArray = NDArray[np.float64]
+ComplexArray = NDArray[np.complex128]
+
+# Eigenvalues closer than this (relative to max |λ|) form a cluster and are re-biorthogonalised together.
+CLUSTER_TOLERANCE = 1e-6
+# A cluster whose Vᵀ A U block has a condition number above this is treated as defective.
+DEFECTIVE_CONDITION = 1e10
+# |Im λ| below this fraction of |λ| makes an eigenvalue real (an overdamped mode).
+REAL_EIGENVALUE_TOLERANCE = 1e-9
+# A mode whose body-mass participation 2|λ² vᵀMu| is below this is labelled a mount mode.
+MOUNT_MODE_PARTICIPATION = 0.5
+
+
+@dataclass(frozen=True, eq=False)
+class Eigensolution:
+    """All 2n eigenpairs of the pencil, biorthonormal: Vᵀ A U = I, Vᵀ B U = −Λ.
+
+    Attributes
+    ----------
+    extended : ExtendedSystem
+    eigenvalues : ndarray, shape (n_s,) complex [rad/s]
+    right, left : ndarray, shape (n_s, n_s) complex
+        Columns U_r and V_r (scaled state coordinates).
+    residual_right, residual_left : float
+        max_r ‖(λ_r A + B) U_r‖ / ((|λ_r| ‖A‖ + ‖B‖) ‖U_r‖), likewise for V with Aᵀ, Bᵀ.
+    biorthonormality : float
+        max |Vᵀ A U − I|_rs / (‖A‖ ‖V_r‖ ‖U_s‖) (LAPACK-style scaling).
+    biorthonormality_b : float
+        max |Vᵀ B U + Λ|_rs / (‖B‖ ‖V_r‖ ‖U_s‖).
+    """
+
+    extended: ExtendedSystem
+    eigenvalues: ComplexArray
+    right: ComplexArray
+    left: ComplexArray
+    residual_right: float
+    residual_left: float
+    biorthonormality: float
+    biorthonormality_b: float
+
+
+def _clusters(values: ComplexArray, tol: float) -> list[NDArray[np.int_]]:
+    scale = max(float(np.max(np.abs(values))), 1e-300)
+    remaining = list(np.argsort(values.imag * 0 + np.abs(values)))
+    groups: list[NDArray[np.int_]] = []
+    assigned = np.zeros(values.size, dtype=bool)
+    for i in remaining:
+        if assigned[i]:
+            continue
+        close = np.flatnonzero((np.abs(values - values[i]) <= tol * scale) & ~assigned)
+        # Grow transitively so that chains of close eigenvalues land in one cluster.
+        while True:
+            grown = np.flatnonzero(
+                (np.min(np.abs(values[:, None] - values[None, close]), axis=1) <= tol * scale) & ~assigned
+            )
+            if grown.size == close.size:
+                break
+            close = grown
+        assigned[close] = True
+        groups.append(close)
+    return groups
+
+
+def eigensolution(ext: ExtendedSystem, cluster_tolerance: float = CLUSTER_TOLERANCE) -> Eigensolution:
+    """Solve the right and adjoint problems of ``ext`` and biorthonormalise.
+
+    Raises
+    ------
+    NumericalError
+        Singular pencil (infinite or undefined eigenvalues) or defective eigenvalue cluster.
+    """
+    a, b = ext.A, ext.B
+    if np.linalg.cond(a) > 1.0 / np.finfo(float).eps:
+        raise NumericalError(
+            "the extended system's A matrix is singular (massless internal coordinate or singular "
+            "stiffness): the pencil has infinite eigenvalues and modal analysis is not possible"
+        )
+    values, vl, vr = eig(-b, a, left=True, right=True)
+    if not np.all(np.isfinite(values)):
+        raise NumericalError("the pencil (A, B) is singular: some eigenvalues are infinite or undefined")
+    u = vr / np.linalg.norm(vr, axis=0)
+    v = np.conj(vl)  # λ Aᵀ V + Bᵀ V = 0 for V = conj(vl)
+    for group in _clusters(values, cluster_tolerance):
+        s = v[:, group].T @ a @ u[:, group]
+        if np.linalg.cond(s) > DEFECTIVE_CONDITION:
+            raise NumericalError(
+                f"eigenvalue {values[group[0]]:.6g} rad/s is defective (or nearly so): its right and left "
+                "eigenvectors are nearly orthogonal with respect to A, so no modal expansion exists"
+            )
+        v[:, group] = v[:, group] @ np.linalg.inv(s).T
+    norm_a = np.linalg.norm(a, 2)
+    norm_b = np.linalg.norm(b, 2)
+    nu = np.linalg.norm(u, axis=0)
+    nv = np.linalg.norm(v, axis=0)
+    res_r = np.linalg.norm(a @ u * values + b @ u, axis=0) / ((np.abs(values) * norm_a + norm_b) * nu)
+    res_l = np.linalg.norm(a.T @ v * values + b.T @ v, axis=0) / ((np.abs(values) * norm_a + norm_b) * nv)
+    scale = np.outer(nv, nu)
+    bio = np.abs(v.T @ a @ u - np.eye(values.size)) / (norm_a * scale)
+    bio_b = np.abs(v.T @ b @ u + np.diag(values)) / (norm_b * scale)
+    return Eigensolution(
+        extended=ext,
+        eigenvalues=values.astype(complex),
+        right=u.astype(complex),
+        left=v.astype(complex),
+        residual_right=float(np.max(res_r)),
+        residual_left=float(np.max(res_l)),
+        biorthonormality=float(np.max(bio)),
+        biorthonormality_b=float(np.max(bio_b)),
+    )
+
+
+@dataclass(frozen=True, eq=False)
+class ComplexModes:
+    """Complex modes of a system with frequency-dependent mounts, one per conjugate pair or real eigenvalue.
+
+    Attributes
+    ----------
+    method : str
+        ``"mechanical"`` (Method III), ``"tf"`` or ``"tf-paper"`` (Method II).
+    eigenvalues : ndarray, shape (n,) complex [rad/s]
+        λ_r with Im λ_r > 0 (or real), sorted by |λ|.
+    natural_frequencies_hz : ndarray, shape (n,) [Hz]
+        |λ_r| / 2π (paper notes item 6).
+    damping_ratios : ndarray, shape (n,)
+        −Re λ_r / |λ_r|.
+    mode_shapes : ndarray, shape (6, n) complex
+        Body part u of the right eigenvector U = [λu; u], scaled so its largest component is 1.
+    internal_shapes : ndarray, shape (n_internal, n) complex
+        Internal coordinates on the same scale, physical units ([m] for x_M, [N] for forces).
+    internal_labels : tuple of str
+    adjoint_shapes : ndarray, shape (6, n) complex
+        Body part v of the adjoint eigenvector, largest component 1.
+    ke_fractions, ke_fractions_adjoint : ndarray, shape (n, 6)
+        ξ_ri = M_ii |u_i|² / Σ_k M_kk |u_k|² over the body dofs (paper notes item 7), from u and from v.
+    dominant : tuple of str
+        Dof with the largest right-vector fraction.
+    body_participation : ndarray, shape (n,)
+        2 |λ² vᵀ M u| with Vᵀ A U = 1: the sensitivity −2 (dλ/λ)/(dm/m) of the eigenvalue to a scaling of
+        the body inertia; 1 for an undamped body mode, near 0 for a mode of the mounts' internal dynamics.
+    kinds : tuple of str
+        ``"body"``, ``"mount"`` (participation below ``MOUNT_MODE_PARTICIPATION``) or ``"overdamped"``.
+    residual_right, residual_left, biorthonormality, biorthonormality_b : float
+        See :class:`Eigensolution`.
+    """
+
+    method: str
+    eigenvalues: ComplexArray
+    natural_frequencies_hz: FloatArray
+    damping_ratios: FloatArray
+    mode_shapes: ComplexArray
+    internal_shapes: ComplexArray
+    internal_labels: tuple[str, ...]
+    adjoint_shapes: ComplexArray
+    ke_fractions: FloatArray
+    ke_fractions_adjoint: FloatArray
+    dominant: tuple[str, ...]
+    body_participation: FloatArray
+    kinds: tuple[str, ...]
+    residual_right: float
+    residual_left: float
+    biorthonormality: float
+    biorthonormality_b: float
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "method": self.method,
+            "modes": [
+                {
+                    "frequency_hz": float(self.natural_frequencies_hz[r]),
+                    "damping_ratio": float(self.damping_ratios[r]),
+                    "eigenvalue": {
+                        "re": float(self.eigenvalues[r].real),
+                        "im": float(self.eigenvalues[r].imag),
+                    },
+                    "ke_fraction": dof_dict(self.ke_fractions[r]),
+                    "ke_fraction_adjoint": dof_dict(self.ke_fractions_adjoint[r]),
+                    "dominant": self.dominant[r],
+                    "kind": self.kinds[r],
+                    "body_participation": float(self.body_participation[r]),
+                }
+                for r in range(self.eigenvalues.size)
+            ],
+            "residuals": {
+                "right": self.residual_right,
+                "left": self.residual_left,
+                "biorthonormality": self.biorthonormality,
+                "biorthonormality_b": self.biorthonormality_b,
+            },
+        }
+
+
+def _fractions(mass_diag: FloatArray, shapes: ComplexArray) -> FloatArray:
+    energy = mass_diag[:, None] * np.abs(shapes) ** 2
+    return np.asarray((energy / energy.sum(axis=0, keepdims=True)).T, dtype=float)
+
+
+def _unit_largest(shapes: ComplexArray, rows: NDArray[np.int_] | None = None) -> ComplexArray:
+    ref = shapes if rows is None else shapes[rows]
+    idx = np.argmax(np.abs(ref), axis=0)
+    pivot = ref[idx, np.arange(ref.shape[1])]
+    return np.asarray(shapes / pivot, dtype=complex)
+
+
+def _participation(sol: Eigensolution, mass: FloatArray) -> FloatArray:
+    """2|λ² vᵀ M u|: body-inertia sensitivity of each eigenvalue (needs M only in the body block of A)."""
+    rows = sol.extended.body_rows
+    lam = sol.eigenvalues
+    u = sol.right[rows]
+    v = sol.left[rows]
+    return np.asarray(2.0 * np.abs(lam**2 * np.einsum("ir,ij,jr->r", v, mass, u)), dtype=float)
+
+
+def complex_modes(system: System, method: str = "mechanical") -> ComplexModes:
+    """Complex eigensolution of the extended system of ``method`` (Method III or II)."""
+    ext = extended_system(system, method)
+    sol = eigensolution(ext)
+    mass = ext.mass[:6, :6]
+    lam = sol.eigenvalues
+    real = np.abs(lam.imag) <= REAL_EIGENVALUE_TOLERANCE * np.abs(lam)
+    keep = np.flatnonzero(real | (lam.imag > 0))
+    keep = keep[np.argsort(np.abs(lam[keep]), kind="stable")]
+    if ext.method == "tf-paper":
+        # M also enters the r rows through M⁻¹; the eigenvalues and right vectors equal the remainder
+        # form's, so take the participation from there (paper notes item 20).
+        ref = eigensolution(extended_system(system, "tf"))
+        part_all = _participation(ref, mass)
+        match = np.array([int(np.argmin(np.abs(ref.eigenvalues - value))) for value in lam])
+        participation = part_all[match][keep]
+    else:
+        participation = _participation(sol, mass)[keep]
+    rows = ext.body_rows
+    u = sol.right[:, keep]
+    v = sol.left[:, keep]
+    body = _unit_largest(u[rows])
+    scale_u = u[rows][np.argmax(np.abs(u[rows]), axis=0), np.arange(keep.size)]
+    internal = u[ext.internal_rows] / scale_u
+    n2 = ext.n_second_order - 6
+    internal[:n2] *= ext.internal_scale[:n2, None]
+    adjoint = _unit_largest(v[rows])
+    mass_diag = np.diag(mass)
+    fractions = _fractions(mass_diag, u[rows])
+    fractions_adj = _fractions(mass_diag, v[rows])
+    values = lam[keep]
+    kinds = tuple(
+        "overdamped" if real[i] else ("mount" if p < MOUNT_MODE_PARTICIPATION else "body")
+        for i, p in zip(keep, participation, strict=True)
+    )
+    return ComplexModes(
+        method=ext.method,
+        eigenvalues=values,
+        natural_frequencies_hz=np.abs(values) / (2.0 * np.pi),
+        damping_ratios=-values.real / np.abs(values),
+        mode_shapes=body,
+        internal_shapes=internal,
+        internal_labels=ext.internal_labels,
+        adjoint_shapes=adjoint,
+        ke_fractions=fractions,
+        ke_fractions_adjoint=fractions_adj,
+        dominant=tuple(DOF_NAMES[int(i)] for i in np.argmax(fractions, axis=1)),
+        body_participation=participation,
+        kinds=kinds,
+        residual_right=sol.residual_right,
+        residual_left=sol.residual_left,
+        biorthonormality=sol.biorthonormality,
+        biorthonormality_b=sol.biorthonormality_b,
+    )
+
+
+def modal_response(
+    sol: Eigensolution, omega: FloatArray, force: FloatArray
+) -> tuple[ComplexArray, ComplexArray]:
+    """p(ω) = U (jωI − Λ)⁻¹ Vᵀ G(ω) (Eq. 33, paper notes item 10) for a load f e^{jωt}.
+
+    Returns the body response q (n_omega, 6) and the internal coordinates (n_omega, n_internal),
+    the latter in physical units.
+    """
+    ext = sol.extended
+    s = 1j * np.asarray(omega, dtype=float)
+    resolvent = 1.0 / (s[:, None] - sol.eigenvalues[None, :])  # (F, n_s)
+    weights = np.zeros((s.size, sol.eigenvalues.size), dtype=complex)
+    for order, g in enumerate(ext.forcing):
+        projected = sol.left.T @ (g @ force)  # (n_s,)
+        weights += (s[:, None] ** order) * projected[None, :]
+    modal = resolvent * weights
+    q = modal @ sol.right[ext.body_rows].T
+    internal = modal @ sol.right[ext.internal_rows].T
+    n2 = ext.n_second_order - 6
+    internal[:, :n2] *= ext.internal_scale[None, :n2]
+    return q, internal
+
+
+def direct_state_response(ext: ExtendedSystem, omega: FloatArray, force: FloatArray) -> ComplexArray:
+    """(jωA + B)⁻¹ G(ω) by LU per frequency: an independent check of :func:`modal_response`."""
+    out = np.zeros((len(omega), 6), dtype=complex)
+    for i, w in enumerate(np.asarray(omega, dtype=float)):
+        g = sum(((1j * w) ** p) * (gi @ force) for p, gi in enumerate(ext.forcing))
+        lu = lu_factor(1j * w * ext.A + ext.B)
+        out[i] = lu_solve(lu, g)[ext.body_rows]
+    return out
