@@ -10,8 +10,8 @@ With Tᵢ = [I, Lᵢ] (paper notes, item 2) and K = Σ Tᵢᵀ diag(k_x, k_y, k_
 * translational block Σ diag(k) = 4 diag(k_x, k_y, k_z);
 * coupling block diag(k) Σ Lᵢ = 0, because Σ rᵢ = 0;
 * rotational block Σ Lᵢᵀ diag(k) Lᵢ. With r_z = 0, Lᵢ = [[0, 0, −r_y], [0, 0, r_x], [r_y, −r_x, 0]] and the
-  entries are (θx, θx) = k_z r_y², (θy, θy) = k_z r_x², (θz, θz) = k_x r_y² + k_y r_x², (θx, θy) = −k_z r_x r_y
-  (which cancels over the four sign combinations), the rest zero.
+  entries are (θx, θx) = k_z r_y², (θy, θy) = k_z r_x², (θz, θz) = k_x r_y² + k_y r_x²,
+  (θx, θy) = −k_z r_x r_y (which cancels over the four sign combinations), the rest zero.
 
 So K = diag(4k_x, 4k_y, 4k_z, 4k_z b², 4k_z a², 4(k_x b² + k_y a²)), and with a diagonal inertia tensor every
 dof is its own 1-dof oscillator: ω = √(K_ii / M_ii). The same holds for K(jω) of any element law, since it
@@ -43,8 +43,6 @@ INERTIA = np.diag([2.0, 3.0, 4.0])  # kg m^2
 A, B = 0.3, 0.2  # m, mount half-spacings along x and y
 KX, KY, KZ = 1.0e5, 2.0e5, 4.0e5  # N/m, per mount, along u = x, v = y, w = z
 CX, CY, CZ = 40.0, 60.0, 90.0  # N s/m
-
-ElementFactory = Callable[[str], object]
 
 
 def symmetric_system(
@@ -81,14 +79,14 @@ F_HZ = np.linspace(0.5, 60.0, 400)  # spans every natural frequency (10-35 Hz) a
 def test_decoupled_natural_frequencies() -> None:
     omega = np.sqrt(K_DIAG / M_DIAG)
     expected = np.sort(omega) / (2 * np.pi)
-    result = mountlab.modes(symmetric_system(kelvin_voigt))
+    result = mountlab.modes(symmetric_system(kelvin_voigt), method="real")
     # rtol 1e-12: a symmetric-definite eigenproblem of a diagonal pencil; LAPACK is accurate to a few ulp.
     np.testing.assert_allclose(result.natural_frequencies_hz, expected, rtol=1e-12)
 
 
 def test_decoupled_ke_fractions_and_dominant_dof() -> None:
     order = np.argsort(np.sqrt(K_DIAG / M_DIAG))
-    result = mountlab.modes(symmetric_system(kelvin_voigt))
+    result = mountlab.modes(symmetric_system(kelvin_voigt), method="real")
     assert result.dominant == tuple(DOFS[i] for i in order)
     # Each mode is a single dof, so its KE fraction is exactly 1 there and 0 elsewhere; 1e-12 absorbs the
     # rounding of eigenvectors of a diagonal pencil (off-diagonal components are O(eps)).
@@ -97,7 +95,7 @@ def test_decoupled_ke_fractions_and_dominant_dof() -> None:
 
 def test_mode_shapes_are_mass_normalised_unit_vectors() -> None:
     order = np.argsort(np.sqrt(K_DIAG / M_DIAG))
-    result = mountlab.modes(symmetric_system(kelvin_voigt))
+    result = mountlab.modes(symmetric_system(kelvin_voigt), method="real")
     # Mode r of a diagonal pencil is e_i / √M_ii (φᵀMφ = 1, largest component positive).
     expected = np.eye(6)[:, order] / np.sqrt(M_DIAG[order])
     np.testing.assert_allclose(result.mode_shapes, expected, atol=1e-12)
@@ -110,7 +108,7 @@ def test_isotropic_mounts_do_not_care_about_orientation() -> None:
     system = symmetric_system(lambda axis: KelvinVoigt(k), rotation=lambda i: rotation_xyz(angles[i]))
     k_diag = np.array([4 * k, 4 * k, 4 * k, 4 * k * B**2, 4 * k * A**2, 4 * k * (A**2 + B**2)])
     expected = np.sort(np.sqrt(k_diag / M_DIAG)) / (2 * np.pi)
-    result = mountlab.modes(system)
+    result = mountlab.modes(system, method="real")
     # rtol 1e-12: as above; the rotations only add O(eps) rounding to K.
     np.testing.assert_allclose(result.natural_frequencies_hz, expected, rtol=1e-12)
 

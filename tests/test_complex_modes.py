@@ -16,8 +16,17 @@ import mountlab
 from mountlab.analysis._complex import direct_state_response, eigensolution, modal_response
 from mountlab.errors import MethodError
 from mountlab.extended import extended_system, methods_supported
-from mountlab.model import Body, Excitation, Hydraulic, KelvinVoigt, Mount, System, Table, TransferFunction
-from mountlab.model import rotation_xyz
+from mountlab.model import (
+    Body,
+    Excitation,
+    Hydraulic,
+    KelvinVoigt,
+    Mount,
+    System,
+    Table,
+    TransferFunction,
+    rotation_xyz,
+)
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 EXTENDED = ("mechanical", "tf", "tf-paper")
@@ -78,7 +87,14 @@ def test_paper_form_needs_sigma_fd() -> None:
 
 # Table 3(a), first column: rubber system with c = 300 N s/m on the compressive axis of mount 1
 # (paper notes item 17). (dominant, ω_r [Hz], ζ [%]) as printed.
-TABLE_3A = [("x", 10.4, 0.4), ("y", 12.5, 0.8), ("z", 15.5, 1.6), ("rx", 22.2, 1.7), ("rz", 28.2, 1.7), ("ry", 32.3, 3.2)]
+TABLE_3A = [
+    ("x", 10.4, 0.4),
+    ("y", 12.5, 0.8),
+    ("z", 15.5, 1.6),
+    ("rx", 22.2, 1.7),
+    ("rz", 28.2, 1.7),
+    ("ry", 32.3, 3.2),
+]
 
 
 @pytest.mark.parametrize("method", EXTENDED)
@@ -157,15 +173,15 @@ def _cube_system(element_factory, angles) -> System:  # type: ignore[no-untyped-
         own = rotation_xyz(rng.uniform(-np.pi, np.pi, 3))  # orientation is irrelevant for isotropic mounts
         mounts.append(Mount(str(i), q_rot @ corner, q_rot @ own, (element_factory(),) * 3))
     body = Body(mass=150.0, inertia=np.eye(3) * 6.0)
-    return System(body=body, mounts=tuple(mounts), excitation=Excitation(torque=q_rot @ np.array([1.0, 0, 0])))
+    return System(
+        body=body, mounts=tuple(mounts), excitation=Excitation(torque=q_rot @ np.array([1.0, 0, 0]))
+    )
 
 
 @pytest.mark.parametrize("angles", [(0.3, -1.1, 2.0), (1.234, 0.5, -0.77)])
 @pytest.mark.parametrize("method", EXTENDED)
 def test_biorthonormal_with_triple_repeated_eigenvalues(method: str, angles: tuple[float, ...]) -> None:
-    system = _cube_system(
-        lambda: Hydraulic(k_r=2.0e5, c_r=150.0, m_M=30.0, c_M=1500.0, k_M=1.5e5), angles
-    )
+    system = _cube_system(lambda: Hydraulic(k_r=2.0e5, c_r=150.0, m_M=30.0, c_M=1500.0, k_M=1.5e5), angles)
     sol = eigensolution(extended_system(system, method))
     lam = sol.eigenvalues
     # Every eigenvalue is (at least) triple: translations and rotations are each isotropic.
@@ -185,7 +201,9 @@ def _four_mount_system(w_element) -> System:  # type: ignore[no-untyped-def]
     for i, (x, y) in enumerate([(0.318, -0.198), (0.318, 0.198), (-0.318, -0.198), (-0.318, 0.198)]):
         element = w_element if i == 0 else KelvinVoigt(k=280e3, c=30.0)
         angle = np.deg2rad(-30.0 if y < 0 else 30.0)
-        mounts.append(Mount(str(i + 1), [x, y, -0.094], rotation_xyz(np.array([angle, 0, 0])), (shear, shear, element)))
+        mounts.append(
+            Mount(str(i + 1), [x, y, -0.094], rotation_xyz(np.array([angle, 0, 0])), (shear, shear, element))
+        )
     body = Body(mass=100.5, inertia=np.diag([1.65, 2.43, 2.54]))
     return System(body=body, mounts=tuple(mounts), excitation=Excitation(torque=[1.0, 0.0, 0.0]))
 
@@ -195,7 +213,9 @@ def test_first_order_and_third_order_denominators_use_a_first_order_realisation(
     zener = TransferFunction.from_coefficients([280e3 * 2e-3, 280e3], [5e-4, 1.0])  # k (1+τ1 s)/(1+τ2 s)
     poles = np.poly([-300.0, -900.0, -2500.0])
     zeros = np.poly([-200.0, -700.0, -2000.0])
-    third = TransferFunction.from_coefficients(280e3 * zeros / zeros[-1] * poles[-1] / poles[-1], poles / poles[-1])
+    third = TransferFunction.from_coefficients(
+        280e3 * zeros / zeros[-1] * poles[-1] / poles[-1], poles / poles[-1]
+    )
     f_hz = np.geomspace(0.5, 100, 400)
     for element in (zener, third):
         system = _four_mount_system(element)
@@ -228,7 +248,9 @@ def test_table_element_is_refused_by_methods_two_and_three() -> None:
     table = Table(np.array([1.0, 10.0, 100.0]), np.array([2.8e5, 3.0e5, 3.5e5]), np.array([30.0, 25.0, 20.0]))
     system = _four_mount_system(table)
     for method in EXTENDED:
-        with pytest.raises(MethodError, match=r"mount '1' axis w.*methods that work for this element: direct"):
+        with pytest.raises(
+            MethodError, match=r"mount '1' axis w.*methods that work for this element: direct"
+        ):
             mountlab.modes(system, method)
     assert mountlab.analysis._modes.default_modes_method(system) == "real"
 

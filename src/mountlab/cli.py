@@ -253,10 +253,14 @@ def frf(
     from mountlab.io.system_file import load
 
     f_hz = frequency_grid(fmin, fmax, points, spacing.value)
-    system = load(file)
-    result = frf_fn(system, f_hz, method.value)
+    # Check every output target before anything is computed or written: all or nothing.
+    for target in (csv, plot):
+        if target is not None:
+            _check_folder(target)
     if plot is not None:
         _check_plot_target(plot)
+    system = load(file)
+    result = frf_fn(system, f_hz, method.value)
     if csv is not None:
         from mountlab.io.results import write_frf_csv
 
@@ -291,6 +295,14 @@ def frf(
     for target in (csv, plot):
         if target is not None:
             console.print(f"wrote {target}", markup=False)
+
+
+def _check_folder(path: Path) -> None:
+    from mountlab.errors import InputError
+
+    folder = path.parent if str(path.parent) else Path(".")
+    if not folder.is_dir():
+        raise InputError(f"{path}: the folder {str(folder)!r} does not exist; create it or write elsewhere")
 
 
 def _check_plot_target(path: Path) -> None:

@@ -139,10 +139,17 @@ def assemble_outputs(
     else:
         point_disp = np.zeros((omega.size, 0, 3), dtype=complex)
     emap = axis_matrix(system)
-    deflection = q @ emap.vectors.T  # (F, n_el)
+    vectors = emap.vectors.T
+    # Real matrix products on real and imaginary parts: several times faster than complex einsum.
+    deflection = (q.real @ vectors) + 1j * (q.imag @ vectors)  # (F, n_el)
     force_el = element_k * deflection
     n = len(system.mounts)
-    mount_force = np.einsum("fj,ja->fja", force_el, emap.directions).reshape(omega.size, n, 3, 3).sum(axis=2)
+    # Block-diagonal map from element forces to each mount's global force vector.
+    to_global = np.zeros((3 * n, 3 * n))
+    for j in range(3 * n):
+        m = emap.mount_index[j]
+        to_global[j, 3 * m : 3 * m + 3] = emap.directions[j]
+    mount_force = ((force_el.real @ to_global) + 1j * (force_el.imag @ to_global)).reshape(omega.size, n, 3)
     return names, point_disp, mount_force
 
 

@@ -238,8 +238,9 @@ class Table:
             if self.extrapolate == "error":
                 raise InputError(
                     f"{self.source}: frequency {bad.min() if bad.min() < lo else bad.max():.6g} Hz is outside "
-                    f"the measured band {lo:.6g}-{hi:.6g} Hz; restrict the frequency range, or set "
-                    "'extrapolate: hold' in the table to hold the end values"
+                    f"the measured band {lo:.6g}-{hi:.6g} Hz; set 'extrapolate: hold' in the table to hold the "
+                    "end values, or stay inside the band (frequency range, or --reference-frequency for "
+                    "real modes; static analysis needs the stiffness at 0 Hz)"
                 )
             warnings.warn(
                 f"{self.source}: holding end values outside the measured band {lo:.6g}-{hi:.6g} Hz",
