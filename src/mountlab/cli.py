@@ -176,9 +176,11 @@ def modes(
         title = f"{system.name or file}: complex modes, method {result.method}, KE from {which} vectors"
         fractions = result.ke_fractions_adjoint if adjoint else result.ke_fractions
         kinds = result.kinds
-    table = Table(title=title)
+    from rich.markup import escape
+
+    table = Table(title=escape(title))
     for header in ("mode", "f [Hz]", "zeta [%]", "kind", "dominant"):
-        table.add_column(header, justify="left" if header in ("kind", "dominant") else "right")
+        table.add_column(escape(header), justify="left" if header in ("kind", "dominant") else "right")
     for name in DOF_NAMES:
         table.add_column(f"KE {name} %", justify="right")
     for r, f in enumerate(result.natural_frequencies_hz):
@@ -211,6 +213,7 @@ def static(file: FileArg, json_out: JsonOpt = False) -> None:
     if json_out:
         _emit_json(result.to_dict())
         return
+    from rich.markup import escape
     from rich.table import Table
 
     from mountlab.model.system import DOF_NAMES
@@ -218,15 +221,15 @@ def static(file: FileArg, json_out: JsonOpt = False) -> None:
     console = _console()
     body = Table(title="static body displacement at the CG")
     for name in DOF_NAMES:
-        body.add_column(f"{name} [{'mm' if name in 'xyz' else 'mrad'}]", justify="right")
+        body.add_column(escape(f"{name} [{'mm' if name in 'xyz' else 'mrad'}]"), justify="right")
     body.add_row(*(f"{1e3 * v:.4g}" for v in result.displacement))
     console.print(body)
     mounts = Table(title="mount deflection and force along local u, v, w")
     mounts.add_column("mount")
     for axis in "uvw":
-        mounts.add_column(f"d_{axis} [mm]", justify="right")
+        mounts.add_column(escape(f"d_{axis} [mm]"), justify="right")
     for axis in "uvw":
-        mounts.add_column(f"F_{axis} [N]", justify="right")
+        mounts.add_column(escape(f"F_{axis} [N]"), justify="right")
     for i, name in enumerate(result.mount_names):
         mounts.add_row(
             name, *(f"{1e3 * v:.4g}" for v in result.deflection[i]), *(f"{v:.4g}" for v in result.force[i])
