@@ -361,7 +361,9 @@ def _paper(system: System) -> ExtendedSystem:
         for order_f in range(3):
             sigma[order_f][row] = total[f"f{order_f}"] / kap
         labels.append(f"{label}.r")
-    forcing = [s for p, s in enumerate(sigma) if p == 0 or np.any(s)]
+    # Keep every order up to the highest non-zero one: forcing[i] multiplies the i-th derivative of f.
+    top = max(p for p, s in enumerate(sigma) if p == 0 or np.any(s))
+    forcing = sigma[: top + 1]
     return _state_space("tf-paper", m, c, k, forcing, labels, list(kappa))
 
 

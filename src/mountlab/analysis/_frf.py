@@ -10,7 +10,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from mountlab.assembly import axis_matrix, dynamic_stiffness_matrix, element_stiffnesses, mass_matrix
-from mountlab.errors import InputError, MethodError
+from mountlab.errors import InputError, MethodError, NumericalError
 from mountlab.model.body import skew_L
 from mountlab.model.system import DOF_NAMES, System
 
@@ -194,13 +194,22 @@ def frf(
         dyn = dynamic_stiffness_matrix(system, omega, element_k=kj)
         dyn -= (omega**2)[:, None, None] * mass_matrix(system)[None, :, :]
         rhs = np.broadcast_to(force.astype(complex)[None, :, None], (omega.size, 6, 1))
-        q = np.asarray(np.linalg.solve(dyn, rhs)[..., 0], dtype=complex)
+        try:
+            q = np.asarray(np.linalg.solve(dyn, rhs)[..., 0], dtype=complex)
+        except np.linalg.LinAlgError:
+            q = np.full((omega.size, 6), np.nan, dtype=complex)
     else:
         from mountlab.analysis._complex import eigensolution, modal_response
         from mountlab.extended import extended_system
 
         q, _ = modal_response(eigensolution(extended_system(system, name)), omega, force)
         kj = element_stiffnesses(system, omega)
+    bad = ~(np.all(np.isfinite(q), axis=1) & np.all(np.isfinite(kj), axis=1))
+    if np.any(bad):
+        raise NumericalError(
+            f"the response is undefined at {f[bad][0]:.6g} Hz (a resonance without damping, or an element "
+            "pole on the imaginary axis); add damping or leave that frequency out"
+        )
     names, point_disp, mount_force = assemble_outputs(system, omega, q, kj, points)
     return FrequencyResponse(
         method=name,

@@ -32,12 +32,13 @@ class Locator:
                 continue
             if isinstance(item, str) and isinstance(node, dict) and item in node:
                 value = node[item]
-                line = _key_line(node, item, line, value_line=not isinstance(value, dict | list))
+                scalar = value is not None and not isinstance(value, dict | list)
+                line = _key_line(node, item, line, value_line=scalar)
                 names.append(("." if names else "") + item)
                 node = value
                 continue
-            if isinstance(item, str) and item in skip and not last:
-                continue
+            if isinstance(item, str) and item in skip:
+                continue  # a union tag, not a key of the data
             if last:
                 # A missing or unknown key: name it, keep the parent's line.
                 names.append(("." if names else "") + str(item) if not isinstance(item, int) else f"[{item}]")

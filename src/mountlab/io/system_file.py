@@ -81,6 +81,10 @@ def load(path: str | Path) -> System:
         text = p.read_text(encoding="utf-8")
     except FileNotFoundError:
         raise InputError("no such file", SourceLocation(file=shown)) from None
+    except UnicodeDecodeError as exc:
+        raise InputError(
+            f"not UTF-8 text (byte {exc.start}); save the system file as UTF-8", SourceLocation(file=shown)
+        ) from None
     except OSError as exc:
         raise InputError(f"cannot read the file: {exc.strerror}", SourceLocation(file=shown)) from None
     fmt = "toml" if p.suffix.lower() == ".toml" else "yaml"
@@ -225,7 +229,8 @@ def _message(error: Any, loc: tuple[Any, ...]) -> str:
     message = str(error["msg"])
     for prefix in ("Value error, ", "Assertion failed, "):
         message = message.removeprefix(prefix)
-    if kind in ("too_short", "too_long") and "List" in message:
+    vectors = ("position", "orientation", "torque", "force", "point", "cg", "u", "v", "w")
+    if kind in ("too_short", "too_long") and "List" in message and loc and loc[-1] in vectors:
         message += " (a vector has three components [x, y, z])"
     return message
 
@@ -371,12 +376,12 @@ class _Builder:
             raise self.error(f"{what} must not be negative, got {value:g} {unit}".rstrip(), *loc)
 
     def hydraulic(self, data: HydraulicData, at: tuple[str | int, ...]) -> Hydraulic:
-        for key in ("k_r", "m_M", "k_M"):
+        for key in ("k_r", "m_M", "k_M", "c_M"):
             value = getattr(data, key)
             if not value > 0:
-                raise self.error(f"{key} must be positive, got {value:g} (SI)", *at, "hydraulic", key)
-        for key in ("c_r", "c_M"):
-            self.nonnegative(getattr(data, key), key, "N s/m", *at, "hydraulic", key)
+                why = " (an undamped inertia track puts poles on the imaginary axis)" if key == "c_M" else ""
+                raise self.error(f"{key} must be positive, got {value:g} (SI){why}", *at, "hydraulic", key)
+        self.nonnegative(data.c_r, "c_r", "N s/m", *at, "hydraulic", "c_r")
         return Hydraulic(k_r=data.k_r, c_r=data.c_r, m_M=data.m_M, c_M=data.c_M, k_M=data.k_M)
 
     def tf(self, data: TfData, at: tuple[str | int, ...]) -> TransferFunction:
@@ -415,8 +420,7 @@ class _Builder:
         try:
             check_table(f, k, c)
         except TableRowError as exc:
-            column = "f" if "frequency" in str(exc) else ("k" if "stiffness" in str(exc) else "c")
-            raise self.error(f"row {exc.row}: {exc}", *at, "table", column, exc.row) from None
+            raise self.error(f"row {exc.row}: {exc}", *at, "table", exc.column, exc.row) from None
         except ValueError as exc:
             raise self.error(str(exc), *at, "table") from None
         where = self.locator.locate((*at, "table"), skip=_SKIP)

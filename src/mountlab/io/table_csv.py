@@ -56,6 +56,10 @@ def read_table_csv(path: Path, shown: str | None = None) -> TableColumns:
         text = path.read_text(encoding="utf-8-sig")
     except OSError as exc:
         raise InputError(f"cannot read the table file: {exc.strerror}", SourceLocation(file=name)) from None
+    except UnicodeDecodeError as exc:
+        raise InputError(
+            f"not UTF-8 text (byte {exc.start}); save the table as UTF-8 CSV", SourceLocation(file=name)
+        ) from None
     rows = [
         (i + 1, row) for i, row in enumerate(csv.reader(text.splitlines())) if any(c.strip() for c in row)
     ]
@@ -71,6 +75,11 @@ def read_table_csv(path: Path, shown: str | None = None) -> TableColumns:
         label = (match.group(1) if match else cell).strip().lower()
         for key, aliases in _ALIASES.items():
             if label in aliases:
+                if key in columns:
+                    raise InputError(
+                        f"column {key!r} appears twice (columns {columns[key] + 1} and {index + 1}); keep one",
+                        SourceLocation(file=name, line=header_line, field=key),
+                    )
                 columns[key] = index
                 if match and match.group(2):
                     units[key] = match.group(2)
@@ -116,8 +125,7 @@ def read_table_csv(path: Path, shown: str | None = None) -> TableColumns:
     try:
         check_table(f, k, c)
     except TableRowError as exc:
-        column = "f" if "frequency" in str(exc) else ("k" if "stiffness" in str(exc) else "c")
-        raise InputError(str(exc), SourceLocation(name, lines[exc.row], column)) from None
+        raise InputError(str(exc), SourceLocation(name, lines[exc.row], exc.column)) from None
     except ValueError as exc:
         raise InputError(str(exc), SourceLocation(name, header_line)) from None
     return TableColumns(f_hz=f, k=k, c=c, lines=tuple(lines), path=name)

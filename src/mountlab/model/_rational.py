@@ -81,4 +81,5 @@ class RationalStiffness:
 
     def __call__(self, s: ArrayLike) -> ComplexArray:
         s_arr = np.asarray(s, dtype=complex)
-        return np.asarray(np.polyval(self.num, s_arr) / np.polyval(self.den, s_arr), dtype=complex)
+        with np.errstate(divide="ignore", invalid="ignore"):  # a pole on the grid: callers check
+            return np.asarray(np.polyval(self.num, s_arr) / np.polyval(self.den, s_arr), dtype=complex)

@@ -283,7 +283,7 @@ def check_table(f: FloatArray, k: FloatArray, c: FloatArray) -> None:
     for name, arr in (("f", f), ("k", k), ("c", c)):
         bad = np.flatnonzero(~np.isfinite(arr))
         if bad.size:
-            raise TableRowError(int(bad[0]), f"{name} is not a finite number")
+            raise TableRowError(int(bad[0]), f"{name} is not a finite number", name)
     bad = np.flatnonzero(f <= 0)
     if bad.size:
         raise TableRowError(int(bad[0]), f"frequency {f[bad[0]]:.6g} Hz must be positive")
@@ -297,17 +297,18 @@ def check_table(f: FloatArray, k: FloatArray, c: FloatArray) -> None:
         )
     bad = np.flatnonzero(k <= 0)
     if bad.size:
-        raise TableRowError(int(bad[0]), f"stiffness {k[bad[0]]:.6g} N/m must be positive")
+        raise TableRowError(int(bad[0]), f"stiffness {k[bad[0]]:.6g} N/m must be positive", "k")
     bad = np.flatnonzero(c < 0)
     if bad.size:
-        raise TableRowError(int(bad[0]), f"damping {c[bad[0]]:.6g} N s/m must not be negative")
+        raise TableRowError(int(bad[0]), f"damping {c[bad[0]]:.6g} N s/m must not be negative", "c")
 
 
 class TableRowError(ValueError):
-    """A table row is bad; ``row`` is its 0-based index among the data rows."""
+    """A table row is bad; ``row`` is its 0-based index among the data rows, ``column`` f, k or c."""
 
-    def __init__(self, row: int, message: str) -> None:
+    def __init__(self, row: int, message: str, column: str = "f") -> None:
         self.row = row
+        self.column = column
         super().__init__(message)
 
 
@@ -405,10 +406,15 @@ class Hydraulic:
 
     def dynamic_stiffness(self, omega: FloatArray) -> ComplexArray:
         s = 1j * _omega(omega)
-        return np.asarray(
-            self.k_r + self.c_r * s + self.k_M - self.k_M**2 / (self.m_M * s**2 + self.c_M * s + self.k_M),
-            dtype=complex,
-        )
+        # On an undamped inner pole the value is infinite; callers check for non-finite results.
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return np.asarray(
+                self.k_r
+                + self.c_r * s
+                + self.k_M
+                - self.k_M**2 / (self.m_M * s**2 + self.c_M * s + self.k_M),
+                dtype=complex,
+            )
 
     def transfer_function(self) -> RationalStiffness:
         den = np.array([self.m_M, self.c_M, self.k_M])
