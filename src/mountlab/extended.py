@@ -384,7 +384,7 @@ def _derivative_rows(
         "f2": zero6.copy(),
     }
     rows = [current]
-    for p in range(order):
+    for _ in range(order):
         if np.any(current["r2"]) or np.any(current["f2"]):
             raise MethodError(
                 f"numerator order {order} is too high for the paper's form (at most 4); use method 'tf'"
@@ -400,7 +400,6 @@ def _derivative_rows(
             "f1": current["f0"].copy(),
             "f2": current["f1"].copy(),
         }
-        del p
         current = nxt
         rows.append(current)
     return rows

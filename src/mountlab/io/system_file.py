@@ -7,7 +7,6 @@ the field, and says what would be right.
 from __future__ import annotations
 
 import difflib
-import json
 from pathlib import Path
 from typing import Any, get_args
 
@@ -451,7 +450,3 @@ def _build(spec: SystemSpec, locator: Locator, base_dir: Path, file: str | None)
             where,
         )
     return system
-
-
-def dumps_json(data: Any) -> str:
-    return json.dumps(data, indent=2)
