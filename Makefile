@@ -39,6 +39,7 @@ test: lint
 	$(BIN)/python -m pytest -q
 
 bench: $(VENV)/.test-installed
+	$(BIN)/python -m pip install --quiet -e ".[test,bench]"
 	$(BIN)/python benchmarks/frf.py
 
 clean:
