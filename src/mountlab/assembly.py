@@ -19,6 +19,7 @@ __all__ = [
     "dynamic_stiffness_matrix",
     "element_stiffnesses",
     "mass_matrix",
+    "mount_forces",
     "reference_stiffness_matrix",
     "stiffness_matrix",
 ]
@@ -78,17 +79,37 @@ def dynamic_stiffness_matrix(
     return np.einsum("ja,fj,jb->fab", t, kj, t, optimize=True)
 
 
-def stiffness_matrix(system: System, omega_ref: float = 0.0) -> FloatArray:
-    """K = Σ Re K_j(jω_ref) t_j t_jᵀ, shape (6, 6) [N/m, N, N m]: the stiffness at a reference ω [rad/s]."""
+def _real_sum(system: System, kj: FloatArray) -> FloatArray:
+    """Σ_j k_j t_j t_jᵀ for real element stiffnesses, symmetrised."""
     t = axis_matrix(system).vectors
-    kj = element_stiffnesses(system, np.array([float(omega_ref)]))[0].real
     k = np.einsum("ja,j,jb->ab", t, kj, t)
     return np.asarray(0.5 * (k + k.T), dtype=float)
+
+
+def stiffness_matrix(system: System, omega_ref: float = 0.0) -> FloatArray:
+    """K = Σ Re K_j(jω_ref) t_j t_jᵀ, shape (6, 6) [N/m, N, N m]: the stiffness at a reference ω [rad/s]."""
+    return _real_sum(system, element_stiffnesses(system, np.array([float(omega_ref)]))[0].real)
 
 
 def reference_stiffness_matrix(system: System) -> FloatArray:
     """K from each element's representative stiffness (static value, or a table's lowest point)."""
-    t = axis_matrix(system).vectors
-    kj = np.array([element.reference_stiffness() for _, _, element in system.elements()])
-    k = np.einsum("ja,j,jb->ab", t, kj, t)
-    return np.asarray(0.5 * (k + k.T), dtype=float)
+    return _real_sum(system, np.array([element.reference_stiffness() for _, _, element in system.elements()]))
+
+
+def mount_forces(emap: ElementMap, element_forces: ComplexArray | FloatArray) -> ComplexArray:
+    """Element forces along their axes, shape (..., n_elements), to each mount's global force (..., n_mounts, 3).
+
+    A block-diagonal real map, applied to real and imaginary parts separately (a real matrix product
+    is several times faster than a complex einsum over 100,000 frequencies).
+    """
+    n_el = emap.vectors.shape[0]
+    n = n_el // 3
+    to_global = np.zeros((n_el, 3 * n))
+    for j in range(n_el):
+        m = emap.mount_index[j]
+        to_global[j, 3 * m : 3 * m + 3] = emap.directions[j]
+    forces = np.asarray(element_forces)
+    out = forces.real @ to_global
+    if np.iscomplexobj(forces):
+        out = out + 1j * (forces.imag @ to_global)
+    return np.asarray(out.reshape(*forces.shape[:-1], n, 3))

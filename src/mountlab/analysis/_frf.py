@@ -9,7 +9,13 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from mountlab.assembly import axis_matrix, dynamic_stiffness_matrix, element_stiffnesses, mass_matrix
+from mountlab.assembly import (
+    axis_matrix,
+    dynamic_stiffness_matrix,
+    element_stiffnesses,
+    mass_matrix,
+    mount_forces,
+)
 from mountlab.errors import InputError, MethodError, NumericalError
 from mountlab.model.body import skew_L
 from mountlab.model.system import DOF_NAMES, System
@@ -143,13 +149,7 @@ def assemble_outputs(
     # Real matrix products on real and imaginary parts: several times faster than complex einsum.
     deflection = (q.real @ vectors) + 1j * (q.imag @ vectors)  # (F, n_el)
     force_el = element_k * deflection
-    n = len(system.mounts)
-    # Block-diagonal map from element forces to each mount's global force vector.
-    to_global = np.zeros((3 * n, 3 * n))
-    for j in range(3 * n):
-        m = emap.mount_index[j]
-        to_global[j, 3 * m : 3 * m + 3] = emap.directions[j]
-    mount_force = ((force_el.real @ to_global) + 1j * (force_el.imag @ to_global)).reshape(omega.size, n, 3)
+    mount_force = np.asarray(mount_forces(emap, force_el), dtype=complex)
     return names, point_disp, mount_force
 
 

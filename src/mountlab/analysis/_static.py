@@ -9,7 +9,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from mountlab.analysis._common import dof_dict
-from mountlab.assembly import axis_matrix, element_stiffnesses, stiffness_matrix
+from mountlab.assembly import axis_matrix, element_stiffnesses, mount_forces, stiffness_matrix
 from mountlab.errors import InputError
 from mountlab.model.system import AXES, System
 
@@ -77,7 +77,7 @@ def static(system: System) -> StaticResponse:
     kj = element_stiffnesses(system, np.array([0.0]))[0].real
     force = kj * deflection
     n = len(system.mounts)
-    force_global = (emap.directions * force[:, None]).reshape(n, 3, 3).sum(axis=1)
+    force_global = np.asarray(mount_forces(emap, force).real, dtype=float)
     residual = float(np.linalg.norm(k @ q - f) / np.linalg.norm(f))
     return StaticResponse(
         load=f,
