@@ -29,6 +29,10 @@ _EXPORTS: dict[str, str] = {
     "extended_system": "mountlab.extended",
     "ExtendedSystem": "mountlab.extended",
     "FrequencyResponse": "mountlab.analysis._frf",
+    "impulse": "mountlab.analysis._time",
+    "transient": "mountlab.analysis._time",
+    "TimeResponse": "mountlab.analysis._time",
+    "LoadHistory": "mountlab.signals",
     "RealModes": "mountlab.analysis._real",
     "StaticResponse": "mountlab.analysis._static",
     "Body": "mountlab.model.body",
@@ -73,6 +77,7 @@ if TYPE_CHECKING:
     from mountlab.analysis._modes import modes
     from mountlab.analysis._real import RealModes, real_modes
     from mountlab.analysis._static import StaticResponse, static
+    from mountlab.analysis._time import TimeResponse, impulse, transient
     from mountlab.errors import (
         ExtrapolationWarning,
         InputError,
@@ -88,3 +93,4 @@ if TYPE_CHECKING:
     from mountlab.model.body import Body
     from mountlab.model.elements import Hydraulic, Hysteretic, KelvinVoigt, Table, TransferFunction
     from mountlab.model.system import DOF_NAMES, Excitation, Mount, System
+    from mountlab.signals import LoadHistory

@@ -26,6 +26,7 @@ DIMENSIONS: dict[str, tuple[str, str]] = {
     "force": ("[mass] * [length] / [time] ** 2", "100 N"),
     "torque": ("[mass] * [length] ** 2 / [time] ** 2", "1 N*m"),
     "frequency": ("1 / [time]", "10 Hz"),
+    "time": ("[time]", "0.01 s"),
     "dimensionless": ("", "0.1"),
 }
 

@@ -300,6 +300,197 @@ def frf(
             console.print(f"wrote {target}", markup=False)
 
 
+class TimeMethodChoice(str, Enum):
+    auto = "auto"
+    direct = "direct"  # refused with an explanation: Method I has no time-domain form
+    I = "I"
+    mechanical = "mechanical"
+    tf = "tf"
+    tf_paper = "tf-paper"
+    III = "III"
+    II = "II"
+    II_paper = "II-paper"
+
+
+class Generator(str, Enum):
+    step = "step"
+    ramp = "ramp"
+    harmonic = "harmonic"
+    firing = "firing"
+    sweep = "sweep"
+
+
+TimeMethodOpt = Annotated[
+    TimeMethodChoice,
+    typer.Option(
+        help="mechanical (III), tf (II) or tf-paper; auto: III if every element has a model, else II."
+    ),
+]
+CsvOpt = Annotated[Path | None, typer.Option("--csv", help="Write the CG response to this CSV file.")]
+PlotOpt = Annotated[Path | None, typer.Option("--plot", help="Write a plot (PNG, PDF, SVG).")]
+
+
+def _time_outputs(
+    result: Any, system: Any, file: Path, csv: Path | None, plot: Path | None, json_out: bool
+) -> None:
+    if csv is not None:
+        from mountlab.io.results import time_csv_text, write_atomic
+
+        write_atomic(csv, time_csv_text(result.time_s, result.response))
+    if plot is not None:
+        from mountlab.plotting import plot_time_response, save_figure
+
+        axes = plot_time_response(result)
+        figure = axes[0].get_figure(root=True)
+        assert figure is not None
+        figure.suptitle(f"{system.name or file}: {result.kind} response, method {result.method}")
+        save_figure(figure, plot)
+    if json_out:
+        data = result.to_dict()
+        _emit_json({"method": data["method"], "time_s": data["time_s"], "response": data["response"]})
+        return
+    import numpy as np
+
+    from mountlab.model.system import DOF_NAMES
+
+    console = _console()
+    console.print(
+        f"{result.kind} response, method {result.method}: {result.time_s.size} samples "
+        f"{result.time_s[0]:g}-{result.time_s[-1]:g} s",
+        markup=False,
+    )
+    peaks = [
+        f"{name}: {np.max(np.abs(result.response[:, i])):.4g} at {result.time_s[int(np.argmax(np.abs(result.response[:, i])))]:.4g} s"
+        for i, name in enumerate(DOF_NAMES)
+    ]
+    console.print("peak |response| [m, rad]: " + ", ".join(peaks), markup=False)
+    for target in (csv, plot):
+        if target is not None:
+            console.print(f"wrote {target}", markup=False)
+
+
+def _check_targets(csv: Path | None, plot: Path | None) -> None:
+    for target in (csv, plot):
+        if target is not None:
+            _check_folder(target)
+    if plot is not None:
+        _check_plot_target(plot)
+
+
+@app.command()
+@_guard
+def impulse(
+    file: FileArg,
+    duration: Annotated[float, typer.Option("--duration", help="Length of the response [s].")] = 1.0,
+    dt: Annotated[float, typer.Option("--dt", help="Time step [s].")] = 1e-3,
+    method: TimeMethodOpt = TimeMethodChoice.auto,
+    csv: CsvOpt = None,
+    plot: PlotOpt = None,
+    json_out: JsonOpt = False,
+) -> None:
+    """Response to a unit impulse of the file's excitation, by modal superposition (Methods II, III)."""
+    from mountlab.analysis._time import impulse as impulse_fn
+    from mountlab.io.system_file import load
+
+    _check_targets(csv, plot)
+    system = load(file)
+    result = impulse_fn(system, duration, dt, method.value)
+    _time_outputs(result, system, file, csv, plot, json_out)
+
+
+@app.command()
+@_guard
+def transient(
+    file: FileArg,
+    input_csv: Annotated[
+        Path | None, typer.Option("--input", help="CSV of t and any of fx, fy, fz [N], tx, ty, tz [N*m].")
+    ] = None,
+    generator: Annotated[
+        Generator | None,
+        typer.Option(
+            help="Built-in history; its signal multiplies the file's excitation (make that a unit load)."
+        ),
+    ] = None,
+    duration: Annotated[float, typer.Option("--duration", help="Length for a generator [s].")] = 1.0,
+    dt: Annotated[float, typer.Option("--dt", help="Time step for a generator [s].")] = 1e-4,
+    amplitude: Annotated[float, typer.Option(help="step/harmonic amplitude; ramp: rate per second.")] = 1.0,
+    t_start: Annotated[float, typer.Option("--t-start", help="step/ramp start time [s].")] = 0.0,
+    rise_time: Annotated[float, typer.Option("--rise-time", help="step rise time [s] (tip-in).")] = 0.0,
+    frequency: Annotated[float, typer.Option("--frequency", help="harmonic frequency [Hz].")] = 10.0,
+    rpm: Annotated[
+        float, typer.Option("--rpm", help="firing: engine speed; sweep: start speed [rpm].")
+    ] = 800.0,
+    rpm_end: Annotated[float, typer.Option("--rpm-end", help="sweep: end speed [rpm].")] = 3000.0,
+    cylinders: Annotated[int, typer.Option("--cylinders", help="Number of cylinders (four-stroke).")] = 4,
+    mean_torque: Annotated[float, typer.Option("--mean-torque", help="Mean engine torque [N m].")] = 100.0,
+    harmonics: Annotated[
+        str, typer.Option("--harmonics", help="Amplitudes [N m] of firing orders k n/2, comma separated.")
+    ] = "150,40,10",
+    method: TimeMethodOpt = TimeMethodChoice.auto,
+    csv: CsvOpt = None,
+    plot: PlotOpt = None,
+    json_out: JsonOpt = False,
+) -> None:
+    """Response to a load history (CSV or a built-in generator), exact for linear-between-samples input."""
+    from mountlab import signals
+    from mountlab.analysis._time import transient as transient_fn
+    from mountlab.errors import InputError
+    from mountlab.io.load_csv import read_load_history
+    from mountlab.io.system_file import load
+
+    if (input_csv is None) == (generator is None):
+        raise InputError("give exactly one of --input CSV and --generator NAME")
+    _check_targets(csv, plot)
+    system = load(file)
+    if input_csv is not None:
+        history = read_load_history(input_csv, force_point=system.excitation.point, shown=str(input_csv))
+    else:
+        assert generator is not None
+        try:
+            amplitudes = [float(a) for a in harmonics.split(",") if a.strip()]
+        except ValueError:
+            raise InputError(
+                f"--harmonics {harmonics!r}: give numbers separated by commas, e.g. 150,40,10"
+            ) from None
+        t = signals.time_grid(duration, dt)
+        shape = {
+            Generator.step: lambda: signals.step(t, amplitude, t_start, rise_time),
+            Generator.ramp: lambda: signals.ramp(t, amplitude, t_start),
+            Generator.harmonic: lambda: signals.harmonic(t, amplitude, frequency),
+            Generator.firing: lambda: signals.firing_torque(t, rpm, cylinders, mean_torque, amplitudes),
+            Generator.sweep: lambda: signals.speed_sweep_torque(
+                t, rpm, rpm_end, cylinders, mean_torque, amplitudes
+            ),
+        }[generator]()
+        history = signals.scaled(t, shape, system.excitation.generalized)
+    progress_cb, finish = _progress(history.time_s.size)
+    try:
+        result = transient_fn(system, history, method.value, progress=progress_cb)
+    finally:
+        finish()
+    _time_outputs(result, system, file, csv, plot, json_out)
+
+
+# A run with more samples than this shows a progress bar when stderr is a terminal.
+PROGRESS_SAMPLES = 500_000
+
+
+def _progress(samples: int) -> tuple[Callable[[float], None] | None, Callable[[], None]]:
+    console = _console(stderr=True)
+    if samples < PROGRESS_SAMPLES or not console.is_terminal:
+        return None, lambda: None
+    from rich.progress import Progress
+
+    bar = Progress(console=console, transient=True)
+    task = bar.add_task("time response", total=1.0)
+    bar.start()
+
+    def update(fraction: float) -> None:
+        bar.update(task, completed=fraction)
+
+    return update, bar.stop
+
+
 def _check_folder(path: Path) -> None:
     from mountlab.errors import InputError
 

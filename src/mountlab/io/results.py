@@ -10,11 +10,13 @@ import tempfile
 from collections.abc import Callable, Iterator
 from pathlib import Path
 
+import numpy as np
+
 from mountlab.analysis._frf import FrequencyResponse
 from mountlab.errors import InputError, SourceLocation
 from mountlab.model.system import DOF_NAMES
 
-__all__ = ["atomic_path", "frf_csv_text", "write_atomic", "write_frf_csv"]
+__all__ = ["atomic_path", "frf_csv_text", "time_csv_text", "write_atomic", "write_frf_csv"]
 
 
 @contextlib.contextmanager
@@ -62,3 +64,13 @@ def write_frf_csv(
     result: FrequencyResponse, path: str | Path, writer: Callable[[str | Path, str], None] = write_atomic
 ) -> None:
     writer(path, frf_csv_text(result))
+
+
+def time_csv_text(time_s: np.ndarray, response: np.ndarray) -> str:
+    """CSV of a time response: time_s, then x, y, z [m] and rx, ry, rz [rad]."""
+    buffer = io.StringIO()
+    writer = csv.writer(buffer, lineterminator="\n")
+    writer.writerow(["time_s", *DOF_NAMES])
+    for t, row in zip(time_s, response, strict=True):
+        writer.writerow([repr(float(t)), *(repr(float(v)) for v in row)])
+    return buffer.getvalue()

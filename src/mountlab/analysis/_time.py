@@ -1,0 +1,318 @@
+"""Time responses by modal superposition of the complex modes (Methods II and III, paper Sec. 7).
+
+Modal equations: with p = U η, Vᵀ A U = I and Vᵀ B U = −Λ, A ṗ + B p = Σ_i G_i f^(i) becomes
+η̇ = Λ η + Σ_i B_i f^(i), B_i = Vᵀ G_i. The paper's form of Method II has B_1 (ḟ) and, for a quartic
+numerator, B_2 (f̈); they are removed exactly by η = ζ + C_1 f + C_2 ḟ with C_2 = B_2,
+C_1 = B_1 + Λ C_2, and then ζ̇ = Λ ζ + D f with D = B_0 + Λ C_1.
+
+* Impulse f = e δ(t) (paper notes item 9): ζ(0+) = D e, η(t) = e^{Λt} D e for t > 0.
+* Sampled input, linear between samples (first-order hold), per mode and step h:
+  ζ_{k+1} = e^{λh} ζ_k + φ₁ w_k + φ₂ (w_{k+1} − w_k)/h with w = D f, φ₁ = (e^{λh} − 1)/λ and
+  φ₂ = (e^{λh} − 1 − λh)/λ²: exact for a piecewise-linear input, evaluated as a first-order recursive
+  filter (scipy.signal.lfilter) for a uniform grid.
+
+The force an element transmits is Σ_r K_j(λ_r) x_{j,r} η_r(t): in each mode the element's force is its
+transfer function at λ_r times the mode's deflection, and the force is linear in the state. An element
+with an s² term (p₂) adds p₂ times the input part of the acceleration.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from mountlab.analysis._complex import Eigensolution, eigensolution
+from mountlab.assembly import axis_matrix, mount_forces
+from mountlab.errors import InputError, MethodError
+from mountlab.extended import METHOD_ALIASES, extended_system, methods_supported
+from mountlab.model.body import skew_L
+from mountlab.model.system import DOF_NAMES, System
+from mountlab.signals import LoadHistory, time_grid
+
+__all__ = [
+    "TIME_METHODS",
+    "UNIFORM_GRID_TOLERANCE",
+    "TimeResponse",
+    "default_time_method",
+    "impulse",
+    "transient",
+]
+
+FloatArray = NDArray[np.float64]
+ComplexArray = NDArray[np.complex128]
+Progress = Callable[[float], None]
+
+TIME_METHODS: tuple[str, ...] = ("mechanical", "tf", "tf-paper")
+# Time steps equal to this relative tolerance count as a uniform grid (fast recursive-filter path).
+UNIFORM_GRID_TOLERANCE = 1e-9
+# |λh| below this uses the series of φ₂ = (e^x − 1 − x)/λ² instead of the cancelling closed form.
+_SERIES_LIMIT = 0.05
+# Samples per chunk when a progress callback is given.
+_CHUNK = 200_000
+
+
+@dataclass(frozen=True, eq=False)
+class TimeResponse:
+    """Time response of the body, of body points and of the mount forces.
+
+    Attributes
+    ----------
+    method : str
+    kind : str
+        ``"impulse"`` (response to a unit impulse of the file's excitation, samples at t = 0+, ...) or
+        ``"transient"``.
+    time_s : ndarray, shape (n,) [s]
+    response : ndarray, shape (n, 6) [m, rad]
+        CG displacement [x, y, z, θx, θy, θz].
+    load : ndarray, shape (n, 6) [N, N m]
+        The input history (zeros for an impulse response, whose input is e δ(t)).
+    point_names : tuple of str
+    point_displacement : ndarray, shape (n, n_points, 3) [m]
+    mount_names : tuple of str
+    mount_force : ndarray, shape (n, n_mounts, 3) [N]
+        Force each mount transmits to the base, global x, y, z.
+    """
+
+    method: str
+    kind: str
+    time_s: FloatArray
+    response: FloatArray
+    load: FloatArray
+    point_names: tuple[str, ...]
+    point_displacement: FloatArray
+    mount_names: tuple[str, ...]
+    mount_force: FloatArray
+
+    def dof(self, name: str) -> FloatArray:
+        return np.asarray(self.response[:, DOF_NAMES.index(name)], dtype=float)
+
+    def to_dict(self) -> dict[str, Any]:
+        out: dict[str, Any] = {
+            "method": self.method,
+            "kind": self.kind,
+            "time_s": self.time_s.tolist(),
+            "response": {name: self.response[:, i].tolist() for i, name in enumerate(DOF_NAMES)},
+        }
+        if self.point_names:
+            out["points"] = {
+                name: {ax: self.point_displacement[:, p, a].tolist() for a, ax in enumerate("xyz")}
+                for p, name in enumerate(self.point_names)
+            }
+        out["mount_force"] = {
+            name: {ax: self.mount_force[:, m, a].tolist() for a, ax in enumerate("xyz")}
+            for m, name in enumerate(self.mount_names)
+        }
+        return out
+
+
+def default_time_method(system: System) -> str:
+    supported = methods_supported(system)
+    for method in ("mechanical", "tf"):
+        if method in supported:
+            return method
+    causal = [f"{m.name}.{a} ({e.kind})" for m, a, e in system.elements() if e.transfer_function() is None]
+    raise MethodError(
+        "time responses need causal element models (Methods II or III); these elements are only "
+        f"defined in the frequency domain: {', '.join(causal)}. Fit a rational transfer function or a "
+        "mechanical model to their data (a 'tf' or 'hydraulic' element) to make them usable in time"
+    )
+
+
+@dataclass(frozen=True, eq=False)
+class _Modal:
+    """Modal data for time responses."""
+
+    sol: Eigensolution
+    d: ComplexArray  # (n_s, 6): ζ̇ = Λζ + D f
+    c1: ComplexArray  # (n_s, 6): η = ζ + C1 f + C2 ḟ
+    c2: ComplexArray
+    body: ComplexArray  # (6, n_s): q = Re(body @ η)
+    force_residue: ComplexArray  # (n_el, n_s)
+    force_direct: FloatArray  # (n_el, 6): p₂ term on the input
+
+
+def _modal(system: System, method: str) -> tuple[str, _Modal]:
+    name = METHOD_ALIASES.get(method, method)
+    if name == "auto":
+        name = default_time_method(system)
+    if name not in TIME_METHODS:
+        raise MethodError(
+            f"time responses use method 'mechanical' (III), 'tf' (II) or 'tf-paper'; got {method!r}"
+            + ("; Method I (direct) has no time-domain form" if name == "direct" else "")
+        )
+    if name not in methods_supported(system):
+        default_time_method(system)  # raises the causal-model message if that is the reason
+    ext = extended_system(system, name)
+    sol = eigensolution(ext)
+    lam = sol.eigenvalues
+    b = [sol.left.T @ g for g in ext.forcing]  # (n_s, 6) each
+    while len(b) < 3:
+        b.append(np.zeros_like(b[0]))
+    c2 = b[2]
+    c1 = b[1] + lam[:, None] * c2
+    d = b[0] + lam[:, None] * c1
+    u_body = sol.right[ext.body_rows]  # (6, n_s) displacement part
+    emap = axis_matrix(system)
+    deflection = emap.vectors @ u_body  # (n_el, n_s)
+    residue = np.empty_like(deflection)
+    direct = np.zeros((emap.vectors.shape[0], 6))
+    velocity_rows = ext.body_rows - ext.n_second_order  # rows of q̇ in the state
+    accel_input = np.real(sol.right[velocity_rows] @ d)  # (6, 6): input part of q̈
+    for j, (_, _, element) in enumerate(system.elements()):
+        tf = element.transfer_function()
+        assert tf is not None  # guaranteed by the method check
+        residue[j] = tf(lam) * deflection[j]
+        p = tf.polynomial_part
+        if p.size == 3 and p[0] != 0.0:
+            direct[j] = p[0] * (emap.vectors[j] @ accel_input)
+    return name, _Modal(sol, d, c1, c2, u_body, residue, direct)
+
+
+def _outputs(
+    system: System,
+    modal: _Modal,
+    eta: ComplexArray,
+    load: FloatArray,
+    points: Mapping[str, ArrayLike] | None,
+) -> tuple[FloatArray, tuple[str, ...], FloatArray, FloatArray]:
+    q = np.real(eta @ modal.body.T)
+    element_force = np.real(eta @ modal.force_residue.T) + load @ modal.force_direct.T
+    mount_force = np.asarray(mount_forces(axis_matrix(system), element_force), dtype=float)
+    if points:
+        names = tuple(points)
+        maps = np.stack([np.hstack([np.eye(3), skew_L(np.asarray(points[n], dtype=float))]) for n in names])
+        point_disp = np.einsum("pab,tb->tpa", maps, q)
+    else:
+        names = ()
+        point_disp = np.zeros((q.shape[0], 0, 3))
+    return q, names, point_disp, mount_force
+
+
+def impulse(
+    system: System,
+    duration_s: float,
+    dt_s: float,
+    method: str = "auto",
+    *,
+    points: Mapping[str, ArrayLike] | None = None,
+) -> TimeResponse:
+    """Response to a unit impulse e δ(t) of the file's excitation e (Sec. 7, paper notes item 9).
+
+    Parameters
+    ----------
+    system : System
+    duration_s, dt_s : float [s]
+        Samples at t = 0+, dt, 2 dt, ... duration.
+    method : {"auto", "mechanical", "tf", "tf-paper"} or an alias
+        ``"auto"``: Method III if every element has a mechanical model, else Method II.
+    """
+    pattern = system.excitation.generalized
+    if not np.any(pattern):
+        raise InputError("the system has no excitation; add 'excitation: {torque: [1 N*m, 0 N*m, 0 N*m]}'")
+    t = time_grid(duration_s, dt_s)
+    name, modal = _modal(system, method)
+    eta = np.exp(np.outer(t, modal.sol.eigenvalues)) * (modal.d @ pattern)[None, :]
+    zeros = np.zeros((t.size, 6))
+    q, names, point_disp, mount_force = _outputs(system, modal, eta, zeros, points)
+    return TimeResponse(
+        name, "impulse", t, q, zeros, names, point_disp, tuple(m.name for m in system.mounts), mount_force
+    )
+
+
+def _phi(lam: ComplexArray, h: float) -> tuple[ComplexArray, ComplexArray, ComplexArray]:
+    x = lam * h
+    e = np.exp(x)
+    em1 = np.expm1(x)
+    phi1 = np.where(np.abs(x) > 0, em1 / np.where(x == 0, 1, lam), h)
+    small = np.abs(x) < _SERIES_LIMIT
+    series = np.zeros_like(x)
+    term = np.ones_like(x) * h * h / 2.0
+    for k in range(2, 14):  # (e^x - 1 - x)/λ² = h² Σ_{k>=2} x^(k-2)/k!
+        series = series + term
+        term = term * x / (k + 1)
+    closed = (em1 - x) / np.where(small, 1.0, lam**2)
+    phi2 = np.where(small, series, closed)
+    return e, phi1, phi2
+
+
+def transient(
+    system: System,
+    history: LoadHistory,
+    method: str = "auto",
+    *,
+    initial_state: ArrayLike | None = None,
+    points: Mapping[str, ArrayLike] | None = None,
+    progress: Progress | None = None,
+) -> TimeResponse:
+    """Response to a sampled load history, exact for a load linear between samples (first-order hold).
+
+    Parameters
+    ----------
+    system : System
+    history : LoadHistory
+        Generalised load at the CG on a time grid (uniform grids use a fast recursive filter).
+    method : {"auto", "mechanical", "tf", "tf-paper"} or an alias
+    initial_state : array_like, optional
+        State p(t₀) of the extended system of ``method`` (scaled coordinates, ``[q̇_e; q_e; w]``, see
+        :class:`~mountlab.extended.ExtendedSystem`); zero if omitted.
+    progress : callable, optional
+        Called with the fraction done (0..1) between chunks of a long run; the library never prints.
+    """
+    name, modal = _modal(system, method)
+    sol = modal.sol
+    lam = sol.eigenvalues
+    t = history.time_s
+    f = history.load
+    n_s = lam.size
+    if initial_state is None:
+        eta0 = np.zeros(n_s, dtype=complex)
+    else:
+        p0 = np.asarray(initial_state, dtype=float).reshape(-1)
+        if p0.size != n_s:
+            raise InputError(f"the initial state has {p0.size} entries; method {name!r} needs {n_s}")
+        eta0 = sol.left.T @ sol.extended.A @ p0  # η = Vᵀ A p
+    # ζ(t0) = η(t0) − C1 f(t0) − C2 ḟ(t0+)
+    fdot0 = (f[1] - f[0]) / (t[1] - t[0])
+    zeta0 = eta0 - modal.c1 @ f[0] - modal.c2 @ fdot0
+    w = f @ modal.d.T  # (n, n_s) modal inputs
+    steps = np.diff(t)
+    uniform = np.all(np.abs(steps - steps[0]) <= UNIFORM_GRID_TOLERANCE * steps[0])
+    zeta = np.empty((t.size, n_s), dtype=complex)
+    zeta[0] = zeta0
+    if uniform:
+        from scipy.signal import lfilter
+
+        h = float(steps[0])
+        e, phi1, phi2 = _phi(lam, h)
+        slope = np.diff(w, axis=0) / h
+        x = w[:-1] * phi1[None, :] + slope * phi2[None, :]
+        state = zeta0.copy()
+        total = x.shape[0]
+        chunk = _CHUNK if progress is not None else max(total, 1)
+        for start in range(0, total, chunk):
+            stop = min(start + chunk, total)
+            for r in range(n_s):
+                out = lfilter([1.0], [1.0, -e[r]], x[start:stop, r], zi=[e[r] * state[r]])[0]
+                zeta[start + 1 : stop + 1, r] = out
+            state = zeta[stop]
+            if progress is not None:
+                progress(stop / total)
+    else:
+        for k, h in enumerate(steps):
+            e, phi1, phi2 = _phi(lam, float(h))
+            zeta[k + 1] = e * zeta[k] + phi1 * w[k] + phi2 * (w[k + 1] - w[k]) / h
+            if progress is not None and k % 10_000 == 0:
+                progress(k / steps.size)
+        if progress is not None:
+            progress(1.0)
+    # η = ζ + C1 f + C2 ḟ, with ḟ the slope of the segment that starts at each sample (last: previous).
+    fdot = np.vstack([np.diff(f, axis=0) / steps[:, None], ((f[-1] - f[-2]) / steps[-1])[None, :]])
+    eta = zeta + f @ modal.c1.T + fdot @ modal.c2.T
+    q, names, point_disp, mount_force = _outputs(system, modal, eta, f, points)
+    return TimeResponse(
+        name, "transient", t, q, f, names, point_disp, tuple(m.name for m in system.mounts), mount_force
+    )

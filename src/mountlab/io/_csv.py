@@ -1,0 +1,136 @@
+"""Numeric CSV columns with units (core reader: the csv module, no pandas).
+
+Two layouts are accepted: a header row of names then a row of units (``f,k,c`` / ``Hz,N/mm,N*s/m``), or
+units in the names (``f [Hz],k [N/mm],c [N*s/m]``). A column without a unit is SI. Errors name the
+file, the line and the column.
+"""
+
+from __future__ import annotations
+
+import csv
+import re
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from numpy.typing import NDArray
+
+from mountlab._units import QuantityError, parse_quantity
+from mountlab.errors import InputError, SourceLocation
+
+__all__ = ["ColumnSpec", "Columns", "read_columns"]
+
+FloatArray = NDArray[np.float64]
+_NAME_UNIT = re.compile(r"^\s*([^\[\(]+?)\s*(?:[\[\(]\s*(.*?)\s*[\]\)])?\s*$")
+
+
+@dataclass(frozen=True)
+class ColumnSpec:
+    """A column to look for: accepted names (lower case) and the physical kind of its values."""
+
+    aliases: tuple[str, ...]
+    kind: str
+
+
+@dataclass(frozen=True, eq=False)
+class Columns:
+    """SI columns that were found, with the CSV line of each data row."""
+
+    values: dict[str, FloatArray]
+    lines: tuple[int, ...]
+    header_line: int
+    path: str
+
+
+def _float(text: str) -> float | None:
+    try:
+        return float(text)
+    except ValueError:
+        return None
+
+
+def read_columns(
+    path: Path,
+    spec: Mapping[str, ColumnSpec],
+    *,
+    required: tuple[str, ...],
+    example: str,
+    shown: str | None = None,
+) -> Columns:
+    """Read the columns of ``spec`` (those in ``required`` must be present) from a CSV file."""
+    name = shown or str(path)
+    try:
+        text = path.read_text(encoding="utf-8-sig")
+    except OSError as exc:
+        raise InputError(f"cannot read the file: {exc.strerror}", SourceLocation(file=name)) from None
+    except UnicodeDecodeError as exc:
+        raise InputError(
+            f"not UTF-8 text (byte {exc.start}); save it as UTF-8 CSV", SourceLocation(file=name)
+        ) from None
+    rows = [
+        (i + 1, row) for i, row in enumerate(csv.reader(text.splitlines())) if any(c.strip() for c in row)
+    ]
+    if not rows:
+        raise InputError(
+            f"the file is empty; write a header such as {example!r} and data rows", SourceLocation(name)
+        )
+    header_line, header = rows[0]
+    columns: dict[str, int] = {}
+    units: dict[str, str] = {}
+    for index, cell in enumerate(header):
+        match = _NAME_UNIT.match(cell)
+        label = (match.group(1) if match else cell).strip().lower()
+        for key, column in spec.items():
+            if label in column.aliases:
+                if key in columns:
+                    raise InputError(
+                        f"column {key!r} appears twice (columns {columns[key] + 1} and {index + 1}); keep one",
+                        SourceLocation(file=name, line=header_line, field=key),
+                    )
+                columns[key] = index
+                if match and match.group(2):
+                    units[key] = match.group(2)
+    missing = [key for key in required if key not in columns]
+    if missing:
+        raise InputError(
+            f"the header has no column {', '.join(repr(m) for m in missing)}; write a header such as "
+            f"{example!r} (units in brackets, or in a second row)",
+            SourceLocation(file=name, line=header_line),
+        )
+    data = rows[1:]
+    if data and all(_float(data[0][1][i]) is None for i in columns.values() if i < len(data[0][1])):
+        _, unit_row = data[0]
+        for key, index in columns.items():
+            if index < len(unit_row) and unit_row[index].strip():
+                units[key] = unit_row[index].strip()
+        data = data[1:]
+    factors: dict[str, float] = {}
+    for key in columns:
+        unit = units.get(key)
+        if unit is None:
+            factors[key] = 1.0
+            continue
+        try:
+            factors[key] = parse_quantity(f"1 {unit}", spec[key].kind)
+        except QuantityError as exc:
+            raise InputError(f"unit {unit!r}: {exc}", SourceLocation(name, header_line, key)) from None
+    values: dict[str, list[float]] = {key: [] for key in columns}
+    lines: list[int] = []
+    for line, row in data:
+        for key, index in columns.items():
+            cell = row[index].strip() if index < len(row) else ""
+            number = _float(cell)
+            if number is None:
+                raise InputError(
+                    f"{cell!r} is not a number; write a plain number in the column's unit",
+                    SourceLocation(name, line, key),
+                )
+            values[key].append(number * factors[key])
+        lines.append(line)
+    return Columns(
+        values={key: np.array(v, dtype=float) for key, v in values.items()},
+        lines=tuple(lines),
+        header_line=header_line,
+        path=name,
+    )
