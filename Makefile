@@ -28,7 +28,8 @@ demo: $(VENV)/.demo-installed
 	$(BIN)/mountlab static $(EXAMPLE)
 	$(BIN)/mountlab frf $(EXAMPLE) --fmin 0.5 --fmax 100 --points 800 --spacing log \
 		--csv out/frf.csv --plot out/frf.png
-	@echo "results written to out/frf.csv and out/frf.png"
+	$(BIN)/mountlab impulse $(EXAMPLE) --duration 1 --dt 1e-3 --csv out/impulse.csv --plot out/impulse.png
+	@echo "results written to out/frf.csv, out/frf.png, out/impulse.csv and out/impulse.png"
 
 lint: $(VENV)/.test-installed
 	$(BIN)/ruff check src tests benchmarks examples
@@ -41,6 +42,7 @@ test: lint
 bench: $(VENV)/.test-installed
 	$(BIN)/python -m pip install --quiet -e ".[test,bench]"
 	$(BIN)/python benchmarks/frf.py
+	$(BIN)/python benchmarks/time.py
 
 clean:
 	rm -rf $(VENV) out .pytest_cache .mypy_cache .ruff_cache

@@ -75,7 +75,7 @@ def time_grid(duration_s: float, dt_s: float) -> FloatArray:
     n = int(np.floor(duration_s / dt_s + 1e-9)) + 1
     if n < 2:
         raise InputError(f"the time step {dt_s:g} s is longer than the duration {duration_s:g} s")
-    return np.arange(n) * dt_s
+    return np.asarray(np.arange(n) * dt_s, dtype=float)
 
 
 def scaled(time_s: ArrayLike, signal: ArrayLike, pattern: ArrayLike) -> LoadHistory:

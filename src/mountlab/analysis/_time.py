@@ -25,7 +25,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from mountlab.analysis._complex import Eigensolution, eigensolution
+from mountlab.analysis._complex import REAL_EIGENVALUE_TOLERANCE, Eigensolution, eigensolution
 from mountlab.assembly import axis_matrix, mount_forces
 from mountlab.errors import InputError, MethodError
 from mountlab.extended import METHOD_ALIASES, extended_system, methods_supported
@@ -127,10 +127,12 @@ class _Modal:
     """Modal data for time responses."""
 
     sol: Eigensolution
+    keep: NDArray[np.int_]  # one eigenvalue of each conjugate pair (Im λ > 0) and the real ones
+    lam: ComplexArray
     d: ComplexArray  # (n_s, 6): ζ̇ = Λζ + D f
     c1: ComplexArray  # (n_s, 6): η = ζ + C1 f + C2 ḟ
     c2: ComplexArray
-    body: ComplexArray  # (6, n_s): q = Re(body @ η)
+    body: ComplexArray  # (6, n_s): q = Re(body @ η), conjugate partners folded in (weight 2)
     force_residue: ComplexArray  # (n_el, n_s)
     force_direct: FloatArray  # (n_el, 6): p₂ term on the input
 
@@ -144,9 +146,12 @@ def _modal(system: System, method: str) -> tuple[str, _Modal]:
             f"time responses use method 'mechanical' (III), 'tf' (II) or 'tf-paper'; got {method!r}"
             + ("; Method I (direct) has no time-domain form" if name == "direct" else "")
         )
-    if name not in methods_supported(system):
-        default_time_method(system)  # raises the causal-model message if that is the reason
-    ext = extended_system(system, name)
+    try:
+        ext = extended_system(system, name)
+    except MethodError:
+        if name not in methods_supported(system):
+            default_time_method(system)  # the causal-model message, if that is the reason
+        raise
     sol = eigensolution(ext)
     lam = sol.eigenvalues
     b = [sol.left.T @ g for g in ext.forcing]  # (n_s, 6) each
@@ -169,7 +174,22 @@ def _modal(system: System, method: str) -> tuple[str, _Modal]:
         p = tf.polynomial_part
         if p.size == 3 and p[0] != 0.0:
             direct[j] = p[0] * (emap.vectors[j] @ accel_input)
-    return name, _Modal(sol, d, c1, c2, u_body, residue, direct)
+    # A real input gives conjugate modal coordinates for conjugate eigenvalues: keep one of each pair
+    # and double its real part (half the work, exactly the same sum).
+    real = np.abs(lam.imag) <= REAL_EIGENVALUE_TOLERANCE * np.abs(lam)
+    keep = np.flatnonzero(real | (lam.imag > 0))
+    weight = np.where(real[keep], 1.0, 2.0)
+    return name, _Modal(
+        sol,
+        keep,
+        lam[keep],
+        d[keep],
+        c1[keep],
+        c2[keep],
+        u_body[:, keep] * weight,
+        residue[:, keep] * weight,
+        direct,
+    )
 
 
 def _outputs(
@@ -215,7 +235,7 @@ def impulse(
         raise InputError("the system has no excitation; add 'excitation: {torque: [1 N*m, 0 N*m, 0 N*m]}'")
     t = time_grid(duration_s, dt_s)
     name, modal = _modal(system, method)
-    eta = np.exp(np.outer(t, modal.sol.eigenvalues)) * (modal.d @ pattern)[None, :]
+    eta = np.exp(np.outer(t, modal.lam)) * (modal.d @ pattern)[None, :]
     zeros = np.zeros((t.size, 6))
     q, names, point_disp, mount_force = _outputs(system, modal, eta, zeros, points)
     return TimeResponse(
@@ -264,7 +284,7 @@ def transient(
     """
     name, modal = _modal(system, method)
     sol = modal.sol
-    lam = sol.eigenvalues
+    lam = modal.lam
     t = history.time_s
     f = history.load
     n_s = lam.size
@@ -272,9 +292,11 @@ def transient(
         eta0 = np.zeros(n_s, dtype=complex)
     else:
         p0 = np.asarray(initial_state, dtype=float).reshape(-1)
-        if p0.size != n_s:
-            raise InputError(f"the initial state has {p0.size} entries; method {name!r} needs {n_s}")
-        eta0 = sol.left.T @ sol.extended.A @ p0  # η = Vᵀ A p
+        if p0.size != sol.eigenvalues.size:
+            raise InputError(
+                f"the initial state has {p0.size} entries; method {name!r} needs {sol.eigenvalues.size}"
+            )
+        eta0 = (sol.left.T @ (sol.extended.A @ p0))[modal.keep]  # η = Vᵀ A p
     # ζ(t0) = η(t0) − C1 f(t0) − C2 ḟ(t0+)
     fdot0 = (f[1] - f[0]) / (t[1] - t[0])
     zeta0 = eta0 - modal.c1 @ f[0] - modal.c2 @ fdot0
@@ -310,8 +332,12 @@ def transient(
         if progress is not None:
             progress(1.0)
     # η = ζ + C1 f + C2 ḟ, with ḟ the slope of the segment that starts at each sample (last: previous).
-    fdot = np.vstack([np.diff(f, axis=0) / steps[:, None], ((f[-1] - f[-2]) / steps[-1])[None, :]])
-    eta = zeta + f @ modal.c1.T + fdot @ modal.c2.T
+    eta = zeta
+    if np.any(modal.c1):
+        eta = eta + f @ modal.c1.T
+    if np.any(modal.c2):
+        fdot = np.vstack([np.diff(f, axis=0) / steps[:, None], ((f[-1] - f[-2]) / steps[-1])[None, :]])
+        eta = eta + fdot @ modal.c2.T
     q, names, point_disp, mount_force = _outputs(system, modal, eta, f, points)
     return TimeResponse(
         name, "transient", t, q, f, names, point_disp, tuple(m.name for m in system.mounts), mount_force

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import warnings
 from dataclasses import dataclass, field
+from functools import cached_property
 from typing import ClassVar, Literal, Protocol, runtime_checkable
 
 import numpy as np
@@ -118,6 +119,10 @@ class KelvinVoigt:
         return np.asarray(self.k + 1j * w * self.c, dtype=complex)
 
     def transfer_function(self) -> RationalStiffness:
+        return self._rational
+
+    @cached_property
+    def _rational(self) -> RationalStiffness:  # built once: elements are immutable
         return RationalStiffness(np.array([self.c, self.k]), np.array([1.0]))
 
     def mechanical_model(self) -> MechanicalModel:
@@ -417,6 +422,10 @@ class Hydraulic:
             )
 
     def transfer_function(self) -> RationalStiffness:
+        return self._rational
+
+    @cached_property
+    def _rational(self) -> RationalStiffness:  # built once: elements are immutable
         den = np.array([self.m_M, self.c_M, self.k_M])
         outer = np.polymul([self.c_r, self.k_r + self.k_M], den)
         num = np.polysub(outer, [self.k_M**2])
