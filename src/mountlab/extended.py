@@ -57,7 +57,7 @@ class ExtendedSystem:
     ----------
     method : str
     mass, damping, stiffness : ndarray, shape (n_e, n_e)
-        M_e, C_e, K_e over q_e = [q (6); extra second-order coordinates] (scaled coordinates).
+        M_e, C_e, K_e over q_e = [q (n_body kept dofs); extra second-order coordinates] (scaled).
     A, B : ndarray, shape (n_s, n_s)
         State-space pencil, n_s = 2 n_e + n_w.
     forcing : tuple of ndarray, shape (n_s, 6)
@@ -66,6 +66,9 @@ class ExtendedSystem:
         One per extra coordinate (second-order ones first, then first-order states).
     internal_scale : ndarray, shape (n_internal,)
         Physical value = scale × scaled coordinate ([m] for x_M, [N] for forces, [-] for w).
+    n_first_order : int
+    body_basis : ndarray, shape (6, n_body)
+        Selection of the kept body dofs: q = body_basis @ p[body_rows].
     """
 
     method: str
@@ -78,6 +81,12 @@ class ExtendedSystem:
     internal_labels: tuple[str, ...]
     internal_scale: FloatArray
     n_first_order: int
+    body_basis: FloatArray
+
+    @property
+    def n_body(self) -> int:
+        """Number of kept body dofs (6 unless the system restricts ``dofs``)."""
+        return int(self.body_basis.shape[1])
 
     @property
     def n_second_order(self) -> int:
@@ -89,14 +98,29 @@ class ExtendedSystem:
 
     @property
     def body_rows(self) -> NDArray[np.int_]:
-        """State indices of the body displacement q (6,)."""
-        return np.arange(self.n_second_order, self.n_second_order + 6)
+        """State indices of the kept body displacements (n_body,); q = body_basis @ p[body_rows]."""
+        return np.arange(self.n_second_order, self.n_second_order + self.n_body)
+
+    @property
+    def body_output(self) -> FloatArray:
+        """C_q, shape (6, n_s): the six body displacements q = C_q p (zeros for dropped dofs)."""
+        out = np.zeros((6, self.n_states))
+        out[:, self.body_rows] = self.body_basis
+        return out
+
+    @property
+    def velocity_output(self) -> FloatArray:
+        """C_v, shape (6, n_s): the six body velocities q̇ = C_v p."""
+        out = np.zeros((6, self.n_states))
+        out[:, self.body_rows - self.n_second_order] = self.body_basis
+        return out
 
     @property
     def internal_rows(self) -> NDArray[np.int_]:
         """State indices of the extra coordinates (displacement level), then the first-order states."""
         n = self.n_second_order
-        return np.concatenate([np.arange(n + 6, 2 * n), np.arange(2 * n, 2 * n + self.n_first_order)])
+        nb = self.n_body
+        return np.concatenate([np.arange(n + nb, 2 * n), np.arange(2 * n, 2 * n + self.n_first_order)])
 
 
 def supported_methods(element: Element) -> tuple[str, ...]:
@@ -161,6 +185,7 @@ def _state_space(
     f_e: list[FloatArray],
     labels: list[str],
     scale: list[float],
+    basis: FloatArray,
     first: tuple[FloatArray, FloatArray, FloatArray] | None = None,
 ) -> ExtendedSystem:
     """Build A, B (Eq. 30) and the forcing; ``first`` = (B_qw, B_wq, F) for first-order states."""
@@ -196,40 +221,49 @@ def _state_space(
         internal_labels=tuple(labels),
         internal_scale=np.array(scale, dtype=float),
         n_first_order=nw,
+        body_basis=basis,
     )
 
 
-def _body_forcing(n: int) -> FloatArray:
+def _body_forcing(n: int, basis: FloatArray) -> FloatArray:
     g = np.zeros((n, 6))
-    g[:6] = np.eye(6)
+    g[: basis.shape[1]] = basis.T
     return g
+
+
+def _reduced(system: System) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Body basis S, reduced mass Sᵀ M S and reduced element vectors t_j S (n_el, n_body)."""
+    basis = system.body_basis
+    return basis, basis.T @ mass_matrix(system) @ basis, axis_matrix(system).vectors @ basis
 
 
 def _mechanical(system: System) -> ExtendedSystem:
     """Method III: symmetric extended matrices (Eqs. 27-28)."""
     emap = axis_matrix(system)
+    basis, mass, vectors = _reduced(system)
+    nb = basis.shape[1]
     models = [element.mechanical_model() for _, _, element in system.elements()]
     n_int = sum(mm.n_internal for mm in models if mm is not None)
-    n = 6 + n_int
+    n = nb + n_int
     mats = [np.zeros((n, n)) for _ in range(3)]
-    mats[0][:6, :6] = mass_matrix(system)
+    mats[0][:nb, :nb] = mass
     labels: list[str] = []
-    offset = 6
+    offset = nb
     for j, model in enumerate(models):
         assert model is not None
-        t = emap.vectors[j]
+        t = vectors[j]
         ni = model.n_internal
         idx = np.arange(offset, offset + ni)
         for target, local in zip(mats, (model.mass, model.damping, model.stiffness), strict=True):
-            target[:6, :6] += local[0, 0] * np.outer(t, t)
+            target[:nb, :nb] += local[0, 0] * np.outer(t, t)
             if ni:
-                target[:6, idx] += np.outer(t, local[0, 1:])
-                target[idx, :6] += np.outer(local[1:, 0], t)
+                target[:nb, idx] += np.outer(t, local[0, 1:])
+                target[idx, :nb] += np.outer(local[1:, 0], t)
                 target[np.ix_(idx, idx)] += local[1:, 1:]
         labels += [f"{emap.labels[j]}.{name}" for name in model.internal_names]
         offset += ni
     m, c, k = (0.5 * (x + x.T) for x in mats)
-    return _state_space("mechanical", m, c, k, [_body_forcing(n)], labels, [1.0] * n_int)
+    return _state_space("mechanical", m, c, k, [_body_forcing(n, basis)], labels, [1.0] * n_int, basis)
 
 
 def _static_scale(numerator: FloatArray, denominator: FloatArray) -> float:
@@ -243,15 +277,17 @@ def _static_scale(numerator: FloatArray, denominator: FloatArray) -> float:
 def _remainder(system: System) -> ExtendedSystem:
     """Method II, remainder form (paper notes item 20a)."""
     emap = axis_matrix(system)
-    m0 = mass_matrix(system).copy()
-    c0 = np.zeros((6, 6))
-    k0 = np.zeros((6, 6))
+    basis, mass, vectors = _reduced(system)
+    nb = basis.shape[1]
+    m0 = mass.copy()
+    c0 = np.zeros((nb, nb))
+    k0 = np.zeros((nb, nb))
     second: list[tuple[FloatArray, FloatArray, FloatArray, float, str]] = []
     first: list[tuple[FloatArray, FloatArray, FloatArray, float, str]] = []
     for j, (_, _, element) in enumerate(system.elements()):
         tf = element.transfer_function()
         assert tf is not None
-        t = emap.vectors[j]
+        t = vectors[j]
         tt = np.outer(t, t)
         poly = np.zeros(3)
         poly[3 - tf.polynomial_part.size :] = tf.polynomial_part
@@ -263,22 +299,22 @@ def _remainder(system: System) -> ExtendedSystem:
             continue
         entry = (t, tf.den, tf.remainder, _static_scale(tf.remainder, tf.den), emap.labels[j])
         (second if order == 2 else first).append(entry)
-    n = 6 + len(second)
+    n = nb + len(second)
     m = np.zeros((n, n))
     c = np.zeros((n, n))
     k = np.zeros((n, n))
-    m[:6, :6], c[:6, :6], k[:6, :6] = m0, c0, k0
+    m[:nb, :nb], c[:nb, :nb], k[:nb, :nb] = m0, c0, k0
     labels: list[str] = []
     scale: list[float] = []
     for i, (t, den, rem, kappa, label) in enumerate(second):
-        row = 6 + i
+        row = nb + i
         # r = κ r̃ ; body: + κ t r̃ ; row: r̃'' + d1 r̃' + d0 r̃ − (e1 ẋ + e0 x)/κ = 0, x = tᵀq.
-        k[:6, row] = kappa * t
+        k[:nb, row] = kappa * t
         m[row, row] = den[0]
         c[row, row] = den[1]
         k[row, row] = den[2]
-        c[row, :6] = -(rem[0] / kappa) * t
-        k[row, :6] = -(rem[1] / kappa) * t
+        c[row, :nb] = -(rem[0] / kappa) * t
+        k[row, :nb] = -(rem[1] / kappa) * t
         labels.append(f"{label}.r")
         scale.append(kappa)
     parts = None
@@ -298,27 +334,28 @@ def _remainder(system: System) -> ExtendedSystem:
             out = rem[::-1].copy()  # ascending powers: c_i multiplies s^i
             beta = max(float(np.max(np.abs(out))), 1e-300) / kappa
             f_w[np.ix_(idx, idx)] = companion
-            b_wq[idx[-1], :6] = -beta * t
-            b_qw[:6, idx] = np.outer(t, out / beta)
+            b_wq[idx[-1], :nb] = -beta * t
+            b_qw[:nb, idx] = np.outer(t, out / beta)
             labels += [f"{label}.w{i + 1}" for i in range(order)]
             scale += [1.0] * order
             offset += order
         parts = (b_qw, b_wq, f_w)
-    return _state_space("tf", m, c, k, [_body_forcing(n)], labels, scale, parts)
+    return _state_space("tf", m, c, k, [_body_forcing(n, basis)], labels, scale, basis, parts)
 
 
 def _paper(system: System) -> ExtendedSystem:
     """Method II in the paper's elimination form (Eqs. 20-22, paper notes item 20b)."""
     emap = axis_matrix(system)
-    mass = mass_matrix(system)
-    c0 = np.zeros((6, 6))
-    k0 = np.zeros((6, 6))
-    m_extra = np.zeros((6, 6))
+    basis, mass, vectors = _reduced(system)
+    nb = basis.shape[1]
+    c0 = np.zeros((nb, nb))
+    k0 = np.zeros((nb, nb))
+    m_extra = np.zeros((nb, nb))
     coords: list[tuple[FloatArray, FloatArray, FloatArray, float, str]] = []
     for j, (_, _, element) in enumerate(system.elements()):
         tf = element.transfer_function()
         assert tf is not None
-        t = emap.vectors[j]
+        t = vectors[j]
         if tf.denominator_order == 0:
             poly = np.zeros(3)
             poly[3 - tf.num.size :] = tf.num / tf.den[0]
@@ -331,40 +368,40 @@ def _paper(system: System) -> ExtendedSystem:
             coords.append((t, tf.den, num[::-1].copy(), _static_scale(tf.num, tf.den), emap.labels[j]))
     m_body = mass + m_extra
     n_fd = len(coords)
-    n = 6 + n_fd
+    n = nb + n_fd
     minv = np.asarray(np.linalg.inv(m_body), dtype=float)
-    tmat = np.column_stack([t for t, *_ in coords]) if coords else np.zeros((6, 0))
+    tmat = np.column_stack([t for t, *_ in coords]) if coords else np.zeros((nb, 0))
     kappa = np.array([kap for *_, kap, _ in coords])
     # Body equation: M q'' + C0 q' + K0 q + T r = f  =>  q'' = M⁻¹ (f − C0 q' − K0 q − T r).
     m = np.zeros((n, n))
     c = np.zeros((n, n))
     k = np.zeros((n, n))
-    m[:6, :6], c[:6, :6], k[:6, :6] = m_body, c0, k0
-    k[:6, 6:] = tmat * kappa  # r = κ r̃
+    m[:nb, :nb], c[:nb, :nb], k[:nb, :nb] = m_body, c0, k0
+    k[:nb, nb:] = tmat * kappa  # r = κ r̃
     sigma = [np.zeros((n, 6)) for _ in range(3)]
-    sigma[0][:6] = np.eye(6)
+    sigma[0][:nb] = basis.T
     labels: list[str] = []
     for i, (t, den, num_asc, kap, label) in enumerate(coords):
         # Derivatives of x = tᵀq as rows over (q, q', r, r', r'', f, f', f'') (r in physical units).
         rows = _derivative_rows(t, minv, c0, k0, tmat, len(num_asc) - 1)
         total = {key: sum(num_asc[p] * rows[p][key] for p in range(len(rows))) for key in rows[0]}
-        row = 6 + i
+        row = nb + i
         # d2 r'' + d1 r' + d0 r − Σ n_p x^(p) = 0, divided by κ_i, with r = κ r̃.
-        m[row, 6:] = (-total["r2"] * kappa) / kap
+        m[row, nb:] = (-total["r2"] * kappa) / kap
         m[row, row] += den[0]
-        c[row, :6] = -total["q1"] / kap
-        c[row, 6:] = (-total["r1"] * kappa) / kap
+        c[row, :nb] = -total["q1"] / kap
+        c[row, nb:] = (-total["r1"] * kappa) / kap
         c[row, row] += den[1]
-        k[row, :6] = -total["q0"] / kap
-        k[row, 6:] = (-total["r0"] * kappa) / kap
+        k[row, :nb] = -total["q0"] / kap
+        k[row, nb:] = (-total["r0"] * kappa) / kap
         k[row, row] += den[2]
         for order_f in range(3):
-            sigma[order_f][row] = total[f"f{order_f}"] / kap
+            sigma[order_f][row] = (total[f"f{order_f}"] / kap) @ basis.T  # reduced load = Sᵀ f
         labels.append(f"{label}.r")
     # Keep every order up to the highest non-zero one: forcing[i] multiplies the i-th derivative of f.
     top = max(p for p, s in enumerate(sigma) if p == 0 or np.any(s))
     forcing = sigma[: top + 1]
-    return _state_space("tf-paper", m, c, k, forcing, labels, list(kappa))
+    return _state_space("tf-paper", m, c, k, forcing, labels, list(kappa), basis)
 
 
 def _derivative_rows(
@@ -372,7 +409,7 @@ def _derivative_rows(
 ) -> list[dict[str, FloatArray]]:
     """x^(p) for p = 0..order as linear forms in q, q', r, r', r'', f, f', f''."""
     n_fd = tmat.shape[1]
-    zero6, zerof = np.zeros(6), np.zeros(n_fd)
+    zero6, zerof = np.zeros(t.size), np.zeros(n_fd)
     current = {
         "q0": t.copy(),
         "q1": zero6.copy(),

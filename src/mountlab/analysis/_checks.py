@@ -18,9 +18,12 @@ UNRESTRAINED_EIGENVALUE_RATIO = 1e-6
 
 def free_motions(system: System, ratio: float = UNRESTRAINED_EIGENVALUE_RATIO) -> list[str]:
     """Descriptions of the motions the mounts leave free or nearly free (empty list if none)."""
+    keep = system.dof_indices
+    m = mass_matrix(system)[np.ix_(keep, keep)]
+    k = reference_stiffness_matrix(system)[np.ix_(keep, keep)]
+    values, reduced = eigh(k, m)
+    vectors = system.body_basis @ reduced
     m = mass_matrix(system)
-    k = reference_stiffness_matrix(system)
-    values, vectors = eigh(k, m)
     top = max(float(values.max()), 0.0)
     if top <= 0:
         return ["every direction (the mounts carry no stiffness)"]

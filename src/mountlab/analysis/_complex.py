@@ -235,10 +235,10 @@ def _unit_largest(shapes: ComplexArray, rows: NDArray[np.int_] | None = None) ->
 
 def _participation(sol: Eigensolution, mass: FloatArray) -> FloatArray:
     """2|λ² vᵀ M u|: body-inertia sensitivity of each eigenvalue (needs M only in the body block of A)."""
-    rows = sol.extended.body_rows
+    out = sol.extended.body_output
     lam = sol.eigenvalues
-    u = sol.right[rows]
-    v = sol.left[rows]
+    u = out @ sol.right
+    v = out @ sol.left
     return np.asarray(2.0 * np.abs(lam**2 * np.einsum("ir,ij,jr->r", v, mass, u)), dtype=float)
 
 
@@ -246,7 +246,7 @@ def complex_modes(system: System, method: str = "mechanical") -> ComplexModes:
     """Complex eigensolution of the extended system of ``method`` (Method III or II)."""
     ext = extended_system(system, method)
     sol = eigensolution(ext)
-    mass = ext.mass[:6, :6]
+    mass = system.body.mass_matrix  # full 6x6: dropped dofs have zero shape components
     lam = sol.eigenvalues
     real = np.abs(lam.imag) <= REAL_EIGENVALUE_TOLERANCE * np.abs(lam)
     keep = np.flatnonzero(real | (lam.imag > 0))
@@ -260,18 +260,19 @@ def complex_modes(system: System, method: str = "mechanical") -> ComplexModes:
         participation = part_all[match][keep]
     else:
         participation = _participation(sol, mass)[keep]
-    rows = ext.body_rows
     u = sol.right[:, keep]
     v = sol.left[:, keep]
-    body = _unit_largest(u[rows])
-    scale_u = u[rows][np.argmax(np.abs(u[rows]), axis=0), np.arange(keep.size)]
+    u_body = ext.body_output @ u
+    v_body = ext.body_output @ v
+    body = _unit_largest(u_body)
+    scale_u = u_body[np.argmax(np.abs(u_body), axis=0), np.arange(keep.size)]
     internal = u[ext.internal_rows] / scale_u
-    n2 = ext.n_second_order - 6
+    n2 = ext.n_second_order - ext.n_body
     internal[:n2] *= ext.internal_scale[:n2, None]
-    adjoint = _unit_largest(v[rows])
+    adjoint = _unit_largest(v_body)
     mass_diag = np.diag(mass)
-    fractions = _fractions(mass_diag, u[rows])
-    fractions_adj = _fractions(mass_diag, v[rows])
+    fractions = _fractions(mass_diag, u_body)
+    fractions_adj = _fractions(mass_diag, v_body)
     values = lam[keep]
     kinds = tuple(
         "overdamped" if real[i] else ("mount" if p < MOUNT_MODE_PARTICIPATION else "body")
@@ -314,9 +315,9 @@ def modal_response(
         projected = sol.left.T @ (g @ force)  # (n_s,)
         weights += (s[:, None] ** order) * projected[None, :]
     modal = resolvent * weights
-    q = modal @ sol.right[ext.body_rows].T
+    q = modal @ (ext.body_output @ sol.right).T
     internal = modal @ sol.right[ext.internal_rows].T
-    n2 = ext.n_second_order - 6
+    n2 = ext.n_second_order - ext.n_body
     internal[:, :n2] *= ext.internal_scale[None, :n2]
     return q, internal
 
@@ -327,5 +328,5 @@ def direct_state_response(ext: ExtendedSystem, omega: FloatArray, force: FloatAr
     for i, w in enumerate(np.asarray(omega, dtype=float)):
         g = sum(((1j * w) ** p) * (gi @ force) for p, gi in enumerate(ext.forcing))
         lu = lu_factor(1j * w * ext.A + ext.B)
-        out[i] = lu_solve(lu, g)[ext.body_rows]
+        out[i] = ext.body_output @ lu_solve(lu, g)
     return out

@@ -191,13 +191,17 @@ def frf(
     omega = 2.0 * np.pi * f
     if name == "direct":
         kj = element_stiffnesses(system, omega)
+        keep = system.dof_indices
         dyn = dynamic_stiffness_matrix(system, omega, element_k=kj)
-        dyn -= (omega**2)[:, None, None] * mass_matrix(system)[None, :, :]
-        rhs = np.broadcast_to(force.astype(complex)[None, :, None], (omega.size, 6, 1))
+        if keep.size < 6:
+            dyn = dyn[:, keep][:, :, keep]
+        dyn -= (omega**2)[:, None, None] * mass_matrix(system)[np.ix_(keep, keep)][None, :, :]
+        rhs = np.broadcast_to(force[keep].astype(complex)[None, :, None], (omega.size, keep.size, 1))
+        q = np.zeros((omega.size, 6), dtype=complex)
         try:
-            q = np.asarray(np.linalg.solve(dyn, rhs)[..., 0], dtype=complex)
+            q[:, keep] = np.linalg.solve(dyn, rhs)[..., 0]
         except np.linalg.LinAlgError:
-            q = np.full((omega.size, 6), np.nan, dtype=complex)
+            q[:] = np.nan
     else:
         from mountlab.analysis._complex import eigensolution, modal_response
         from mountlab.extended import extended_system

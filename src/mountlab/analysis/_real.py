@@ -26,17 +26,17 @@ class RealModes:
     ----------
     reference_frequency_hz : float
         Frequency at which the mount stiffness was taken [Hz].
-    natural_frequencies_hz : ndarray, shape (6,) [Hz]
-        Ascending.
-    mode_shapes : ndarray, shape (6, 6)
+    natural_frequencies_hz : ndarray, shape (n,) [Hz]
+        Ascending; n = number of kept dofs (6 unless the file restricts ``dofs``).
+    mode_shapes : ndarray, shape (6, n)
         Column r is mode r, mass-normalised (φᵀMφ = 1), largest component positive.
-    ke_fractions : ndarray, shape (6, 6)
+    ke_fractions : ndarray, shape (n, 6)
         ``ke_fractions[r, i]`` = φ_ir (Mφ_r)_i: kinetic-energy fraction of dof i in mode r; rows sum to 1.
     dominant : tuple of str
         Dof with the largest fraction in each mode.
     tra_direction : ndarray, shape (6,)
         Torque roll axis M⁻¹[0; T] for the file's torque (zeros if it has none).
-    tra_alignment : ndarray, shape (6,)
+    tra_alignment : ndarray, shape (n,)
         Mass-weighted cosine between each mode and the TRA (1 = the mode is a pure TRA rotation).
     residual : float
         max_r ‖Kφ_r − ω_r² M φ_r‖ / (‖K‖ ‖φ_r‖).
@@ -97,7 +97,9 @@ def real_modes(system: System, reference_frequency_hz: float = 0.0) -> RealModes
     """
     m = mass_matrix(system)
     k = stiffness_matrix(system, 2.0 * np.pi * reference_frequency_hz)
-    values, vectors = eigh(k, m)
+    keep = system.dof_indices
+    values, reduced = eigh(k[np.ix_(keep, keep)], m[np.ix_(keep, keep)])
+    vectors = system.body_basis @ reduced  # (6, n_kept): dropped dofs are zero
     values = np.clip(values, 0.0, None)
     order = np.argsort(values)
     values, vectors = values[order], vectors[:, order]
@@ -113,9 +115,9 @@ def real_modes(system: System, reference_frequency_hz: float = 0.0) -> RealModes
     dominant = tuple(DOF_NAMES[int(i)] for i in np.argmax(fractions, axis=1))
     tra = tra_direction(m, system.excitation.torque)
     if np.any(tra):
-        alignment = np.array([mass_weighted_cosine(m, vectors[:, r], tra) for r in range(6)])
+        alignment = np.array([mass_weighted_cosine(m, vectors[:, r], tra) for r in range(vectors.shape[1])])
     else:
-        alignment = np.zeros(6)
+        alignment = np.zeros(vectors.shape[1])
     return RealModes(
         reference_frequency_hz=float(reference_frequency_hz),
         natural_frequencies_hz=omega / (2.0 * np.pi),

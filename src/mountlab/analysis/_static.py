@@ -71,14 +71,16 @@ def static(system: System) -> StaticResponse:
             "the system has no excitation; add 'excitation: {torque: [1 N*m, 0 N*m, 0 N*m]}' (or a force)",
         )
     k = stiffness_matrix(system, 0.0)
-    q = np.asarray(np.linalg.solve(k, f), dtype=float)
+    keep = system.dof_indices
+    q = np.zeros(6)
+    q[keep] = np.linalg.solve(k[np.ix_(keep, keep)], f[keep])
     emap = axis_matrix(system)
     deflection = emap.vectors @ q
     kj = element_stiffnesses(system, np.array([0.0]))[0].real
     force = kj * deflection
     n = len(system.mounts)
     force_global = np.asarray(mount_forces(emap, force).real, dtype=float)
-    residual = float(np.linalg.norm(k @ q - f) / np.linalg.norm(f))
+    residual = float(np.linalg.norm((k @ q - f)[keep]) / max(np.linalg.norm(f[keep]), 1e-300))
     return StaticResponse(
         load=f,
         displacement=q,

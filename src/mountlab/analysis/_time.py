@@ -160,13 +160,12 @@ def _modal(system: System, method: str) -> tuple[str, _Modal]:
     c2 = b[2]
     c1 = b[1] + lam[:, None] * c2
     d = b[0] + lam[:, None] * c1
-    u_body = sol.right[ext.body_rows]  # (6, n_s) displacement part
+    u_body = ext.body_output @ sol.right  # (6, n_s) displacement part
     emap = axis_matrix(system)
     deflection = emap.vectors @ u_body  # (n_el, n_s)
     residue = np.empty_like(deflection)
     direct = np.zeros((emap.vectors.shape[0], 6))
-    velocity_rows = ext.body_rows - ext.n_second_order  # rows of q̇ in the state
-    accel_input = np.real(sol.right[velocity_rows] @ d)  # (6, 6): input part of q̈
+    accel_input = np.real(ext.velocity_output @ sol.right @ d)  # (6, 6): input part of q̈
     for j, (_, _, element) in enumerate(system.elements()):
         tf = element.transfer_function()
         assert tf is not None  # guaranteed by the method check

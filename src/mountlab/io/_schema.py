@@ -215,6 +215,10 @@ class SystemSpec(_Frozen):
     """A rigid body on tri-axial mounts."""
 
     name: str = ""
+    dofs: list[Literal["x", "y", "z", "rx", "ry", "rz"]] | None = Field(
+        default=None,
+        description="body dofs kept (default all six), e.g. [y, z, rx] for a plane model; the others are held",
+    )
     body: BodySpec
     excitation: ExcitationSpec | None = None
     mounts: list[MountSpec]

@@ -44,7 +44,7 @@ from mountlab.model.elements import (
     check_table,
     check_transfer_function,
 )
-from mountlab.model.system import Excitation, Mount, System
+from mountlab.model.system import DOF_NAMES, Excitation, Mount, System
 
 __all__ = ["load", "loads", "schema"]
 
@@ -437,7 +437,14 @@ def _build(spec: SystemSpec, locator: Locator, base_dir: Path, file: str | None)
     cg = np.zeros(3) if spec.body.cg is None else np.array(spec.body.cg)
     mounts = builder.mounts(spec.mounts, cg)
     excitation = builder.excitation(spec.excitation, cg)
-    system = System(body=body, mounts=mounts, excitation=excitation, name=spec.name, source=file)
+    dofs = DOF_NAMES
+    if spec.dofs is not None:
+        if not spec.dofs or len(set(spec.dofs)) != len(spec.dofs):
+            raise builder.error(
+                f"dofs {list(spec.dofs)}: give each kept dof once, e.g. [y, z, rx] for a plane model", "dofs"
+            )
+        dofs = tuple(spec.dofs)
+    system = System(body=body, mounts=mounts, excitation=excitation, name=spec.name, source=file, dofs=dofs)
     from mountlab.analysis._checks import free_motions
 
     free = free_motions(system)

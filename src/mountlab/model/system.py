@@ -97,6 +97,9 @@ class System:
     name : str
     source : str or None
         The file it was loaded from, for messages.
+    dofs : tuple of str
+        The body dofs kept (default all six); a plane model such as the paper's Fig. 10 keeps
+        ``("y", "z", "rx")``. The others are held at zero; results keep six columns with zeros there.
     """
 
     body: Body
@@ -104,9 +107,25 @@ class System:
     excitation: Excitation = field(default_factory=Excitation)
     name: str = ""
     source: str | None = None
+    dofs: tuple[str, ...] = DOF_NAMES
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "mounts", tuple(self.mounts))
+        dofs = tuple(self.dofs)
+        unknown = [d for d in dofs if d not in DOF_NAMES]
+        if unknown or not dofs or len(set(dofs)) != len(dofs):
+            raise ValueError(f"dofs must be distinct names among {', '.join(DOF_NAMES)}, got {list(dofs)}")
+        object.__setattr__(self, "dofs", tuple(d for d in DOF_NAMES if d in dofs))
+
+    @property
+    def dof_indices(self) -> NDArray[np.int_]:
+        """Indices (into x, y, z, rx, ry, rz) of the kept dofs."""
+        return np.array([DOF_NAMES.index(d) for d in self.dofs], dtype=int)
+
+    @property
+    def body_basis(self) -> FloatArray:
+        """S, shape (6, n_kept): q = S q_kept (a selection of the identity's columns)."""
+        return np.asarray(np.eye(6)[:, self.dof_indices], dtype=float)
 
     def elements(self) -> list[tuple[Mount, str, Element]]:
         """Every (mount, axis name, element), in mount order then u, v, w."""
@@ -114,4 +133,5 @@ class System:
 
     @property
     def n_dof(self) -> int:
-        return 6
+        """Number of kept body dofs."""
+        return len(self.dofs)
