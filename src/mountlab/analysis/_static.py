@@ -80,7 +80,7 @@ def static(system: System) -> StaticResponse:
     force = kj * deflection
     n = len(system.mounts)
     force_global = np.asarray(mount_forces(emap, force).real, dtype=float)
-    residual = float(np.linalg.norm((k @ q - f)[keep]) / max(np.linalg.norm(f[keep]), 1e-300))
+    residual = float(np.linalg.norm((k @ q - f)[keep])) / max(float(np.linalg.norm(f[keep])), 1e-300)
     return StaticResponse(
         load=f,
         displacement=q,
