@@ -27,6 +27,7 @@ PUBLIC = [
     "Hysteretic",
     "InputError",
     "LoadHistory",
+    "Maxwell",
     "KelvinVoigt",
     "MethodError",
     "Mount",

@@ -45,6 +45,7 @@ _EXPORTS: dict[str, str] = {
     "Table": "mountlab.model.elements",
     "TransferFunction": "mountlab.model.elements",
     "Hydraulic": "mountlab.model.elements",
+    "Maxwell": "mountlab.model.elements",
     "RationalStiffness": "mountlab.model._rational",
     "MountlabError": "mountlab.errors",
     "InputError": "mountlab.errors",
@@ -91,6 +92,6 @@ if TYPE_CHECKING:
     from mountlab.io.system_file import load, loads, schema
     from mountlab.model._rational import RationalStiffness
     from mountlab.model.body import Body
-    from mountlab.model.elements import Hydraulic, Hysteretic, KelvinVoigt, Table, TransferFunction
+    from mountlab.model.elements import Hydraulic, Hysteretic, KelvinVoigt, Maxwell, Table, TransferFunction
     from mountlab.model.system import DOF_NAMES, Excitation, Mount, System
     from mountlab.signals import LoadHistory

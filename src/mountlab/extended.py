@@ -263,7 +263,76 @@ def _mechanical(system: System) -> ExtendedSystem:
         labels += [f"{emap.labels[j]}.{name}" for name in model.internal_names]
         offset += ni
     m, c, k = (0.5 * (x + x.T) for x in mats)
-    return _state_space("mechanical", m, c, k, [_body_forcing(n, basis)], labels, [1.0] * n_int, basis)
+    massless = np.flatnonzero(~np.any(m[nb:], axis=1)) + nb
+    if massless.size == 0:
+        return _state_space("mechanical", m, c, k, [_body_forcing(n, basis)], labels, [1.0] * n_int, basis)
+    return _mechanical_massless(m, c, k, massless, labels, basis)
+
+
+def _mechanical_massless(
+    m: FloatArray,
+    c: FloatArray,
+    k: FloatArray,
+    massless: NDArray[np.int_],
+    labels: list[str],
+    basis: FloatArray,
+) -> ExtendedSystem:
+    """Method III with massless internal coordinates z (e.g. a Maxwell branch's spring-dashpot node).
+
+    With q₂ the coordinates that carry mass (body first) and z the massless ones, the state is
+    p = [q̇₂; q₂; z] and
+    A = [[M₂₂, 0, C₂z], [0, I, 0], [0, 0, C_zz]], B = [[C₂₂, K₂₂, K₂z], [−I, 0, 0], [C_z2, K_z2, K_zz]]:
+    the massless rows are first order. A is regular when C_zz is (every massless node has a dashpot).
+    """
+    n = m.shape[0]
+    nb = basis.shape[1]
+    heavy = np.setdiff1d(np.arange(n), massless)
+    n2, n1 = heavy.size, massless.size
+    block = np.ix_
+    m22 = m[block(heavy, heavy)]
+    c22, c2z, cz2, czz = (
+        c[block(heavy, heavy)],
+        c[block(heavy, massless)],
+        c[block(massless, heavy)],
+        c[block(massless, massless)],
+    )
+    k22, k2z, kz2, kzz = (
+        k[block(heavy, heavy)],
+        k[block(heavy, massless)],
+        k[block(massless, heavy)],
+        k[block(massless, massless)],
+    )
+    ns = 2 * n2 + n1
+    a = np.zeros((ns, ns))
+    b = np.zeros((ns, ns))
+    a[:n2, :n2] = m22
+    a[:n2, 2 * n2 :] = c2z
+    a[n2 : 2 * n2, n2 : 2 * n2] = np.eye(n2)
+    a[2 * n2 :, 2 * n2 :] = czz
+    b[:n2, :n2] = c22
+    b[:n2, n2 : 2 * n2] = k22
+    b[:n2, 2 * n2 :] = k2z
+    b[n2 : 2 * n2, :n2] = -np.eye(n2)
+    b[2 * n2 :, :n2] = cz2
+    b[2 * n2 :, n2 : 2 * n2] = kz2
+    b[2 * n2 :, 2 * n2 :] = kzz
+    forcing = np.zeros((ns, 6))
+    forcing[:nb] = basis.T
+    heavy_labels = [labels[i - nb] for i in heavy[nb:]]
+    light_labels = [labels[i - nb] for i in massless]
+    return ExtendedSystem(
+        method="mechanical",
+        mass=m22,
+        damping=c22,
+        stiffness=k22,
+        A=a,
+        B=b,
+        forcing=(forcing,),
+        internal_labels=tuple(heavy_labels + light_labels),
+        internal_scale=np.ones(n - nb),
+        n_first_order=n1,
+        body_basis=basis,
+    )
 
 
 def _static_scale(numerator: FloatArray, denominator: FloatArray) -> float:

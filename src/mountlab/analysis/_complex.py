@@ -234,12 +234,13 @@ def _unit_largest(shapes: ComplexArray, rows: NDArray[np.int_] | None = None) ->
 
 
 def _participation(sol: Eigensolution, mass: FloatArray) -> FloatArray:
-    """2|λ² vᵀ M u|: body-inertia sensitivity of each eigenvalue (needs M only in the body block of A)."""
-    out = sol.extended.body_output
-    lam = sol.eigenvalues
+    """2|dλ/λ| per unit relative change of the body inertia: −Vᵀ(λ dA)U with dA = ε M in the body-velocity
+    block of A (so it needs M only there: true for Method III and the remainder form). In the paper's
+    pencil the velocity parts are λv and λu, which gives 2|λ² vᵀ M u|."""
+    out = sol.extended.velocity_output
     u = out @ sol.right
     v = out @ sol.left
-    return np.asarray(2.0 * np.abs(lam**2 * np.einsum("ir,ij,jr->r", v, mass, u)), dtype=float)
+    return np.asarray(2.0 * np.abs(np.einsum("ir,ij,jr->r", v, mass, u)), dtype=float)
 
 
 def complex_modes(system: System, method: str = "mechanical") -> ComplexModes:

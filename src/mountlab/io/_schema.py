@@ -156,9 +156,25 @@ class HydraulicSpec(_Frozen):
     hydraulic: HydraulicData
 
 
+class MaxwellBranch(_Frozen):
+    k: Stiffness
+    c: Damping
+
+
+class MaxwellData(_Frozen):
+    """Generalised Maxwell chain: K(s) = k0 + Σ k_i c_i s / (k_i + c_i s)."""
+
+    k0: Stiffness
+    branches: Annotated[list[MaxwellBranch], Field(min_length=1)]
+
+
+class MaxwellSpec(_Frozen):
+    maxwell: MaxwellData
+
+
 def _element_tag(value: Any) -> str:
     if isinstance(value, dict):
-        for key in ("table", "tf", "hydraulic"):
+        for key in ("table", "tf", "hydraulic", "maxwell"):
             if key in value:
                 return key
         if "loss_factor" in value:
@@ -171,6 +187,7 @@ def _element_tag(value: Any) -> str:
             TableSpec: "table",
             TfSpec: "tf",
             HydraulicSpec: "hydraulic",
+            MaxwellSpec: "maxwell",
         }[type(value)]
     return "kelvin-voigt"
 
@@ -180,7 +197,8 @@ ElementSpec = Annotated[
     | Annotated[HystereticSpec, Tag("hysteretic")]
     | Annotated[TableSpec, Tag("table")]
     | Annotated[TfSpec, Tag("tf")]
-    | Annotated[HydraulicSpec, Tag("hydraulic")],
+    | Annotated[HydraulicSpec, Tag("hydraulic")]
+    | Annotated[MaxwellSpec, Tag("maxwell")],
     Discriminator(_element_tag),
 ]
 

@@ -23,6 +23,8 @@ from mountlab.io._schema import (
     HystereticSpec,
     InertiaSpec,
     KelvinVoigtSpec,
+    MaxwellData,
+    MaxwellSpec,
     MountSpec,
     SystemSpec,
     TableData,
@@ -37,6 +39,7 @@ from mountlab.model.elements import (
     Hydraulic,
     Hysteretic,
     KelvinVoigt,
+    Maxwell,
     RationalStiffness,
     Table,
     TableRowError,
@@ -54,6 +57,7 @@ _TAGS: dict[str, type] = {
     "table": TableSpec,
     "tf": TfSpec,
     "hydraulic": HydraulicSpec,
+    "maxwell": MaxwellSpec,
 }
 _SKIP = frozenset(_TAGS)
 # Relative tolerance of the orthonormality check of explicit axes and of the inertia triangle inequality.
@@ -364,6 +368,8 @@ class _Builder:
             return Hysteretic(k=spec.k, loss_factor=spec.loss_factor)
         if isinstance(spec, HydraulicSpec):
             return self.hydraulic(spec.hydraulic, at)
+        if isinstance(spec, MaxwellSpec):
+            return self.maxwell(spec.maxwell, at)
         if isinstance(spec, TfSpec):
             return self.tf(spec.tf, at)
         if isinstance(spec, TableSpec):
@@ -382,6 +388,22 @@ class _Builder:
                 raise self.error(f"{key} must be positive, got {value:g} (SI){why}", *at, "hydraulic", key)
         self.nonnegative(data.c_r, "c_r", "N s/m", *at, "hydraulic", "c_r")
         return Hydraulic(k_r=data.k_r, c_r=data.c_r, m_M=data.m_M, c_M=data.c_M, k_M=data.k_M)
+
+    def maxwell(self, data: MaxwellData, at: tuple[str | int, ...]) -> Maxwell:
+        self.nonnegative(data.k0, "k0", "N/m", *at, "maxwell", "k0")
+        for i, branch in enumerate(data.branches):
+            for key in ("k", "c"):
+                value = getattr(branch, key)
+                if not value > 0:
+                    raise self.error(
+                        f"a Maxwell branch needs positive k and c, got {key} = {value:g} (SI)",
+                        *at,
+                        "maxwell",
+                        "branches",
+                        i,
+                        key,
+                    )
+        return Maxwell(k0=data.k0, branches=tuple((b.k, b.c) for b in data.branches))
 
     def tf(self, data: TfData, at: tuple[str | int, ...]) -> TransferFunction:
         try:

@@ -23,6 +23,7 @@ __all__ = [
     "Hydraulic",
     "Hysteretic",
     "KelvinVoigt",
+    "Maxwell",
     "MechanicalModel",
     "RationalStiffness",
     "Table",
@@ -447,3 +448,74 @@ class Hydraulic:
             f"hydraulic k_r={self.k_r:.6g} N/m, c_r={self.c_r:.6g} N s/m, m_M={self.m_M:.6g} kg, "
             f"c_M={self.c_M:.6g} N s/m, k_M={self.k_M:.6g} N/m"
         )
+
+
+@dataclass(frozen=True)
+class Maxwell:
+    """Generalised Maxwell (Zener chain) model of a rubber element.
+
+    A spring k0 in parallel with branches, each a spring k_i in series with a dashpot c_i:
+    K(s) = k0 + Σ_i k_i c_i s / (k_i + c_i s). Relaxation times τ_i = c_i/k_i. Causal and passive for
+    positive parameters. Each branch has one massless internal node (first-order in Method III).
+
+    Parameters
+    ----------
+    k0 : float [N/m]
+        Static (equilibrium) stiffness.
+    branches : tuple of (k_i [N/m], c_i [N s/m])
+    """
+
+    k0: float
+    branches: tuple[tuple[float, float], ...]
+    kind: ClassVar[str] = "maxwell"
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "branches", tuple((float(k), float(c)) for k, c in self.branches))
+
+    @property
+    def causal(self) -> bool:
+        return True
+
+    def dynamic_stiffness(self, omega: FloatArray) -> ComplexArray:
+        s = 1j * _omega(omega)
+        value = np.full(s.shape, self.k0, dtype=complex)
+        for k, c in self.branches:
+            value = value + k * c * s / (k + c * s)
+        return np.asarray(value, dtype=complex)
+
+    def transfer_function(self) -> RationalStiffness:
+        return self._rational
+
+    @cached_property
+    def _rational(self) -> RationalStiffness:
+        num = np.array([self.k0])
+        den = np.array([1.0])
+        for k, c in self.branches:
+            branch_den = np.array([c / k, 1.0])  # (1 + τ s)
+            num = np.polyadd(np.polymul(num, branch_den), np.polymul([c, 0.0], den))
+            den = np.polymul(den, branch_den)
+        return RationalStiffness(np.asarray(num, dtype=float), np.asarray(den, dtype=float))
+
+    def mechanical_model(self) -> MechanicalModel:
+        n = len(self.branches)
+        stiffness = np.zeros((n + 1, n + 1))
+        damping = np.zeros((n + 1, n + 1))
+        stiffness[0, 0] = self.k0
+        for i, (k, c) in enumerate(self.branches, start=1):
+            stiffness[0, 0] += k
+            stiffness[0, i] = stiffness[i, 0] = -k
+            stiffness[i, i] = k
+            damping[i, i] = c
+        return MechanicalModel(
+            mass=np.zeros((n + 1, n + 1)),
+            damping=damping,
+            stiffness=stiffness,
+            internal_names=tuple(f"z{i}" for i in range(1, n + 1)),
+        )
+
+    def reference_stiffness(self) -> float:
+        return self.k0
+
+    def describe(self) -> str:
+        parts = ", ".join(f"(k={k:.6g} N/m, c={c:.6g} N s/m)" for k, c in self.branches)
+        return f"Maxwell chain k0={self.k0:.6g} N/m, branches {parts}"
