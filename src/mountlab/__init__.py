@@ -30,6 +30,23 @@ _EXPORTS: dict[str, str] = {
     "ExtendedSystem": "mountlab.extended",
     "FrequencyResponse": "mountlab.analysis._frf",
     "impulse": "mountlab.analysis._time",
+    "coupling": "mountlab.analysis._coupling",
+    "torque_roll_axis": "mountlab.analysis._coupling",
+    "elastic_centre": "mountlab.analysis._coupling",
+    "modal_coupling": "mountlab.analysis._coupling",
+    "decoupling_check": "mountlab.analysis._coupling",
+    "response_coupling": "mountlab.analysis._coupling",
+    "roll_purity": "mountlab.analysis._coupling",
+    "CouplingReport": "mountlab.analysis._coupling",
+    "TorqueRollAxis": "mountlab.analysis._coupling",
+    "ElasticCentre": "mountlab.analysis._coupling",
+    "ModalCoupling": "mountlab.analysis._coupling",
+    "DecouplingCheck": "mountlab.analysis._coupling",
+    "ResponseCoupling": "mountlab.analysis._coupling",
+    "focalize": "mountlab.analysis._focalize",
+    "elastic_centre_height": "mountlab.analysis._focalize",
+    "Focalization": "mountlab.analysis._focalize",
+    "FocalSolution": "mountlab.analysis._focalize",
     "transient": "mountlab.analysis._time",
     "TimeResponse": "mountlab.analysis._time",
     "LoadHistory": "mountlab.signals",
@@ -74,6 +91,22 @@ def __dir__() -> list[str]:
 
 if TYPE_CHECKING:
     from mountlab.analysis._complex import ComplexModes, complex_modes
+    from mountlab.analysis._coupling import (
+        CouplingReport,
+        DecouplingCheck,
+        ElasticCentre,
+        ModalCoupling,
+        ResponseCoupling,
+        TorqueRollAxis,
+        coupling,
+        decoupling_check,
+        elastic_centre,
+        modal_coupling,
+        response_coupling,
+        roll_purity,
+        torque_roll_axis,
+    )
+    from mountlab.analysis._focalize import Focalization, FocalSolution, elastic_centre_height, focalize
     from mountlab.analysis._frf import FrequencyResponse, frf
     from mountlab.analysis._modes import modes
     from mountlab.analysis._real import RealModes, real_modes

@@ -491,6 +491,132 @@ def _progress(samples: int) -> tuple[Callable[[float], None] | None, Callable[[]
     return update, bar.stop
 
 
+@app.command("coupling")
+@_guard
+def coupling_command(
+    file: FileArg,
+    method: Annotated[
+        ModesMethodChoice, typer.Option(help="Modes method for the complex indices and the decoupling check.")
+    ] = ModesMethodChoice.auto,
+    fmin: Annotated[
+        float | None, typer.Option("--fmin", help="Response index from this frequency [Hz].")
+    ] = None,
+    fmax: Annotated[float, typer.Option("--fmax", help="Response index up to this frequency [Hz].")] = 100.0,
+    points: Annotated[int, typer.Option("--points", help="Frequencies of the response index.")] = 400,
+    json_out: JsonOpt = False,
+) -> None:
+    """Torque roll axis, elastic centre, modal coupling indices and the TRA decoupling check."""
+    import numpy as np
+    from rich.markup import escape
+    from rich.table import Table
+
+    from mountlab.analysis._coupling import coupling
+    from mountlab.analysis._frf import frequency_grid
+    from mountlab.io.system_file import load
+    from mountlab.model.system import DOF_NAMES
+
+    f_hz = None if fmin is None else frequency_grid(fmin, fmax, points, "lin")
+    system = load(file)
+    report = coupling(system, method.value, f_hz=f_hz)
+    if json_out:
+        _emit_json(report.to_dict())
+        return
+    console = _console()
+    tra, centre = report.tra, report.elastic_centre
+    console.print(
+        f"torque roll axis: direction {np.round(tra.direction, 4).tolist()}, "
+        f"{np.degrees(tra.angle_to_x):.2f} deg from x",
+        markup=False,
+    )
+    console.print(
+        f"elastic centre: {np.round(1e3 * centre.position, 2).tolist()} mm from the CG "
+        f"({'exact' if centre.exact else 'least-squares best point'}, coupling measure {centre.coupling:.3g}), "
+        f"{1e3 * centre.distance_to_tra:.2f} mm from the TRA",
+        markup=False,
+    )
+    for result in (report.real, report.modal) if report.modal is not report.real else (report.real,):
+        table = Table(title=escape(f"{result.method} modes: kinetic-energy fractions and TRA alignment"))
+        for header in ("mode", "f [Hz]", "kind"):
+            table.add_column(escape(header))
+        for name in DOF_NAMES:
+            table.add_column(f"KE {name} %", justify="right")
+        table.add_column("TRA align", justify="right")
+        for r, f in enumerate(result.natural_frequencies_hz):
+            table.add_row(
+                str(r + 1),
+                f"{f:.3f}",
+                result.kinds[r],
+                *(f"{100 * v:.1f}" for v in result.ke_fractions[r]),
+                f"{result.tra_alignment[r]:.4f}",
+            )
+        console.print(table)
+        console.print(
+            f"roll mode {result.roll_mode + 1}: purity {100 * result.roll_purity:.2f} % (right), "
+            f"{100 * result.roll_purity_adjoint:.2f} % (adjoint)",
+            markup=False,
+        )
+    check = report.decoupling
+    verdict = "decoupled" if check.decoupled else "not decoupled"
+    console.print(
+        f"TRA decoupling ({report.modal.method}): {verdict}; best-aligned mode {check.mode + 1} at "
+        f"{check.frequency_hz:.3f} Hz, off-TRA energy {check.off_axis_energy:.3g} (right), "
+        f"{check.off_axis_energy_adjoint:.3g} (adjoint)",
+        markup=False,
+    )
+    if report.response is not None:
+        console.print(
+            f"response index (off-TRA / along-TRA response under the torque): peak {report.response.peak_index:.3g} "
+            f"at {report.response.peak_f_hz:.2f} Hz",
+            markup=False,
+        )
+
+
+@app.command("focalize")
+@_guard
+def focalize_command(
+    r_y: Annotated[str, typer.Option("--r-y", help="Half lateral spacing of the mount pair, e.g. '198 mm'.")],
+    r_z: Annotated[
+        str | None, typer.Option("--r-z", help="Mount height relative to the CG (negative below).")
+    ] = None,
+    phi: Annotated[
+        str | None, typer.Option("--phi", help="Inclination of the compressive axes, e.g. '30 deg'.")
+    ] = None,
+    lk: Annotated[str | None, typer.Option("--lk", help="Stiffness ratio L_k = k_a / k_b.")] = None,
+    json_out: JsonOpt = False,
+) -> None:
+    """Focalization of a symmetric inclined pair (Eqs. 35, 38): give all but one of --r-z, --phi, --lk."""
+    from mountlab._units import QuantityError, parse_quantity
+    from mountlab.analysis._focalize import focalize
+    from mountlab.errors import InputError
+
+    def quantity(option: str, value: str | None, kind: str) -> float | None:
+        if value is None:
+            return None
+        try:
+            return parse_quantity(value, kind)
+        except QuantityError as exc:
+            raise InputError(f"{option} {value!r}: {exc}") from None
+
+    result = focalize(
+        quantity("--r-y", r_y, "length") or 0.0,
+        r_z=quantity("--r-z", r_z, "length"),
+        phi=quantity("--phi", phi, "angle"),
+        stiffness_ratio=quantity("--lk", lk, "dimensionless"),
+    )
+    if json_out:
+        _emit_json(result.to_dict())
+        return
+    console = _console()
+    console.print(f"solved for {result.solved_for}:", markup=False)
+    for solution in result.solutions:
+        console.print(
+            f"  r_y = {1e3 * solution.r_y:.2f} mm, r_z = {1e3 * solution.r_z:.2f} mm, "
+            f"phi = {solution.phi_deg:.3f} deg, L_k = {solution.stiffness_ratio:.4g}, "
+            f"elastic centre height {1e3 * solution.elastic_centre_z:.3f} mm",
+            markup=False,
+        )
+
+
 def _check_folder(path: Path) -> None:
     from mountlab.errors import InputError
 

@@ -1,0 +1,834 @@
+"""Coupling of the body motions: torque roll axis, elastic centre and axes, coupling indices (Secs. 8-9).
+
+Coordinates q = [x, y, z, θx, θy, θz] at the CG (paper notes item 1); x is the crankshaft (roll) axis.
+For a system that keeps only some dofs (``System.dofs``) every quantity is computed in the kept subspace
+and reported with zeros in the dropped dofs.
+
+Change of reference point (used by :func:`elastic_centre`). A point P at p from the CG moves by
+t_P = t + θ × p = t − [p]× θ, so q_P = Γ q with Γ = [[I, −[p]×], [0, I]]. The strain energy
+½ qᵀ K q = ½ q_Pᵀ K_P q_P gives K_P = Γ⁻ᵀ K Γ⁻¹ with Γ⁻¹ = [[I, [p]×], [0, I]]:
+
+    K_P,tt = K_tt,   K_P,tr = K_tr + K_tt [p]×,   K_P,rr = K_rr + [p]×ᵀ K_tr + K_rt [p]× + [p]×ᵀ K_tt [p]×.
+
+The elastic centre is the p at which K_P,tr vanishes. It exists only when −K_tt⁻¹ K_tr is skew-symmetric;
+in general the least-squares point minimising ‖K_P,tr‖_F (linear in p) is reported with its coupling.
+The rotational compliance C_rr = (K_rr − K_rt K_tt⁻¹ K_tr)⁻¹ does not depend on p; its eigenvectors are the
+principal elastic axes (a moment about one produces a rotation about the same axis).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from mountlab.analysis._common import dof_dict, mass_weighted_cosine
+from mountlab.analysis._complex import ComplexModes
+from mountlab.analysis._frf import FrequencyResponse, FrfMethod, frf
+from mountlab.analysis._modes import ModesMethod, modes
+from mountlab.analysis._real import RealModes
+from mountlab.assembly import mass_matrix, stiffness_matrix
+from mountlab.errors import InputError, UnrestrainedError
+from mountlab.model.system import DOF_NAMES, Excitation, System
+
+__all__ = [
+    "DECOUPLING_TOLERANCE",
+    "EXACT_CENTRE_TOLERANCE",
+    "ROLL_DOF",
+    "CouplingReport",
+    "DecouplingCheck",
+    "ElasticCentre",
+    "ModalCoupling",
+    "ResponseCoupling",
+    "TorqueRollAxis",
+    "coupling",
+    "decoupling_check",
+    "elastic_centre",
+    "modal_coupling",
+    "response_coupling",
+    "roll_purity",
+    "torque_roll_axis",
+]
+
+FloatArray = NDArray[np.float64]
+ComplexArray = NDArray[np.complex128]
+
+# The roll dof: rotation about the crankshaft axis x (paper notes item 1).
+ROLL_DOF = "rx"
+# A mode lies along the TRA when its kinetic energy off the TRA, 1 − cos² of its mass-weighted angle to
+# the TRA, is at most this; 1e-4 is the "KE fraction > 99.99 % in the TRA" of a decoupled design.
+DECOUPLING_TOLERANCE = 1e-4
+# A dimensionless coupling ‖K_P,tr‖ / sqrt(‖K_tt‖ ‖K_P,rr‖) at most this makes the elastic centre exact
+# (a stiffness assembled in double precision leaves about 1e-15; 1e-9 allows for ill-conditioned layouts).
+EXACT_CENTRE_TOLERANCE = 1e-9
+
+_TRANSLATIONS = np.arange(3)
+_ROTATIONS = np.arange(3, 6)
+
+
+# --------------------------------------------------------------------------------------------------
+# Torque roll axis
+# --------------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, eq=False)
+class TorqueRollAxis:
+    """Torque roll axis (TRA): the rotation a torque starts from rest, q̇(0+) ∝ M⁻¹[0; T] (Eq. 45).
+
+    Attributes
+    ----------
+    torque : ndarray, shape (3,) [N m]
+        The torque that defines the axis.
+    vector : ndarray, shape (6,)
+        M⁻¹[0; T] in the kept dofs, scaled to a unit rotational part (zeros in dropped dofs). With the
+        coordinates at the CG the translational part is zero: the TRA passes through the CG.
+    direction : ndarray, shape (3,)
+        Unit direction of the axis (rotational part of ``vector``).
+    principal_moments : ndarray, shape (3,) [kg m^2]
+        Principal moments of inertia, ascending.
+    principal_axes : ndarray, shape (3, 3)
+        Column j is the principal inertia axis of ``principal_moments[j]`` (largest component positive).
+    angles_to_principal_axes : ndarray, shape (3,) [rad]
+        Acute angle between the TRA and each principal inertia axis.
+    angle_to_x : float [rad]
+        Acute angle between the TRA and the crankshaft axis x.
+    """
+
+    torque: FloatArray
+    vector: FloatArray
+    direction: FloatArray
+    principal_moments: FloatArray
+    principal_axes: FloatArray
+    angles_to_principal_axes: FloatArray
+    angle_to_x: float
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "torque_n_m": self.torque.tolist(),
+            "vector": dof_dict(self.vector),
+            "direction": self.direction.tolist(),
+            "principal_moments_kg_m2": self.principal_moments.tolist(),
+            "principal_axes": self.principal_axes.T.tolist(),
+            "angles_to_principal_axes_rad": self.angles_to_principal_axes.tolist(),
+            "angle_to_x_rad": self.angle_to_x,
+        }
+
+
+def _acute_angle(a: FloatArray, b: FloatArray) -> float:
+    """Angle between two lines (no sense) with directions a and b [rad], in [0, π/2]."""
+    cos = abs(float(a @ b)) / (float(np.linalg.norm(a)) * float(np.linalg.norm(b)))
+    return float(np.arccos(min(cos, 1.0)))
+
+
+def _positive_largest(vectors: FloatArray) -> FloatArray:
+    idx = np.argmax(np.abs(vectors), axis=0)
+    return np.asarray(vectors * np.sign(vectors[idx, np.arange(vectors.shape[1])]), dtype=float)
+
+
+def _system_torque(system: System, torque: ArrayLike | None) -> FloatArray:
+    t = system.excitation.torque if torque is None else np.asarray(torque, dtype=float).reshape(3)
+    if not np.any(t):
+        raise InputError(
+            "the torque roll axis needs a torque: add 'excitation: {torque: [1 N*m, 0 N*m, 0 N*m]}' to the "
+            "system file, or pass torque="
+        )
+    return np.asarray(t, dtype=float)
+
+
+def _tra_vector(system: System, torque: FloatArray) -> FloatArray:
+    keep = system.dof_indices
+    m = mass_matrix(system)
+    load = np.concatenate([np.zeros(3), torque])
+    d = np.zeros(6)
+    d[keep] = np.linalg.solve(m[np.ix_(keep, keep)], load[keep])
+    norm = float(np.linalg.norm(d[3:]))
+    if norm == 0.0:
+        raise InputError(
+            f"the torque {torque.tolist()} N m has no component in the kept rotations "
+            f"({', '.join(d for d in system.dofs if d.startswith('r')) or 'none'}), so it starts no rotation"
+        )
+    return np.asarray(d / norm, dtype=float)
+
+
+def torque_roll_axis(system: System, torque: ArrayLike | None = None) -> TorqueRollAxis:
+    """Torque roll axis of a system.
+
+    Parameters
+    ----------
+    system : System
+    torque : array_like, shape (3,) [N m], optional
+        Defaults to the system's excitation torque.
+
+    Raises
+    ------
+    InputError
+        No torque, or none in the kept rotational dofs.
+    """
+    t = _system_torque(system, torque)
+    vector = _tra_vector(system, t)
+    direction = vector[3:].copy()
+    moments, axes = np.linalg.eigh(system.body.inertia)
+    axes = _positive_largest(axes)
+    return TorqueRollAxis(
+        torque=t,
+        vector=vector,
+        direction=direction,
+        principal_moments=np.asarray(moments, dtype=float),
+        principal_axes=axes,
+        angles_to_principal_axes=np.array([_acute_angle(direction, axes[:, j]) for j in range(3)]),
+        angle_to_x=_acute_angle(direction, np.array([1.0, 0.0, 0.0])),
+    )
+
+
+# --------------------------------------------------------------------------------------------------
+# Elastic centre and principal elastic axes
+# --------------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, eq=False)
+class ElasticCentre:
+    """Elastic centre and principal elastic axes of the mounting, with their relation to the TRA.
+
+    Attributes
+    ----------
+    omega_ref : float [rad/s]
+        Frequency at which the mount stiffness was taken (Re K(jω)).
+    position : ndarray, shape (3,) [m]
+        Elastic centre relative to the CG (least-squares point when ``exact`` is False). Components that
+        cannot move the coupling (e.g. x in the plane model) are zero (minimum-norm solution).
+    coupling : float
+        ‖K_P,tr‖_F / sqrt(‖K_tt‖_F ‖K_P,rr‖_F) at the elastic centre (dimensionless, 0 when decoupled).
+    coupling_at_cg : float
+        The same measure with the stiffness taken about the CG.
+    exact : bool
+        ``coupling <= EXACT_CENTRE_TOLERANCE``: translation and rotation decouple at ``position``.
+    translational_stiffness : ndarray, shape (3, 3) [N/m]
+        K_tt (the same about every point).
+    coupling_stiffness : ndarray, shape (3, 3) [N/rad]
+        K_P,tr about the elastic centre (rows x, y, z; columns θx, θy, θz).
+    rotational_stiffness : ndarray, shape (3, 3) [N m/rad]
+        K_P,rr about the elastic centre.
+    principal_axes : ndarray, shape (3, n_rot)
+        Unit principal elastic axes (eigenvectors of the rotational compliance C_rr), through ``position``;
+        n_rot = number of kept rotations.
+    principal_stiffnesses : ndarray, shape (n_rot,) [N m/rad]
+        Eigenvalues of C_rr⁻¹ = K_rr − K_rt K_tt⁻¹ K_tr, ascending: the rotational stiffness about each
+        axis with the translations free.
+    distance_to_cg : float [m]
+        ‖position‖.
+    tra : TorqueRollAxis
+        The TRA the distances and angles refer to.
+    distance_to_tra : float [m]
+        Distance from the elastic centre to the TRA (a line through the CG).
+    axis_angles_to_tra : ndarray, shape (n_rot,) [rad]
+        Acute angle between each principal elastic axis and the TRA.
+    axis_distances_to_tra : ndarray, shape (n_rot,) [m]
+        Shortest distance between each principal elastic axis and the TRA.
+    axis_angles_to_inertia : ndarray, shape (n_rot, 3) [rad]
+        ``[i, j]``: acute angle between elastic axis i and principal inertia axis j (``tra.principal_axes``).
+    """
+
+    omega_ref: float
+    position: FloatArray
+    coupling: float
+    coupling_at_cg: float
+    exact: bool
+    translational_stiffness: FloatArray
+    coupling_stiffness: FloatArray
+    rotational_stiffness: FloatArray
+    principal_axes: FloatArray
+    principal_stiffnesses: FloatArray
+    distance_to_cg: float
+    tra: TorqueRollAxis
+    distance_to_tra: float
+    axis_angles_to_tra: FloatArray
+    axis_distances_to_tra: FloatArray
+    axis_angles_to_inertia: FloatArray
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "omega_ref_rad_s": self.omega_ref,
+            "position_m": self.position.tolist(),
+            "coupling": self.coupling,
+            "coupling_at_cg": self.coupling_at_cg,
+            "exact": self.exact,
+            "distance_to_cg_m": self.distance_to_cg,
+            "principal_axes": self.principal_axes.T.tolist(),
+            "principal_stiffnesses_n_m_per_rad": self.principal_stiffnesses.tolist(),
+            "distance_to_tra_m": self.distance_to_tra,
+            "axis_angles_to_tra_rad": self.axis_angles_to_tra.tolist(),
+            "axis_distances_to_tra_m": self.axis_distances_to_tra.tolist(),
+            "axis_angles_to_inertia_rad": self.axis_angles_to_inertia.tolist(),
+            "tra": self.tra.to_dict(),
+        }
+
+
+def _skew(p: FloatArray) -> FloatArray:
+    """[p]×, with [p]× v = p × v."""
+    return np.array([[0.0, -p[2], p[1]], [p[2], 0.0, -p[0]], [-p[1], p[0], 0.0]])
+
+
+def _about_point(k: FloatArray, p: FloatArray) -> FloatArray:
+    """K_P = Γ⁻ᵀ K Γ⁻¹, Γ⁻¹ = [[I, [p]×], [0, I]] (module docstring)."""
+    g = np.eye(6)
+    g[:3, 3:] = _skew(p)
+    return np.asarray(g.T @ k @ g, dtype=float)
+
+
+def _coupling_measure(kp: FloatArray) -> float:
+    ktt = float(np.linalg.norm(kp[:3, :3]))
+    krr = float(np.linalg.norm(kp[3:, 3:]))
+    if ktt == 0.0 or krr == 0.0:
+        return 0.0
+    return float(np.linalg.norm(kp[:3, 3:]) / np.sqrt(ktt * krr))
+
+
+def _line_distance(p: FloatArray, e: FloatArray, d: FloatArray) -> float:
+    """Shortest distance between the line through p along e and the line through the origin along d."""
+    n = np.cross(e, d)
+    norm = float(np.linalg.norm(n))
+    if norm <= 1e-12 * float(np.linalg.norm(e) * np.linalg.norm(d)):
+        return float(np.linalg.norm(np.cross(p, d)) / np.linalg.norm(d))
+    return abs(float(p @ n)) / norm
+
+
+def elastic_centre(
+    system: System, omega_ref: float = 0.0, *, torque: ArrayLike | None = None
+) -> ElasticCentre:
+    """Elastic centre (exact or least-squares) and principal elastic axes, related to the TRA.
+
+    Parameters
+    ----------
+    system : System
+    omega_ref : float [rad/s]
+        Mount stiffness Re K(jω_ref); 0 (default) is static.
+    torque : array_like, shape (3,) [N m], optional
+        Torque defining the TRA: defaults to the system's excitation torque, or a unit torque about x
+        (the crankshaft axis, paper notes item 1) when the system has none.
+
+    Raises
+    ------
+    InputError
+        No rotational dof is kept.
+    UnrestrainedError
+        The mounts leave a kept translation free (K_tt singular), so there is no elastic centre.
+    """
+    keep = system.dof_indices
+    a = np.array([i for i in keep if i < 3], dtype=int)
+    b = np.array([i - 3 for i in keep if i >= 3], dtype=int)
+    if b.size == 0:
+        raise InputError(f"the system keeps no rotation (dofs {list(system.dofs)}): it has no elastic centre")
+    mask = np.zeros(6)
+    mask[keep] = 1.0
+    k = stiffness_matrix(system, float(omega_ref)) * np.outer(mask, mask)
+    ktt = k[:3, :3]
+    if a.size:
+        if np.linalg.matrix_rank(ktt[np.ix_(a, a)]) < a.size:
+            raise UnrestrainedError(
+                "the mounts leave a translation free (K_tt is singular), so the mounting has no elastic centre"
+            )
+        # Least squares in p: vec((K_tr + K_tt [p]×)[a, b]) = 0, linear in p (module docstring).
+        columns = [(ktt @ _skew(np.eye(3)[j]))[np.ix_(a, b)].ravel() for j in range(3)]
+        design = np.stack(columns, axis=1)
+        rhs = -k[:3, 3:][np.ix_(a, b)].ravel()
+        p = np.linalg.lstsq(design, rhs, rcond=None)[0]
+    else:
+        p = np.zeros(3)
+    kp = _about_point(k, p)
+    measure = _coupling_measure(kp)
+    # Principal elastic axes: eigenvectors of C_rr⁻¹ = K_rr − K_rt K_tt⁻¹ K_tr (independent of p).
+    if a.size:
+        schur = kp[3:, 3:][np.ix_(b, b)] - kp[3:, :3][np.ix_(b, a)] @ np.linalg.solve(
+            ktt[np.ix_(a, a)], kp[:3, 3:][np.ix_(a, b)]
+        )
+    else:
+        schur = kp[3:, 3:][np.ix_(b, b)]
+    values, vectors = np.linalg.eigh(0.5 * (schur + schur.T))
+    axes = np.zeros((3, b.size))
+    axes[b] = _positive_largest(vectors)
+    t = system.excitation.torque if torque is None else np.asarray(torque, dtype=float).reshape(3)
+    tra = torque_roll_axis(system, t if np.any(t) else np.array([1.0, 0.0, 0.0]))
+    d = tra.direction
+    return ElasticCentre(
+        omega_ref=float(omega_ref),
+        position=np.asarray(p, dtype=float),
+        coupling=measure,
+        coupling_at_cg=_coupling_measure(k),
+        exact=measure <= EXACT_CENTRE_TOLERANCE,
+        translational_stiffness=np.asarray(kp[:3, :3], dtype=float),
+        coupling_stiffness=np.asarray(kp[:3, 3:], dtype=float),
+        rotational_stiffness=np.asarray(kp[3:, 3:], dtype=float),
+        principal_axes=axes,
+        principal_stiffnesses=np.asarray(values, dtype=float),
+        distance_to_cg=float(np.linalg.norm(p)),
+        tra=tra,
+        distance_to_tra=_line_distance(p, d, d),
+        axis_angles_to_tra=np.array([_acute_angle(axes[:, i], d) for i in range(b.size)]),
+        axis_distances_to_tra=np.array([_line_distance(p, axes[:, i], d) for i in range(b.size)]),
+        axis_angles_to_inertia=np.array(
+            [[_acute_angle(axes[:, i], tra.principal_axes[:, j]) for j in range(3)] for i in range(b.size)]
+        ).reshape(b.size, 3),
+    )
+
+
+# --------------------------------------------------------------------------------------------------
+# Modal coupling indices
+# --------------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, eq=False)
+class ModalCoupling:
+    """Kinetic-energy and TRA coupling indices of every mode.
+
+    Attributes
+    ----------
+    method : str
+        ``"real"`` or the complex-modes method.
+    natural_frequencies_hz : ndarray, shape (n,) [Hz]
+    damping_ratios : ndarray, shape (n,)
+    kinds : tuple of str
+        ``"body"``, ``"mount"`` or ``"overdamped"`` (all ``"body"`` for real modes).
+    ke_fractions : ndarray, shape (n, 6)
+        Kinetic-energy fraction of each dof in each mode, from the right vectors (rows sum to 1).
+    ke_fractions_adjoint : ndarray, shape (n, 6)
+        The same from the adjoint vectors (equal to ``ke_fractions`` for real modes).
+    tra : TorqueRollAxis
+    tra_alignment : ndarray, shape (n,)
+        |uᴴ M d| / sqrt(uᴴ M u · dᵀ M d) for the right body vector u and the TRA vector d. For complex u
+        this is the complex Cauchy-Schwarz cosine: it is 1 exactly when u = ρ d for a complex ρ, which is
+        Sec. 9's condition U_s = ρ P_e,TRA (Eq. 46). |u| alone would call a mode aligned whose components
+        are out of phase, and Re u or Im u alone depend on the arbitrary phase of u.
+    tra_alignment_adjoint : ndarray, shape (n,)
+        The same for the adjoint body vector v.
+    roll_mode : int
+        The body mode with the largest KE fraction in roll (``ROLL_DOF``).
+    roll_purity : float
+        ``ke_fractions[roll_mode, rx]``.
+    roll_purity_adjoint : float
+        ``ke_fractions_adjoint[roll_mode, rx]``.
+    """
+
+    method: str
+    natural_frequencies_hz: FloatArray
+    damping_ratios: FloatArray
+    kinds: tuple[str, ...]
+    ke_fractions: FloatArray
+    ke_fractions_adjoint: FloatArray
+    tra: TorqueRollAxis
+    tra_alignment: FloatArray
+    tra_alignment_adjoint: FloatArray
+    roll_mode: int
+    roll_purity: float
+    roll_purity_adjoint: float
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "method": self.method,
+            "modes": [
+                {
+                    "frequency_hz": float(self.natural_frequencies_hz[r]),
+                    "damping_ratio": float(self.damping_ratios[r]),
+                    "kind": self.kinds[r],
+                    "ke_fraction": dof_dict(self.ke_fractions[r]),
+                    "ke_fraction_adjoint": dof_dict(self.ke_fractions_adjoint[r]),
+                    "tra_alignment": float(self.tra_alignment[r]),
+                    "tra_alignment_adjoint": float(self.tra_alignment_adjoint[r]),
+                }
+                for r in range(self.natural_frequencies_hz.size)
+            ],
+            "roll_mode": self.roll_mode,
+            "roll_purity": self.roll_purity,
+            "roll_purity_adjoint": self.roll_purity_adjoint,
+            "tra": self.tra.to_dict(),
+        }
+
+
+def _roll_mode(fractions: FloatArray, kinds: tuple[str, ...]) -> int:
+    roll = DOF_NAMES.index(ROLL_DOF)
+    body = [r for r, kind in enumerate(kinds) if kind == "body"] or list(range(len(kinds)))
+    return int(body[int(np.argmax(fractions[body, roll]))])
+
+
+def roll_purity(result: RealModes | ComplexModes) -> float:
+    """KE fraction in roll of the roll-dominant body mode (the largest roll fraction of any body mode).
+
+    Parameters
+    ----------
+    result : RealModes or ComplexModes
+        From :func:`mountlab.modes`; for complex modes the right-vector fractions are used.
+    """
+    kinds = ("body",) * result.natural_frequencies_hz.size if isinstance(result, RealModes) else result.kinds
+    r = _roll_mode(result.ke_fractions, kinds)
+    return float(result.ke_fractions[r, DOF_NAMES.index(ROLL_DOF)])
+
+
+def modal_coupling(
+    system: System,
+    method: ModesMethod | str = "auto",
+    *,
+    reference_frequency_hz: float = 0.0,
+    torque: ArrayLike | None = None,
+) -> ModalCoupling:
+    """Coupling indices of the modes of ``method`` (see :func:`mountlab.modes`).
+
+    Parameters
+    ----------
+    system : System
+    method : str
+        ``"real"``, ``"mechanical"``, ``"tf"``, ``"tf-paper"``, an alias, or ``"auto"``.
+    reference_frequency_hz : float [Hz]
+        Only for ``"real"``.
+    torque : array_like, shape (3,) [N m], optional
+        Torque defining the TRA; defaults to the system's.
+
+    Raises
+    ------
+    InputError
+        No torque.
+    """
+    tra = torque_roll_axis(system, torque)
+    result = modes(system, method, reference_frequency_hz=reference_frequency_hz)
+    m = mass_matrix(system)
+    d = tra.vector
+    roll = DOF_NAMES.index(ROLL_DOF)
+    if isinstance(result, RealModes):
+        n = result.natural_frequencies_hz.size
+        kinds: tuple[str, ...] = ("body",) * n
+        right = result.mode_shapes.astype(complex)
+        left = right
+        adjoint_fractions = result.ke_fractions
+    else:
+        kinds = result.kinds
+        right = result.mode_shapes
+        left = result.adjoint_shapes
+        adjoint_fractions = result.ke_fractions_adjoint
+    n = right.shape[1]
+    align = np.array([mass_weighted_cosine(m, right[:, r], d) for r in range(n)])
+    align_adj = np.array([mass_weighted_cosine(m, left[:, r], d) for r in range(n)])
+    r_roll = _roll_mode(result.ke_fractions, kinds)
+    return ModalCoupling(
+        method=result.method,
+        natural_frequencies_hz=np.asarray(result.natural_frequencies_hz, dtype=float),
+        damping_ratios=np.asarray(result.damping_ratios, dtype=float),
+        kinds=kinds,
+        ke_fractions=np.asarray(result.ke_fractions, dtype=float),
+        ke_fractions_adjoint=np.asarray(adjoint_fractions, dtype=float),
+        tra=tra,
+        tra_alignment=align,
+        tra_alignment_adjoint=align_adj,
+        roll_mode=r_roll,
+        roll_purity=float(result.ke_fractions[r_roll, roll]),
+        roll_purity_adjoint=float(adjoint_fractions[r_roll, roll]),
+    )
+
+
+# --------------------------------------------------------------------------------------------------
+# Decoupling check (Sec. 9)
+# --------------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, eq=False)
+class DecouplingCheck:
+    """Whether a mode of the (frequency-dependent) system lies along the TRA (Sec. 9, Eqs. 45-47).
+
+    When a mode u_s is parallel to the TRA, Eqs. 44 and 47c leave only b_s ≠ 0: the torque then moves
+    the body about the TRA alone at every frequency, frequency-dependent mounts notwithstanding.
+
+    Attributes
+    ----------
+    method : str
+    decoupled : bool
+        Both ``off_axis_energy`` and ``off_axis_energy_adjoint`` are at most ``tolerance``.
+    tolerance : float
+        ``DECOUPLING_TOLERANCE`` unless given.
+    mode : int
+        Index (into the modes of ``method``) of the body mode best aligned with the TRA (right vector).
+    frequency_hz : float [Hz]
+    damping_ratio : float
+    alignment, alignment_adjoint : float
+        Complex mass-weighted cosine of the right and adjoint body vectors with the TRA
+        (see :class:`ModalCoupling`).
+    off_axis_energy, off_axis_energy_adjoint : float
+        1 − cos²: the mode's kinetic-energy fraction off the TRA.
+    roll_purity, roll_purity_adjoint : float
+        KE fraction of that mode in roll, from the right and adjoint vectors.
+    aligned_modes : tuple of int
+        Every body mode within the tolerance (right and adjoint).
+    tra : TorqueRollAxis
+    """
+
+    method: str
+    decoupled: bool
+    tolerance: float
+    mode: int
+    frequency_hz: float
+    damping_ratio: float
+    alignment: float
+    alignment_adjoint: float
+    off_axis_energy: float
+    off_axis_energy_adjoint: float
+    roll_purity: float
+    roll_purity_adjoint: float
+    aligned_modes: tuple[int, ...]
+    tra: TorqueRollAxis
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "method": self.method,
+            "decoupled": self.decoupled,
+            "tolerance": self.tolerance,
+            "mode": self.mode,
+            "frequency_hz": self.frequency_hz,
+            "damping_ratio": self.damping_ratio,
+            "alignment": self.alignment,
+            "alignment_adjoint": self.alignment_adjoint,
+            "off_axis_energy": self.off_axis_energy,
+            "off_axis_energy_adjoint": self.off_axis_energy_adjoint,
+            "roll_purity": self.roll_purity,
+            "roll_purity_adjoint": self.roll_purity_adjoint,
+            "aligned_modes": list(self.aligned_modes),
+            "tra": self.tra.to_dict(),
+        }
+
+
+def _decoupling_from(mc: ModalCoupling, tolerance: float) -> DecouplingCheck:
+    body = [r for r, kind in enumerate(mc.kinds) if kind == "body"] or list(range(len(mc.kinds)))
+    off = 1.0 - np.clip(mc.tra_alignment, 0.0, 1.0) ** 2
+    off_adj = 1.0 - np.clip(mc.tra_alignment_adjoint, 0.0, 1.0) ** 2
+    best = int(body[int(np.argmin(off[body]))])
+    aligned = tuple(r for r in body if off[r] <= tolerance and off_adj[r] <= tolerance)
+    roll = DOF_NAMES.index(ROLL_DOF)
+    return DecouplingCheck(
+        method=mc.method,
+        decoupled=bool(off[best] <= tolerance and off_adj[best] <= tolerance),
+        tolerance=float(tolerance),
+        mode=best,
+        frequency_hz=float(mc.natural_frequencies_hz[best]),
+        damping_ratio=float(mc.damping_ratios[best]),
+        alignment=float(mc.tra_alignment[best]),
+        alignment_adjoint=float(mc.tra_alignment_adjoint[best]),
+        off_axis_energy=float(off[best]),
+        off_axis_energy_adjoint=float(off_adj[best]),
+        roll_purity=float(mc.ke_fractions[best, roll]),
+        roll_purity_adjoint=float(mc.ke_fractions_adjoint[best, roll]),
+        aligned_modes=aligned,
+        tra=mc.tra,
+    )
+
+
+def decoupling_check(
+    system: System,
+    method: ModesMethod | str = "auto",
+    *,
+    tolerance: float = DECOUPLING_TOLERANCE,
+    torque: ArrayLike | None = None,
+) -> DecouplingCheck:
+    """Check whether a mode of ``system`` lies along its TRA (paper Sec. 9), right and adjoint vectors.
+
+    Parameters
+    ----------
+    system : System
+    method : str
+        Modes method (``"auto"``: the richest complex method every element supports).
+    tolerance : float
+        Largest off-TRA kinetic-energy fraction 1 − cos² accepted as "along the TRA".
+    torque : array_like, shape (3,) [N m], optional
+        Defaults to the system's excitation torque.
+
+    Raises
+    ------
+    InputError
+        No torque, or a tolerance outside [0, 1).
+    """
+    if not 0.0 <= tolerance < 1.0:
+        raise InputError(f"the decoupling tolerance is {tolerance:g}; give an energy fraction in [0, 1)")
+    return _decoupling_from(modal_coupling(system, method, torque=torque), tolerance)
+
+
+# --------------------------------------------------------------------------------------------------
+# Response-based index
+# --------------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, eq=False)
+class ResponseCoupling:
+    """Off-TRA over TRA response under the torque, frequency by frequency.
+
+    Attributes
+    ----------
+    method : str
+        Frequency-response method.
+    f_hz : ndarray, shape (n,) [Hz]
+    index : ndarray, shape (n,)
+        sqrt(q_⊥ᴴ M q_⊥ / q_∥ᴴ M q_∥) with q_∥ = d (dᵀMq)/(dᵀMd) the part of q(ω) along the TRA vector d
+        and q_⊥ = q − q_∥ (inf where the TRA part vanishes). For a diagonal M and a torque about x (d = e_θx)
+        this is sqrt(Σ_{i≠θx} M_ii |q_i|²) / sqrt(M_θxθx |q_θx|²), the off-roll over roll response.
+    peak_index : float
+        Largest index on the grid.
+    peak_f_hz : float [Hz]
+        Where it occurs.
+    tra : TorqueRollAxis
+    response : FrequencyResponse
+        The response the index was computed from.
+    """
+
+    method: str
+    f_hz: FloatArray
+    index: FloatArray
+    peak_index: float
+    peak_f_hz: float
+    tra: TorqueRollAxis
+    response: FrequencyResponse
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "method": self.method,
+            "frequency_hz": self.f_hz.tolist(),
+            "index": [float(v) if np.isfinite(v) else None for v in self.index],
+            "peak_index": self.peak_index if np.isfinite(self.peak_index) else None,
+            "peak_f_hz": self.peak_f_hz,
+            "tra": self.tra.to_dict(),
+        }
+
+
+def off_axis_ratio(mass: FloatArray, q: ComplexArray, d: FloatArray) -> FloatArray:
+    """sqrt(q_⊥ᴴ M q_⊥ / q_∥ᴴ M q_∥) for each row of q (n, 6) about the direction d (6,)."""
+    q = np.atleast_2d(np.asarray(q, dtype=complex))
+    along = (q @ (mass @ d)) / float(d @ mass @ d)  # (n,) complex: dᵀ M q / dᵀ M d
+    par = along[:, None] * d[None, :]
+    perp = q - par
+    e_par = np.einsum("fi,ij,fj->f", par.conj(), mass, par).real
+    e_perp = np.clip(np.einsum("fi,ij,fj->f", perp.conj(), mass, perp).real, 0.0, None)
+    out = np.full(q.shape[0], np.inf)
+    ok = e_par > 0
+    out[ok] = np.sqrt(e_perp[ok] / e_par[ok])
+    out[~ok & (e_perp == 0)] = 0.0
+    return out
+
+
+def response_coupling(
+    system: System,
+    f_hz: ArrayLike,
+    method: FrfMethod = "direct",
+    *,
+    torque: ArrayLike | None = None,
+) -> ResponseCoupling:
+    """Response-based coupling index under a torque alone (any force in the file is left out).
+
+    Parameters
+    ----------
+    system : System
+    f_hz : array_like, shape (n,) [Hz]
+        Strictly increasing, non-negative.
+    method : {"direct", "mechanical", "tf", "tf-paper"} or an alias
+        Frequency-response method (see :func:`mountlab.frf`).
+    torque : array_like, shape (3,) [N m], optional
+        Defaults to the system's excitation torque.
+
+    Raises
+    ------
+    InputError
+        No torque, or a bad frequency grid.
+    """
+    t = _system_torque(system, torque)
+    tra = torque_roll_axis(system, t)
+    response = frf(replace(system, excitation=Excitation(torque=t)), f_hz, method)
+    index = off_axis_ratio(mass_matrix(system), response.response, tra.vector)
+    finite = np.where(np.isfinite(index), index, np.inf)
+    peak = int(np.argmax(finite))
+    return ResponseCoupling(
+        method=response.method,
+        f_hz=response.f_hz,
+        index=index,
+        peak_index=float(index[peak]),
+        peak_f_hz=float(response.f_hz[peak]),
+        tra=tra,
+        response=response,
+    )
+
+
+# --------------------------------------------------------------------------------------------------
+# Everything at once (for ``mountlab coupling FILE``)
+# --------------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, eq=False)
+class CouplingReport:
+    """TRA, elastic centre, modal indices (real and ``method``), decoupling check and, if asked, the response.
+
+    Attributes
+    ----------
+    tra : TorqueRollAxis
+    elastic_centre : ElasticCentre
+    real : ModalCoupling
+        Indices of the real modes (static stiffness).
+    modal : ModalCoupling
+        Indices of the modes of ``method`` (the real ones again when ``method`` is ``"real"``).
+    decoupling : DecouplingCheck
+        For the modes of ``method``.
+    response : ResponseCoupling or None
+        None when no frequency grid was given.
+    """
+
+    tra: TorqueRollAxis
+    elastic_centre: ElasticCentre
+    real: ModalCoupling
+    modal: ModalCoupling
+    decoupling: DecouplingCheck
+    response: ResponseCoupling | None
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "tra": self.tra.to_dict(),
+            "elastic_centre": self.elastic_centre.to_dict(),
+            "real": self.real.to_dict(),
+            "modal": self.modal.to_dict(),
+            "decoupling": self.decoupling.to_dict(),
+            "response": None if self.response is None else self.response.to_dict(),
+        }
+
+
+def coupling(
+    system: System,
+    method: ModesMethod | str = "auto",
+    *,
+    f_hz: ArrayLike | None = None,
+    frf_method: FrfMethod = "direct",
+    tolerance: float = DECOUPLING_TOLERANCE,
+) -> CouplingReport:
+    """All coupling measures of a system under its excitation torque.
+
+    Parameters
+    ----------
+    system : System
+    method : str
+        Modes method for the complex indices and the decoupling check.
+    f_hz : array_like, shape (n,) [Hz], optional
+        Frequency grid for the response-based index; none computed when omitted.
+    frf_method : str
+        Frequency-response method for that index.
+    tolerance : float
+        See :func:`decoupling_check`.
+
+    Raises
+    ------
+    InputError
+        No torque.
+    UnrestrainedError
+        The mounts leave a kept translation free.
+    """
+    if not 0.0 <= tolerance < 1.0:
+        raise InputError(f"the decoupling tolerance is {tolerance:g}; give an energy fraction in [0, 1)")
+    tra = torque_roll_axis(system)
+    real = modal_coupling(system, "real")
+    modal = real if method == "real" else modal_coupling(system, method)
+    return CouplingReport(
+        tra=tra,
+        elastic_centre=elastic_centre(system),
+        real=real,
+        modal=modal,
+        decoupling=_decoupling_from(modal, tolerance),
+        response=None if f_hz is None else response_coupling(system, f_hz, frf_method),
+    )
