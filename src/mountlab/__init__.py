@@ -44,6 +44,16 @@ _EXPORTS: dict[str, str] = {
     "DecouplingCheck": "mountlab.analysis._coupling",
     "ResponseCoupling": "mountlab.analysis._coupling",
     "focalize": "mountlab.analysis._focalize",
+    "decouple": "mountlab.analysis._design",
+    "apply_design": "mountlab.analysis._design",
+    "DesignVariable": "mountlab.analysis._design",
+    "DecouplingResult": "mountlab.analysis._design",
+    "optimize": "mountlab.analysis._optimize",
+    "DesignSpec": "mountlab.analysis._optimize",
+    "OptimizationResult": "mountlab.analysis._optimize",
+    "load_spec": "mountlab.io.spec_file",
+    "dump_system": "mountlab.io.write_system",
+    "write_system": "mountlab.io.write_system",
     "elastic_centre_height": "mountlab.analysis._focalize",
     "Focalization": "mountlab.analysis._focalize",
     "FocalSolution": "mountlab.analysis._focalize",
@@ -76,11 +86,15 @@ _EXPORTS: dict[str, str] = {
 __all__ = sorted([*_EXPORTS, "__version__"])
 
 
+# Public names that differ from the name in their module.
+_RENAMED: dict[str, str] = {"apply_design": "apply"}
+
+
 def __getattr__(name: str) -> Any:
     module = _EXPORTS.get(name)
     if module is None:
         raise AttributeError(f"module 'mountlab' has no attribute {name!r}")
-    value = getattr(import_module(module), name)
+    value = getattr(import_module(module), _RENAMED.get(name, name))
     globals()[name] = value
     return value
 
@@ -106,9 +120,12 @@ if TYPE_CHECKING:
         roll_purity,
         torque_roll_axis,
     )
+    from mountlab.analysis._design import DecouplingResult, DesignVariable, decouple
+    from mountlab.analysis._design import apply as apply_design
     from mountlab.analysis._focalize import Focalization, FocalSolution, elastic_centre_height, focalize
     from mountlab.analysis._frf import FrequencyResponse, frf
     from mountlab.analysis._modes import modes
+    from mountlab.analysis._optimize import DesignSpec, OptimizationResult, optimize
     from mountlab.analysis._real import RealModes, real_modes
     from mountlab.analysis._static import StaticResponse, static
     from mountlab.analysis._time import TimeResponse, impulse, transient
@@ -122,7 +139,9 @@ if TYPE_CHECKING:
         UnrestrainedError,
     )
     from mountlab.extended import ExtendedSystem, extended_system
+    from mountlab.io.spec_file import load_spec
     from mountlab.io.system_file import load, loads, schema
+    from mountlab.io.write_system import dump_system, write_system
     from mountlab.model._rational import RationalStiffness
     from mountlab.model.body import Body
     from mountlab.model.elements import Hydraulic, Hysteretic, KelvinVoigt, Maxwell, Table, TransferFunction

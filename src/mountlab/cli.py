@@ -617,6 +617,165 @@ def focalize_command(
         )
 
 
+class DesignMethodChoice(str, Enum):
+    mechanical = "mechanical"
+    tf = "tf"
+    tf_paper = "tf-paper"
+    real = "real"
+
+
+class BackendChoice(str, Enum):
+    minimize = "minimize"
+    differential_evolution = "differential_evolution"
+
+
+OutputOpt = Annotated[Path | None, typer.Option("--output", help="Write the new system file here.")]
+
+
+def _design_table(title: str, rows: list[tuple[str, ...]], headers: tuple[str, ...]) -> None:
+    from rich.markup import escape
+    from rich.table import Table
+
+    table = Table(title=escape(title))
+    for header in headers:
+        table.add_column(escape(header))
+    for row in rows:
+        table.add_row(*(escape(cell) for cell in row))
+    _console().print(table)
+
+
+@app.command()
+@_guard
+def decouple(
+    file: FileArg,
+    vary: Annotated[
+        list[str],
+        typer.Option(
+            "--vary",
+            help="MOUNT.KIND.AXIS=LOWER,UPPER[,mirror=NAME][,part=rubber], KIND position|orientation|rate, "
+            "e.g. '1.orientation.x=-45 deg,45 deg,mirror=2'. Repeat for several variables.",
+        ),
+    ],
+    method: Annotated[DesignMethodChoice, typer.Option(help="Modes whose roll mode is decoupled.")] = (
+        DesignMethodChoice.mechanical
+    ),
+    target: Annotated[str, typer.Option(help="Dof of the mode to decouple.")] = "rx",
+    starts: Annotated[int, typer.Option(help="Starts of the least-squares solver.")] = 4,
+    seed: Annotated[int, typer.Option(help="Seed of the random starts.")] = 0,
+    goal: Annotated[float, typer.Option(help="Target KE fraction of the decoupled mode.")] = 0.999,
+    output: OutputOpt = None,
+    json_out: JsonOpt = False,
+) -> None:
+    """Find mount positions, orientations or rates that decouple the roll mode of the complex system."""
+    from mountlab.analysis._design import decouple as decouple_fn
+    from mountlab.io.spec_file import parse_vary
+    from mountlab.io.system_file import load
+
+    if output is not None:
+        _check_folder(output)
+    system = load(file)
+    variables = [parse_vary(text, system) for text in vary]
+    result = decouple_fn(system, variables, method.value, target, starts=starts, seed=seed, purity_goal=goal)
+    if output is not None:
+        from mountlab.io.write_system import write_system
+
+        write_system(result.system, output)
+    if json_out:
+        _emit_json(result.to_dict())
+    else:
+        rows: list[tuple[str, ...]] = [
+            (
+                f"{v.mount}.{v.kind}.{v.axis}" + (f" (mirror {v.mirror})" if v.mirror else ""),
+                f"{v.to_display(b):.6g}",
+                f"{v.to_display(a):.6g}",
+                f"{v.to_display(v.lower):.6g} to {v.to_display(v.upper):.6g} {v.display_unit}",
+            )
+            for v, b, a in zip(result.variables, result.initial_values, result.values, strict=True)
+        ]
+        _design_table("design variables", rows, ("variable", "before", "after", "bounds"))
+        console = _console()
+        console.print(
+            f"{target} purity ({result.method}): {100 * result.purity_before:.3f} % at "
+            f"{result.frequency_before_hz:.3f} Hz -> {100 * result.purity_after:.3f} % at "
+            f"{result.frequency_after_hz:.3f} Hz; {'goal met' if result.success else 'goal not met'} "
+            f"({result.evaluations} evaluations, {result.elapsed_s:.2f} s)",
+            markup=False,
+        )
+        if output is not None:
+            console.print(f"wrote {output}", markup=False)
+    if not result.success:
+        raise typer.Exit(1)
+
+
+@app.command()
+@_guard
+def optimize(
+    file: FileArg,
+    spec: Annotated[Path, typer.Option("--spec", help="Optimisation spec (YAML): variables, bands, limits.")],
+    backend: Annotated[BackendChoice | None, typer.Option(help="Override the spec's back end.")] = None,
+    seed: Annotated[int | None, typer.Option(help="Override the spec's seed.")] = None,
+    maxiter: Annotated[int | None, typer.Option(help="Override the spec's iteration budget.")] = None,
+    output: OutputOpt = None,
+    json_out: JsonOpt = False,
+) -> None:
+    """Optimise mount positions, orientations and rates against a spec; prints a before/after table."""
+    import dataclasses
+
+    from mountlab.analysis._optimize import optimize as optimize_fn
+    from mountlab.io.spec_file import load_spec
+    from mountlab.io.system_file import load
+
+    if output is not None:
+        _check_folder(output)
+    system = load(file)
+    design = load_spec(spec, system)
+    overrides: dict[str, Any] = {}
+    if backend is not None:
+        overrides["backend"] = backend.value
+    if seed is not None:
+        overrides["seed"] = seed
+    if maxiter is not None:
+        overrides["maxiter"] = maxiter
+    if overrides:
+        design = dataclasses.replace(design, **overrides)
+    result = optimize_fn(system, design)
+    if output is not None:
+        from mountlab.io.write_system import write_system
+
+        write_system(result.system, output)
+    if json_out:
+        _emit_json(result.to_dict())
+    else:
+
+        def cell(value: Any) -> str:
+            return "-" if value is None else (f"{value:.6g}" if isinstance(value, float) else str(value))
+
+        rows: list[tuple[str, ...]] = [
+            (
+                str(row["quantity"]),
+                str(row["unit"]),
+                cell(row["before"]),
+                cell(row["after"]),
+                str(row["limit"]),
+                "yes" if row["ok"] else "NO",
+            )
+            for row in result.table
+        ]
+        _design_table(
+            "optimisation: before and after", rows, ("quantity", "unit", "before", "after", "limit", "ok")
+        )
+        console = _console()
+        console.print(
+            f"{'every requirement met' if result.success else 'requirements not met'} "
+            f"({result.backend}, {result.evaluations} evaluations, {result.elapsed_s:.2f} s)",
+            markup=False,
+        )
+        if output is not None:
+            console.print(f"wrote {output}", markup=False)
+    if not result.success:
+        raise typer.Exit(1)
+
+
 def _check_folder(path: Path) -> None:
     from mountlab.errors import InputError
 

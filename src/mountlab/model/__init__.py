@@ -1,6 +1,6 @@
 """Frozen inputs: body, mounts, element models, system."""
 
-from mountlab.model.body import Body, rotation_xyz, skew_L
+from mountlab.model.body import Body, orientation_angles, rotation_xyz, skew_L
 from mountlab.model.elements import (
     Element,
     Hydraulic,
@@ -30,6 +30,7 @@ __all__ = [
     "System",
     "Table",
     "TransferFunction",
+    "orientation_angles",
     "rotation_xyz",
     "skew_L",
 ]

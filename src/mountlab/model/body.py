@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["Body", "rotation_xyz", "skew_L"]
+__all__ = ["Body", "orientation_angles", "rotation_xyz", "skew_L"]
 
 FloatArray = NDArray[np.float64]
 
@@ -53,3 +53,21 @@ def rotation_xyz(angles_rad: FloatArray) -> FloatArray:
     ry = np.array([[cy, 0, sy], [0, 1, 0], [-sy, 0, cy]])
     rz = np.array([[cz, -sz, 0], [sz, cz, 0], [0, 0, 1]])
     return np.asarray(rz @ ry @ rx, dtype=float)
+
+
+def orientation_angles(rotation: FloatArray) -> FloatArray:
+    """Angles [a, b, c] [rad] about global X, Y, Z with ``rotation_xyz([a, b, c]) == rotation``.
+
+    Inverts R = Rz(c) Ry(b) Rx(a) (paper notes, item 3) with b in [-π/2, π/2]. At gimbal lock
+    (|b| = π/2) c is set to 0 and a carries the remaining rotation.
+    """
+    r = np.asarray(rotation, dtype=float).reshape(3, 3)
+    b = float(np.arctan2(-r[2, 0], np.hypot(r[0, 0], r[1, 0])))
+    if np.hypot(r[0, 0], r[1, 0]) > 1e-12:
+        a = float(np.arctan2(r[2, 1], r[2, 2]))
+        c = float(np.arctan2(r[1, 0], r[0, 0]))
+    else:
+        # R = Ry(±π/2) Rx(a) with c = 0: row 1 is [0, cos a, -sin a].
+        a = float(np.arctan2(-r[1, 2], r[1, 1]))
+        c = 0.0
+    return np.array([a, b, c])

@@ -88,6 +88,10 @@ class Element(Protocol):
         """A representative real stiffness [N/m] for checks: K(0), or a table's lowest-frequency k."""
         ...
 
+    def scaled(self, factor: float) -> Element:
+        """The same element with its dynamic stiffness K(jω) multiplied by ``factor`` (design studies)."""
+        ...
+
     def describe(self) -> str:
         """Short human description, e.g. ``'Kelvin-Voigt k=280000 N/m, c=30 N s/m'``."""
         ...
@@ -137,6 +141,9 @@ class KelvinVoigt:
     def reference_stiffness(self) -> float:
         return self.k
 
+    def scaled(self, factor: float) -> KelvinVoigt:
+        return KelvinVoigt(k=self.k * factor, c=self.c * factor)
+
     def describe(self) -> str:
         return f"Kelvin-Voigt k={self.k:.6g} N/m, c={self.c:.6g} N s/m"
 
@@ -172,6 +179,9 @@ class Hysteretic:
 
     def reference_stiffness(self) -> float:
         return self.k
+
+    def scaled(self, factor: float) -> Hysteretic:
+        return Hysteretic(k=self.k * factor, loss_factor=self.loss_factor)
 
     def describe(self) -> str:
         return f"hysteretic k={self.k:.6g} N/m, loss factor {self.loss_factor:.4g} (not causal)"
@@ -273,6 +283,9 @@ class Table:
     def reference_stiffness(self) -> float:
         return float(self.k[0])
 
+    def scaled(self, factor: float) -> Table:
+        return Table(self.f_hz, self.k * factor, self.c * factor, self.extrapolate, self.source)
+
     def describe(self) -> str:
         return (
             f"table from {self.source}, {self.f_hz.size} points, "
@@ -355,6 +368,9 @@ class TransferFunction:
 
     def reference_stiffness(self) -> float:
         return float(np.real(self.rational(0.0)))
+
+    def scaled(self, factor: float) -> TransferFunction:
+        return TransferFunction(RationalStiffness(self.rational.num * factor, self.rational.den))
 
     def describe(self) -> str:
         return (
@@ -443,6 +459,13 @@ class Hydraulic:
     def reference_stiffness(self) -> float:
         return self.k_r
 
+    def scaled(self, factor: float) -> Hydraulic:
+        """All five parameters times ``factor``: K(s) scales exactly and the notch frequency stays."""
+        f = factor
+        return Hydraulic(
+            k_r=self.k_r * f, c_r=self.c_r * f, m_M=self.m_M * f, c_M=self.c_M * f, k_M=self.k_M * f
+        )
+
     def describe(self) -> str:
         return (
             f"hydraulic k_r={self.k_r:.6g} N/m, c_r={self.c_r:.6g} N s/m, m_M={self.m_M:.6g} kg, "
@@ -515,6 +538,10 @@ class Maxwell:
 
     def reference_stiffness(self) -> float:
         return self.k0
+
+    def scaled(self, factor: float) -> Maxwell:
+        """Every stiffness and damping times ``factor``: K(s) scales exactly, relaxation times stay."""
+        return Maxwell(self.k0 * factor, tuple((k * factor, c * factor) for k, c in self.branches))
 
     def describe(self) -> str:
         parts = ", ".join(f"(k={k:.6g} N/m, c={c:.6g} N s/m)" for k, c in self.branches)

@@ -1,0 +1,499 @@
+"""Mount-system optimisation: frequency bands, idle-firing separation, decoupling and static deflection.
+
+Split from :mod:`mountlab.analysis._design` (design variables and the decoupling solver), which it builds on.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from dataclasses import dataclass
+from typing import Any, Literal
+
+import numpy as np
+from numpy.typing import NDArray
+
+from mountlab.analysis._complex import ComplexModes
+from mountlab.analysis._design import (
+    DIFF_STEP,
+    PENALTY_WEIGHT,
+    STANDARD_GRAVITY,
+    DesignVariable,
+    _Box,
+    _candidates,
+    _dof_index,
+    _kept,
+    apply,
+    check_variables,
+    current_values,
+)
+from mountlab.analysis._modes import modes
+from mountlab.analysis._real import RealModes
+from mountlab.analysis._static import static
+from mountlab.errors import InputError
+from mountlab.model.system import DOF_NAMES, Excitation, System
+
+__all__ = [
+    "BACKENDS",
+    "Backend",
+    "DesignEvaluation",
+    "DesignSpec",
+    "FrequencyBand",
+    "IdleFiring",
+    "OptimizationResult",
+    "PurityTarget",
+    "StaticLimits",
+    "evaluate_design",
+    "optimize",
+]
+
+FloatArray = NDArray[np.float64]
+Backend = Literal["minimize", "differential_evolution"]
+BACKENDS: tuple[str, ...] = ("minimize", "differential_evolution")
+
+# --- optimisation specification ---------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class FrequencyBand:
+    """The mode identified with ``dof`` (see :func:`evaluate_design`) must lie in [low_hz, high_hz]."""
+
+    dof: str
+    low_hz: float
+    high_hz: float
+
+    def __post_init__(self) -> None:
+        if self.dof not in DOF_NAMES:
+            raise InputError(f"unknown dof {self.dof!r} for a band; use one of {', '.join(DOF_NAMES)}")
+        if not (0 <= self.low_hz < self.high_hz and np.isfinite(self.high_hz)):
+            raise InputError(
+                f"band {self.dof}: need 0 <= low < high, got [{self.low_hz:g}, {self.high_hz:g}] Hz"
+            )
+
+
+@dataclass(frozen=True)
+class IdleFiring:
+    """Every body mode must stay ``margin_hz`` away from the idle firing frequency (cylinders/2 × rpm/60)."""
+
+    rpm: float
+    cylinders: int
+    margin_hz: float
+
+    def __post_init__(self) -> None:
+        if not self.rpm > 0 or self.cylinders < 1 or not self.margin_hz > 0:
+            raise InputError(
+                f"idle needs rpm > 0, cylinders >= 1 and margin > 0, got rpm {self.rpm:g}, "
+                f"cylinders {self.cylinders}, margin {self.margin_hz:g} Hz"
+            )
+
+    @property
+    def firing_frequency_hz(self) -> float:
+        """Firing order of a four-stroke engine: cylinders/2 firings per revolution [Hz]."""
+        return self.cylinders / 2.0 * self.rpm / 60.0
+
+
+@dataclass(frozen=True)
+class PurityTarget:
+    """The mode identified with ``dof`` must have a KE fraction in ``dof`` of at least ``minimum``."""
+
+    dof: str
+    minimum: float
+
+    def __post_init__(self) -> None:
+        if self.dof not in DOF_NAMES:
+            raise InputError(f"unknown dof {self.dof!r} for purity; use one of {', '.join(DOF_NAMES)}")
+        if not 0 < self.minimum < 1:
+            raise InputError(f"purity {self.dof}: the threshold must lie in (0, 1), got {self.minimum:g}")
+
+
+@dataclass(frozen=True)
+class StaticLimits:
+    """Static deflection limits under weight and drive torque (stiffness at 0 Hz).
+
+    Load cases: ``weight`` (m g along -z at the CG); ``weight + drive`` (plus ``drive_torque`` about +x)
+    when ``drive_torque`` is not 0; ``weight - reverse`` (minus ``reverse_torque`` about x) when
+    ``reverse_torque`` is not 0. The deflection of a mount is the length of its elastic-centre displacement
+    (the norm of its u, v, w deflections).
+
+    Parameters
+    ----------
+    max_deflection : float [m]
+        Limit for every mount not in ``per_mount``.
+    drive_torque, reverse_torque : float [N m]
+    per_mount : tuple of (str, float [m])
+        Mount-specific limits.
+    """
+
+    max_deflection: float
+    drive_torque: float = 0.0
+    reverse_torque: float = 0.0
+    per_mount: tuple[tuple[str, float], ...] = ()
+
+    def __post_init__(self) -> None:
+        limits = [self.max_deflection, *(v for _, v in self.per_mount)]
+        if not all(np.isfinite(v) and v > 0 for v in limits):
+            raise InputError("static deflection limits must be positive lengths")
+
+    def limit_for(self, mount: str) -> float:
+        return dict(self.per_mount).get(mount, self.max_deflection)
+
+    def cases(self, mass: float) -> list[tuple[str, Excitation]]:
+        weight = np.array([0.0, 0.0, -mass * STANDARD_GRAVITY])
+        roll = np.array([1.0, 0.0, 0.0])
+        out = [("weight", Excitation(force=weight))]
+        if self.drive_torque:
+            out.append(("weight + drive", Excitation(force=weight, torque=self.drive_torque * roll)))
+        if self.reverse_torque:
+            out.append(("weight - reverse", Excitation(force=weight, torque=-self.reverse_torque * roll)))
+        return out
+
+
+@dataclass(frozen=True)
+class DesignSpec:
+    """What :func:`optimize` varies, requires and how it searches.
+
+    Parameters
+    ----------
+    variables : tuple of DesignVariable
+    bands : tuple of FrequencyBand
+    idle : IdleFiring or None
+    purity : tuple of PurityTarget
+    static : StaticLimits or None
+    method : str
+        Modes method: ``"mechanical"``, ``"tf"``, ``"tf-paper"`` or ``"real"``.
+    backend : {"minimize", "differential_evolution"}
+    seed : int
+        Seed of differential evolution.
+    maxiter : int
+        SLSQP iterations, or differential-evolution generations (then also the SLSQP polish's).
+    popsize : int
+        Differential-evolution population per variable.
+    source : str or None
+        The spec file, for messages.
+    """
+
+    variables: tuple[DesignVariable, ...]
+    bands: tuple[FrequencyBand, ...] = ()
+    idle: IdleFiring | None = None
+    purity: tuple[PurityTarget, ...] = ()
+    static: StaticLimits | None = None
+    method: str = "mechanical"
+    backend: Backend = "minimize"
+    seed: int = 0
+    maxiter: int = 60
+    popsize: int = 8
+    source: str | None = None
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "variables", tuple(self.variables))
+        object.__setattr__(self, "bands", tuple(self.bands))
+        object.__setattr__(self, "purity", tuple(self.purity))
+        if not self.variables:
+            raise InputError("no design variables; give at least one")
+        if self.backend not in BACKENDS:
+            raise InputError(f"unknown backend {self.backend!r}; use {' or '.join(BACKENDS)}")
+        if self.maxiter < 1 or self.popsize < 1:
+            raise InputError("maxiter and popsize must be at least 1")
+        for what, items in (("bands", self.bands), ("purity", self.purity)):
+            dofs = [item.dof for item in items]
+            if len(set(dofs)) != len(dofs):
+                raise InputError(f"{what}: each dof may appear once")
+
+
+# --- evaluation ----------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, eq=False)
+class DesignEvaluation:
+    """Everything the constraints of a spec look at, for one design.
+
+    Attributes
+    ----------
+    frequency_hz, purity : dict of str -> float
+        Natural frequency [Hz] and KE fraction in the dof, of the mode identified with each dof (NaN when
+        no mode is left for it).
+    body_frequencies_hz : ndarray [Hz]
+        All body modes.
+    deflection : dict of (case, mount) -> float [m]
+    objective : float
+        Mean coupling 1 - ξ over the purity dofs (over the band dofs when there are none; 0 when neither).
+    constraints : ndarray
+        Normalised inequality constraints, feasible where >= 0.
+    """
+
+    frequency_hz: dict[str, float]
+    purity: dict[str, float]
+    body_frequencies_hz: FloatArray
+    deflection: dict[tuple[str, str], float]
+    objective: float
+    constraints: FloatArray
+
+
+def _identify(result: RealModes | ComplexModes, kept: tuple[int, ...]) -> dict[int, int]:
+    """dof -> mode: the assignment of kept dofs to distinct body modes that maximises the summed KE
+    fractions (scipy's linear_sum_assignment); a dof left without a mode (fewer modes) is missing."""
+    from scipy.optimize import linear_sum_assignment
+
+    cand = _candidates(result, len(kept))
+    fractions = result.ke_fractions[np.ix_(cand, np.array(kept, dtype=int))]
+    rows, cols = linear_sum_assignment(-fractions)
+    return {kept[int(c)]: int(cand[int(r)]) for r, c in zip(rows, cols, strict=True)}
+
+
+def evaluate_design(system: System, spec: DesignSpec) -> DesignEvaluation:
+    """Modal and static quantities of ``system`` and the spec's normalised constraints.
+
+    Modes are identified with dofs by an assignment that maximises the summed KE fractions over distinct
+    body modes (so two modes cannot claim the same dof even when coupling makes both lean the same way).
+    Constraints, each scaled to O(1) and feasible where >= 0:
+
+    * band: (f - low)/(high - low) and (high - f)/(high - low);
+    * idle: (min over body modes |f - f_fire| - margin) / margin;
+    * purity: (ξ - minimum) / (1 - minimum);
+    * static: 1 - deflection / limit, per load case and mount.
+    """
+    kept = _kept(system)
+    for dof in [b.dof for b in spec.bands] + [p.dof for p in spec.purity]:
+        _dof_index(system, dof)
+    result = modes(system, spec.method)
+    assignment = _identify(result, kept)
+    freq: dict[str, float] = {}
+    purity: dict[str, float] = {}
+    for dof in {*(b.dof for b in spec.bands), *(p.dof for p in spec.purity)}:
+        i = DOF_NAMES.index(dof)
+        r = assignment.get(i)
+        freq[dof] = float("nan") if r is None else float(result.natural_frequencies_hz[r])
+        purity[dof] = float("nan") if r is None else float(result.ke_fractions[r, i])
+    body = result.natural_frequencies_hz[_candidates(result, len(kept))]
+    g: list[float] = []
+    for band in spec.bands:
+        f, width = freq[band.dof], band.high_hz - band.low_hz
+        g += [(f - band.low_hz) / width, (band.high_hz - f) / width] if np.isfinite(f) else [-1.0, -1.0]
+    if spec.idle is not None:
+        gap = float(np.min(np.abs(body - spec.idle.firing_frequency_hz)))
+        g.append((gap - spec.idle.margin_hz) / spec.idle.margin_hz)
+    for target in spec.purity:
+        xi = purity[target.dof]
+        g.append((xi - target.minimum) / (1.0 - target.minimum) if np.isfinite(xi) else -1.0)
+    deflection: dict[tuple[str, str], float] = {}
+    if spec.static is not None:
+        for case, load in spec.static.cases(system.body.mass):
+            response = static(dataclasses.replace(system, excitation=load))
+            for name, d in zip(response.mount_names, response.deflection, strict=True):
+                value = float(np.linalg.norm(d))
+                deflection[(case, name)] = value
+                g.append(1.0 - value / spec.static.limit_for(name))
+    dofs = [p.dof for p in spec.purity] or [b.dof for b in spec.bands]
+    coupling = [1.0 - purity[d] if np.isfinite(purity[d]) else 1.0 for d in dofs]
+    objective = float(np.mean(coupling)) if coupling else 0.0
+    return DesignEvaluation(
+        frequency_hz=freq,
+        purity=purity,
+        body_frequencies_hz=np.asarray(body, dtype=float),
+        deflection=deflection,
+        objective=objective,
+        constraints=np.asarray(g, dtype=float),
+    )
+
+
+# --- optimisation ------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, eq=False)
+class OptimizationResult:
+    """Outcome of :func:`optimize`.
+
+    Attributes
+    ----------
+    spec : DesignSpec
+    values, initial_values : ndarray, shape (n_variables,) [SI]
+    system : System
+        The optimised system.
+    table : tuple of dict
+        Before/after rows ``{quantity, unit, before, after, limit, ok}``: each variable (mm, deg, factor),
+        each band frequency [Hz], the idle gap [Hz], each purity (fraction 0..1) and each mount's static
+        deflection per load case [mm]; ``ok`` judges ``after`` against ``limit``.
+    objective_before, objective_after : float
+        Mean coupling 1 - ξ (see :func:`evaluate_design`).
+    success : bool
+        Every row ok after.
+    backend : str
+    evaluations : int
+        Designs evaluated (each one modal solution and the static cases).
+    elapsed_s : float [s]
+    message : str
+        The optimiser's own message.
+    """
+
+    spec: DesignSpec
+    values: FloatArray
+    initial_values: FloatArray
+    system: System
+    table: tuple[dict[str, Any], ...]
+    objective_before: float
+    objective_after: float
+    success: bool
+    backend: str
+    evaluations: int
+    elapsed_s: float
+    message: str
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "success": self.success,
+            "backend": self.backend,
+            "method": self.spec.method,
+            "objective": {"before": self.objective_before, "after": self.objective_after},
+            "table": [{k: _finite_or_none(v) for k, v in row.items()} for row in self.table],
+            "evaluations": self.evaluations,
+            "elapsed_s": self.elapsed_s,
+            "message": self.message,
+        }
+
+
+def _finite_or_none(value: Any) -> Any:
+    """NaN (a dof left without a mode) -> None, so that the table is strict JSON."""
+    return None if isinstance(value, float) and not np.isfinite(value) else value
+
+
+def _rows(
+    system_before: System,
+    spec: DesignSpec,
+    before: DesignEvaluation,
+    after: DesignEvaluation,
+    values_before: FloatArray,
+    values_after: FloatArray,
+) -> tuple[dict[str, Any], ...]:
+    rows: list[dict[str, Any]] = []
+
+    def row(quantity: str, unit: str, b: float, a: float, limit: str, ok: bool) -> None:
+        rows.append({"quantity": quantity, "unit": unit, "before": b, "after": a, "limit": limit, "ok": ok})
+
+    for v, b, a in zip(spec.variables, values_before, values_after, strict=True):
+        name = v.label + (f" (mirror {v.mirror})" if v.mirror else "")
+        lo, hi = v.to_display(v.lower), v.to_display(v.upper)
+        row(name, v.display_unit, v.to_display(b), v.to_display(a), f"{lo:.6g} to {hi:.6g}", True)
+    for band in spec.bands:
+        a = after.frequency_hz[band.dof]
+        ok = bool(np.isfinite(a) and band.low_hz <= a <= band.high_hz)
+        limit = f"{band.low_hz:.6g} to {band.high_hz:.6g}"
+        row(f"frequency {band.dof}", "Hz", before.frequency_hz[band.dof], a, limit, ok)
+    if spec.idle is not None:
+        f_fire, margin = spec.idle.firing_frequency_hz, spec.idle.margin_hz
+        gap_b = float(np.min(np.abs(before.body_frequencies_hz - f_fire)))
+        gap_a = float(np.min(np.abs(after.body_frequencies_hz - f_fire)))
+        row(f"gap to idle firing {f_fire:.4g} Hz", "Hz", gap_b, gap_a, f">= {margin:.6g}", gap_a >= margin)
+    for target in spec.purity:
+        a = after.purity[target.dof]
+        ok = bool(np.isfinite(a) and a >= target.minimum)
+        row(f"purity {target.dof}", "-", before.purity[target.dof], a, f">= {target.minimum:.6g}", ok)
+    if spec.static is not None:
+        for (case, name), a in after.deflection.items():
+            most = spec.static.limit_for(name)
+            b = before.deflection[(case, name)]
+            row(f"deflection {name}, {case}", "mm", b * 1e3, a * 1e3, f"<= {most * 1e3:.6g}", a <= most)
+    return tuple(rows)
+
+
+def optimize(system: System, spec: DesignSpec) -> OptimizationResult:
+    """Optimise the design variables of ``spec`` for ``system``.
+
+    Minimise the mean coupling 1 - ξ of the purity dofs (see :func:`evaluate_design`) subject to the
+    spec's band, idle, purity and static constraints, the variables within their bounds (mount-rate
+    bounds are the bounds of rate variables). All variables are mapped to [0, 1].
+
+    * ``backend="minimize"``: SLSQP (``scipy.optimize.minimize``) from the current design with explicit
+      inequality constraints and finite-difference gradients (step :data:`DIFF_STEP`), ``spec.maxiter``
+      iterations at most.
+    * ``backend="differential_evolution"``: a global search (``scipy.optimize.differential_evolution``,
+      seeded with ``spec.seed``, ``spec.popsize`` per variable, ``spec.maxiter`` generations, the current
+      design in the initial population) on the objective plus :data:`PENALTY_WEIGHT` × the summed
+      constraint violations (an exact L1 penalty: constraints cannot be handed to the population search
+      as cheaply), then an SLSQP polish with explicit constraints from its best point, kept if it is not
+      worse in the penalised measure.
+    """
+    from scipy.optimize import differential_evolution, minimize
+
+    clock = time.perf_counter()
+    variables = spec.variables
+    check_variables(system, variables)
+    initial = current_values(system, variables)
+    box = _Box(variables)
+    cache: dict[bytes, DesignEvaluation] = {}
+
+    def evaluate(x: FloatArray) -> DesignEvaluation:
+        key = np.asarray(x, dtype=float).tobytes()
+        hit = cache.get(key)
+        if hit is None:
+            if len(cache) > 256:
+                cache.clear()
+            hit = evaluate_design(apply(system, variables, box.values(x)), spec)
+            cache[key] = hit
+            count[0] += 1
+        return hit
+
+    count = [0]
+
+    def merit(x: FloatArray) -> float:
+        ev = evaluate(x)
+        return ev.objective + PENALTY_WEIGHT * float(np.sum(np.clip(-ev.constraints, 0.0, None)))
+
+    def slsqp(x0: FloatArray, maxiter: int) -> tuple[FloatArray, str]:
+        constraints = []
+        if evaluate(x0).constraints.size:
+            constraints = [{"type": "ineq", "fun": lambda x: evaluate(x).constraints}]
+        sol = minimize(
+            lambda x: evaluate(x).objective,
+            x0,
+            method="SLSQP",
+            bounds=[(0.0, 1.0)] * len(variables),
+            constraints=constraints,
+            options={"maxiter": maxiter, "eps": DIFF_STEP, "ftol": 1e-9},
+        )
+        return np.clip(np.asarray(sol.x, dtype=float), 0.0, 1.0), str(sol.message)
+
+    x0 = box.unit(initial)
+    if spec.backend == "minimize":
+        x_best, message = slsqp(x0, spec.maxiter)
+        if merit(x_best) > merit(x0):
+            x_best = x0
+    else:
+        rng = np.random.default_rng(spec.seed)
+        n_pop = max(5, spec.popsize * len(variables))
+        population = rng.uniform(0.0, 1.0, (n_pop, len(variables)))
+        population[0] = x0
+        de = differential_evolution(
+            merit,
+            bounds=[(0.0, 1.0)] * len(variables),
+            init=population,
+            maxiter=spec.maxiter,
+            seed=spec.seed,
+            polish=False,
+            tol=1e-8,
+            updating="immediate",
+        )
+        x_de = np.asarray(de.x, dtype=float)
+        x_pol, message_pol = slsqp(x_de, spec.maxiter)
+        if merit(x_pol) <= merit(x_de):
+            x_best, message = x_pol, f"{de.message}; polish: {message_pol}"
+        else:
+            x_best, message = x_de, f"{de.message}; polish not kept: {message_pol}"
+    values = box.values(x_best)
+    new_system = apply(system, variables, values)
+    before = evaluate_design(system, spec)
+    after = evaluate(x_best)
+    table = _rows(system, spec, before, after, initial, values)
+    return OptimizationResult(
+        spec=spec,
+        values=values,
+        initial_values=initial,
+        system=new_system,
+        table=table,
+        objective_before=before.objective,
+        objective_after=after.objective,
+        success=all(r["ok"] for r in table),
+        backend=spec.backend,
+        evaluations=count[0],
+        elapsed_s=time.perf_counter() - clock,
+        message=message,
+    )

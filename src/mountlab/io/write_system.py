@@ -1,0 +1,150 @@
+"""Write a :class:`~mountlab.model.System` as a system file (YAML) that :func:`mountlab.loads` reads back.
+
+Units at the edges: positions and force points in mm (relative to the CG, so no ``cg`` key is written),
+stiffness in N/mm, damping in N*s/m, mass in kg, inertia in kg*m^2, torque in N*m, force in N,
+orientations in degrees (the angles of R = Rz Ry Rx, paper notes item 3; explicit ``axes`` when the angles
+do not reproduce R to :data:`ORIENTATION_TOLERANCE`), table frequencies in Hz. A table read from a CSV file
+is written inline, so the file stands alone. Numbers are written with the fewest digits that give the
+same double back after the unit conversion (to 1e-12 relative), so the matrices round-trip.
+"""
+
+from __future__ import annotations
+
+import io
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from mountlab.io.results import write_atomic
+from mountlab.model.body import orientation_angles, rotation_xyz
+from mountlab.model.elements import Element, Hydraulic, Hysteretic, KelvinVoigt, Table, TransferFunction
+from mountlab.model.system import DOF_NAMES, Mount, System
+
+__all__ = ["ORIENTATION_TOLERANCE", "dump_system", "write_system"]
+
+# Largest entry of |rotation_xyz(angles) - R| for which orientation angles are written instead of axes.
+ORIENTATION_TOLERANCE = 1e-12
+# Relative tolerance within which a shorter decimal is taken for a number.
+_DIGITS_TOLERANCE = 1e-13
+
+
+def _number(value: float) -> str:
+    """Shortest decimal (up to 17 significant digits) equal to ``value`` within _DIGITS_TOLERANCE."""
+    v = float(value)
+    if v == 0.0:
+        return "0"
+    for digits in range(6, 18):
+        text = f"{v:.{digits}g}"
+        if abs(float(text) - v) <= _DIGITS_TOLERANCE * abs(v):
+            return text
+    return repr(v)
+
+
+def _q(value: float, scale: float, unit: str) -> str:
+    """``value`` (SI) divided by ``scale`` with its unit, e.g. ``_q(0.318, 1e-3, 'mm') == '318 mm'``."""
+    return f"{_number(float(value) / scale)} {unit}"
+
+
+def _flow(items: Any) -> Any:
+    from ruamel.yaml.comments import CommentedMap, CommentedSeq
+
+    node: Any = CommentedMap(items) if isinstance(items, dict) else CommentedSeq(items)
+    node.fa.set_flow_style()
+    return node
+
+
+def _vector(values: np.ndarray, scale: float, unit: str) -> Any:
+    return _flow([_q(v, scale, unit) for v in values])
+
+
+def _element(element: Element) -> Any:
+    stiff, damp = (1e3, "N/mm"), (1.0, "N*s/m")
+    if isinstance(element, KelvinVoigt):
+        return _flow({"k": _q(element.k, *stiff), "c": _q(element.c, *damp)})
+    if isinstance(element, Hysteretic):
+        return _flow({"k": _q(element.k, *stiff), "loss_factor": _number(element.loss_factor)})
+    if isinstance(element, Hydraulic):
+        data = {
+            "k_r": _q(element.k_r, *stiff),
+            "c_r": _q(element.c_r, *damp),
+            "m_M": _q(element.m_M, 1.0, "kg"),
+            "c_M": _q(element.c_M, *damp),
+            "k_M": _q(element.k_M, *stiff),
+        }
+        return _flow({"hydraulic": _flow(data)})
+    if isinstance(element, TransferFunction):
+        rational = element.rational
+        data = {
+            "num": _flow([float(_number(v)) for v in rational.num]),
+            "den": _flow([float(_number(v)) for v in rational.den]),
+        }
+        return _flow({"tf": _flow(data)})
+    if isinstance(element, Table):
+        data = {
+            "f": _flow([_q(v, 1.0, "Hz") for v in element.f_hz]),
+            "k": _flow([_q(v, *stiff) for v in element.k]),
+            "c": _flow([_q(v, *damp) for v in element.c]),
+            "extrapolate": element.extrapolate,
+        }
+        return _flow({"table": _flow(data)})
+    raise TypeError(f"cannot write an element of kind {getattr(element, 'kind', type(element).__name__)!r}")
+
+
+def _mount(mount: Mount) -> Any:
+    from ruamel.yaml.comments import CommentedMap
+
+    node = CommentedMap()
+    node["name"] = mount.name
+    node["position"] = _vector(mount.position, 1e-3, "mm")
+    angles = orientation_angles(mount.rotation)
+    if np.max(np.abs(rotation_xyz(angles) - mount.rotation)) <= ORIENTATION_TOLERANCE:
+        node["orientation"] = _flow([f"{_number(np.degrees(a))} deg" for a in angles])
+    else:
+        r = mount.rotation
+        node["axes"] = _flow({a: _flow([float(_number(c)) for c in r[:, i]]) for i, a in enumerate("uvw")})
+    for axis, element in zip(("u", "v", "w"), mount.elements, strict=True):
+        node[axis] = _element(element)
+    return node
+
+
+def dump_system(system: System) -> str:
+    """The system file (YAML) of ``system``; ``mountlab.loads(dump_system(s))`` rebuilds the same matrices."""
+    from ruamel.yaml import YAML
+    from ruamel.yaml.comments import CommentedMap
+
+    doc = CommentedMap()
+    if system.name:
+        doc["name"] = system.name
+    dofs = tuple(getattr(system, "dofs", DOF_NAMES))
+    if dofs != DOF_NAMES:
+        doc["dofs"] = _flow(list(dofs))
+    inertia = system.body.inertia
+    names = {"xx": (0, 0), "yy": (1, 1), "zz": (2, 2), "xy": (0, 1), "xz": (0, 2), "yz": (1, 2)}
+    body = CommentedMap()
+    body["mass"] = _q(system.body.mass, 1.0, "kg")
+    body["inertia"] = _flow({k: _q(inertia[i, j], 1.0, "kg*m^2") for k, (i, j) in names.items()})
+    doc["body"] = body
+    exc = system.excitation
+    if not exc.is_zero:
+        excitation = CommentedMap()
+        excitation["torque"] = _vector(exc.torque, 1.0, "N*m")
+        if np.any(exc.force):
+            excitation["force"] = _vector(exc.force, 1.0, "N")
+            if np.any(exc.point):
+                excitation["point"] = _vector(exc.point, 1e-3, "mm")
+        doc["excitation"] = excitation
+    doc["mounts"] = [_mount(m) for m in system.mounts]
+    source = f" from {system.source}" if system.source else ""
+    doc.yaml_set_start_comment(f"System file written by mountlab{source}.\nPositions are relative to the CG.")
+    yaml = YAML(typ="rt")
+    yaml.width = 4096  # one line per element, as in the examples
+    yaml.indent(mapping=2, sequence=4, offset=2)
+    buffer = io.StringIO()
+    yaml.dump(doc, buffer)
+    return buffer.getvalue()
+
+
+def write_system(system: System, path: str | Path) -> None:
+    """Write ``dump_system(system)`` to ``path``, whole or not at all."""
+    write_atomic(path, dump_system(system))
