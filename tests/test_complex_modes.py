@@ -38,7 +38,11 @@ def _energy_relative_error(system: System, q: np.ndarray, q_ref: np.ndarray) -> 
     return float(np.max(np.linalg.norm((q - q_ref) * w, axis=1) / np.linalg.norm(q_ref * w, axis=1)))
 
 
-@pytest.mark.parametrize("path", sorted(p for p in EXAMPLES.glob("*.yaml") if not p.name.endswith(".spec.yaml")), ids=lambda p: p.name)
+@pytest.mark.parametrize(
+    "path",
+    sorted(p for p in EXAMPLES.glob("*.yaml") if not p.name.endswith(".spec.yaml")),
+    ids=lambda p: p.name,
+)
 def test_every_example_every_method_agrees_with_direct_inversion(path: Path) -> None:
     system = mountlab.load(path)
     supported = methods_supported(system)

@@ -44,6 +44,11 @@ _EXPORTS: dict[str, str] = {
     "DecouplingCheck": "mountlab.analysis._coupling",
     "ResponseCoupling": "mountlab.analysis._coupling",
     "focalize": "mountlab.analysis._focalize",
+    "fit": "mountlab.fitting",
+    "FitResult": "mountlab.fitting",
+    "check_data": "mountlab.fitting",
+    "read_measured": "mountlab.io.measured",
+    "MeasuredData": "mountlab.io.measured",
     "decouple": "mountlab.analysis._design",
     "apply_design": "mountlab.analysis._design",
     "DesignVariable": "mountlab.analysis._design",
@@ -139,6 +144,8 @@ if TYPE_CHECKING:
         UnrestrainedError,
     )
     from mountlab.extended import ExtendedSystem, extended_system
+    from mountlab.fitting import FitResult, check_data, fit
+    from mountlab.io.measured import MeasuredData, read_measured
     from mountlab.io.spec_file import load_spec
     from mountlab.io.system_file import load, loads, schema
     from mountlab.io.write_system import dump_system, write_system

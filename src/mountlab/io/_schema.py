@@ -172,9 +172,27 @@ class MaxwellSpec(_Frozen):
     maxwell: MaxwellData
 
 
+class FitData(_Frozen):
+    """Measured data fitted at load time (file relative to the system file; cached by content hash)."""
+
+    file: str
+    model: Literal["rational", "hydraulic", "maxwell"] = "rational"
+    order: Annotated[int, Field(ge=1, le=20)] | None = None
+    branches: Annotated[int, Field(ge=1, le=10)] | None = None
+    terms: Literal["de", "d"] = "de"
+    band: Annotated[list[Frequency], Field(min_length=2, max_length=2)] | None = Field(
+        default=None, description="fit only the data in [f_low, f_high]"
+    )
+    sheet: str | None = None
+
+
+class FitSpec(_Frozen):
+    fit: FitData
+
+
 def _element_tag(value: Any) -> str:
     if isinstance(value, dict):
-        for key in ("table", "tf", "hydraulic", "maxwell"):
+        for key in ("table", "tf", "hydraulic", "maxwell", "fit"):
             if key in value:
                 return key
         if "loss_factor" in value:
@@ -188,6 +206,7 @@ def _element_tag(value: Any) -> str:
             TfSpec: "tf",
             HydraulicSpec: "hydraulic",
             MaxwellSpec: "maxwell",
+            FitSpec: "fit",
         }[type(value)]
     return "kelvin-voigt"
 
@@ -198,7 +217,8 @@ ElementSpec = Annotated[
     | Annotated[TableSpec, Tag("table")]
     | Annotated[TfSpec, Tag("tf")]
     | Annotated[HydraulicSpec, Tag("hydraulic")]
-    | Annotated[MaxwellSpec, Tag("maxwell")],
+    | Annotated[MaxwellSpec, Tag("maxwell")]
+    | Annotated[FitSpec, Tag("fit")],
     Discriminator(_element_tag),
 ]
 

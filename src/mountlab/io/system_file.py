@@ -12,12 +12,14 @@ from typing import Any, get_args
 
 import numpy as np
 
-from mountlab.errors import InputError, SourceLocation, UnrestrainedError
+from mountlab.errors import InputError, NumericalError, SourceLocation, UnrestrainedError
 from mountlab.io._locate import Locator
 from mountlab.io._schema import (
     AxesSpec,
     BodySpec,
     ExcitationSpec,
+    FitData,
+    FitSpec,
     HydraulicData,
     HydraulicSpec,
     HystereticSpec,
@@ -58,6 +60,7 @@ _TAGS: dict[str, type] = {
     "tf": TfSpec,
     "hydraulic": HydraulicSpec,
     "maxwell": MaxwellSpec,
+    "fit": FitSpec,
 }
 _SKIP = frozenset(_TAGS)
 # Relative tolerance of the orthonormality check of explicit axes and of the inertia triangle inequality.
@@ -370,6 +373,8 @@ class _Builder:
             return self.hydraulic(spec.hydraulic, at)
         if isinstance(spec, MaxwellSpec):
             return self.maxwell(spec.maxwell, at)
+        if isinstance(spec, FitSpec):
+            return self.fitted(spec.fit, at)
         if isinstance(spec, TfSpec):
             return self.tf(spec.tf, at)
         if isinstance(spec, TableSpec):
@@ -388,6 +393,21 @@ class _Builder:
                 raise self.error(f"{key} must be positive, got {value:g} (SI){why}", *at, "hydraulic", key)
         self.nonnegative(data.c_r, "c_r", "N s/m", *at, "hydraulic", "c_r")
         return Hydraulic(k_r=data.k_r, c_r=data.c_r, m_M=data.m_M, c_M=data.c_M, k_M=data.k_M)
+
+    def fitted(self, data: FitData, at: tuple[str | int, ...]) -> Element:
+        path = Path(data.file)
+        if not path.is_absolute():
+            path = self.base_dir / path
+        if not path.exists():
+            raise self.error(f"data file {data.file!r} not found (looked for {path})", *at, "fit", "file")
+        band = None if data.band is None else (float(data.band[0]), float(data.band[1]))
+        try:
+            return fitted_element(path, data.model, data.order, data.branches, data.terms, band, data.sheet)
+        except InputError as exc:
+            where = self.locator.locate((*at, "fit"), skip=_SKIP)
+            raise InputError(f"{exc} (fitting the element at {where.prefix()})", exc.location) from None
+        except NumericalError as exc:
+            raise self.error(f"the {data.model} fit failed: {exc}", *at, "fit") from None
 
     def maxwell(self, data: MaxwellData, at: tuple[str | int, ...]) -> Maxwell:
         self.nonnegative(data.k0, "k0", "N/m", *at, "maxwell", "k0")
@@ -447,6 +467,34 @@ class _Builder:
         where = self.locator.locate((*at, "table"), skip=_SKIP)
         source = f"{where.prefix()}" if where.file else "inline table"
         return Table(f, k, c, extrapolate=data.extrapolate, source=source)
+
+
+# Fitted elements by (SHA-256 of the data file, fit options): a fit runs once per process and file content.
+_FIT_CACHE: dict[tuple[Any, ...], Element] = {}
+
+
+def fitted_element(
+    path: Path,
+    model: str,
+    order: int | None,
+    branches: int | None,
+    terms: str,
+    band: tuple[float, float] | None,
+    sheet: str | None,
+) -> Element:
+    """Fit (or take from the cache) the element for measured data in ``path``."""
+    import hashlib
+
+    digest = hashlib.sha256(path.read_bytes()).hexdigest()
+    key = (digest, path.suffix.lower(), model, order, branches, terms, band, sheet)
+    if key not in _FIT_CACHE:
+        from mountlab.fitting import fit
+        from mountlab.io.measured import read_measured
+
+        data = read_measured(path, sheet=sheet)
+        result = fit(data, model, order=order, branches=branches, terms=terms, f_range_hz=band)  # type: ignore[arg-type]
+        _FIT_CACHE[key] = result.element
+    return _FIT_CACHE[key]
 
 
 def _fmt(values: np.ndarray) -> str:

@@ -1,6 +1,7 @@
 """Plots of results. Needs the ``plot`` extra (matplotlib); the core never imports this package."""
 
+from mountlab.plotting._fit import plot_fit
 from mountlab.plotting._frf import plot_frf, save_figure
 from mountlab.plotting._time import plot_time_response
 
-__all__ = ["plot_frf", "plot_time_response", "save_figure"]
+__all__ = ["plot_fit", "plot_frf", "plot_time_response", "save_figure"]
