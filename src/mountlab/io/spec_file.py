@@ -36,7 +36,7 @@ from mountlab.analysis._design import VARIABLE_AXES, DesignVariable, check_varia
 from mountlab.analysis._optimize import DesignSpec, FrequencyBand, IdleFiring, PurityTarget, StaticLimits
 from mountlab.errors import InputError, SourceLocation
 from mountlab.io._locate import Locator
-from mountlab.io.system_file import _parse, _plain
+from mountlab.io._yaml import parse_document, plain
 from mountlab.model.elements import Hydraulic
 from mountlab.model.system import AXES, DOF_NAMES, System
 
@@ -123,7 +123,7 @@ def load_spec(path: str | Path, system: System | None = None) -> DesignSpec:
 
 def loads_spec(text: str, *, file: str | None = None, system: System | None = None) -> DesignSpec:
     """Build a :class:`DesignSpec` from the text of a spec file (YAML or JSON)."""
-    document = _parse(text, "yaml", file)
+    document = parse_document(text, "yaml", file)
     locator = Locator(document, file)
     if not isinstance(document, dict):
         raise InputError(
@@ -138,7 +138,7 @@ def _validate(document: Any, locator: Locator) -> SpecFile:
     from pydantic import ValidationError
 
     try:
-        return SpecFile.model_validate(_plain(document))
+        return SpecFile.model_validate(plain(document))
     except ValidationError as exc:
         errors = exc.errors(include_url=False)
         error = next((e for e in errors if e["type"] == "extra_forbidden"), errors[0])

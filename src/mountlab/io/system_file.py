@@ -34,6 +34,7 @@ from mountlab.io._schema import (
     TfData,
     TfSpec,
 )
+from mountlab.io._yaml import parse_document, plain
 from mountlab.io.table_csv import read_table_csv
 from mountlab.model.body import Body, rotation_xyz
 from mountlab.model.elements import (
@@ -99,7 +100,7 @@ def load(path: str | Path) -> System:
 
 def loads(text: str, *, fmt: str = "yaml", file: str | None = None, base_dir: Path | None = None) -> System:
     """Build a system from the text of a system file (``fmt``: ``"yaml"`` (also JSON) or ``"toml"``)."""
-    document = _parse(text, fmt, file)
+    document = parse_document(text, fmt, file)
     locator = Locator(document, file)
     if not isinstance(document, dict):
         raise InputError(
@@ -110,92 +111,11 @@ def loads(text: str, *, fmt: str = "yaml", file: str | None = None, base_dir: Pa
     return _build(spec, locator, base_dir or Path.cwd(), file)
 
 
-def _parse(text: str, fmt: str, file: str | None) -> Any:
-    if fmt == "toml":
-        import tomllib
-
-        try:
-            return tomllib.loads(text)
-        except tomllib.TOMLDecodeError as exc:
-            line = getattr(exc, "lineno", None)
-            raise InputError(
-                f"not valid TOML: {exc.args[0] if exc.args else exc}", SourceLocation(file, line)
-            ) from None
-    from ruamel.yaml import YAML
-    from ruamel.yaml.constructor import DuplicateKeyError
-    from ruamel.yaml.error import MarkedYAMLError, YAMLError
-
-    yaml = YAML(typ="rt")
-    yaml.allow_duplicate_keys = False
-    try:
-        return yaml.load(text)
-    except DuplicateKeyError as exc:
-        mark = exc.problem_mark
-        key = _duplicate_key_name(exc)
-        parent = _mapping_path(text, exc.context_mark)
-        field = f"{parent}.{key}" if parent else key
-        raise InputError(
-            f"duplicate key {key!r}; each key may appear once in a mapping (remove or rename one)",
-            SourceLocation(file, mark.line + 1 if mark else None, field),
-        ) from None
-    except MarkedYAMLError as exc:
-        mark = exc.problem_mark or exc.context_mark
-        problem = exc.problem or "syntax error"
-        raise InputError(
-            f"not valid YAML: {problem}", SourceLocation(file, mark.line + 1 if mark else None)
-        ) from None
-    except YAMLError as exc:
-        raise InputError(f"not valid YAML: {exc}", SourceLocation(file)) from None
-
-
-def _mapping_path(text: str, mark: Any) -> str:
-    """Dotted path of the mapping that starts at ``mark`` (re-parsed with duplicates allowed)."""
-    if mark is None:
-        return ""
-    from ruamel.yaml import YAML
-
-    yaml = YAML(typ="rt")
-    yaml.allow_duplicate_keys = True
-    try:
-        import warnings
-
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            document = yaml.load(text)
-    except Exception:
-        return ""
-
-    def walk(node: Any, path: str) -> str | None:
-        lc = getattr(node, "lc", None)
-        if isinstance(node, dict):
-            if lc is not None and (lc.line, lc.col) == (mark.line, mark.column):
-                return path
-            for key, value in node.items():
-                found = walk(value, f"{path}.{key}" if path else str(key))
-                if found is not None:
-                    return found
-        elif isinstance(node, list):
-            for index, value in enumerate(node):
-                found = walk(value, f"{path}[{index}]")
-                if found is not None:
-                    return found
-        return None
-
-    return walk(document, "") or ""
-
-
-def _duplicate_key_name(exc: Exception) -> str:
-    problem = getattr(exc, "problem", "") or ""
-    if '"' in problem:
-        return problem.split('"')[1]
-    return problem.replace("found duplicate key", "").strip() or "?"
-
-
 def _validate(document: Any, locator: Locator) -> SystemSpec:
     from pydantic import ValidationError
 
     try:
-        return SystemSpec.model_validate(_plain(document))
+        return SystemSpec.model_validate(plain(document))
     except ValidationError as exc:
         errors = exc.errors(include_url=False)
         # An unknown key explains a "missing" one (a misspelling): report it first.
@@ -203,23 +123,6 @@ def _validate(document: Any, locator: Locator) -> SystemSpec:
         loc = tuple(error["loc"])
         where = locator.locate(loc, skip=_SKIP)
         raise InputError(_message(error, loc), where) from None
-
-
-def _plain(node: Any) -> Any:
-    """ruamel containers and scalars -> plain Python (keeps pydantic's error messages clean)."""
-    if isinstance(node, dict):
-        return {str(k): _plain(v) for k, v in node.items()}
-    if isinstance(node, list):
-        return [_plain(v) for v in node]
-    if isinstance(node, bool):
-        return bool(node)
-    if isinstance(node, int):
-        return int(node)
-    if isinstance(node, float):
-        return float(node)
-    if isinstance(node, str):
-        return str(node)
-    return node
 
 
 def _message(error: Any, loc: tuple[Any, ...]) -> str:
