@@ -6,11 +6,14 @@ Paper notes items 2-3: t = Tᵀ R e_a with T = [I, L] is the map from q to the d
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
+from mountlab.model.body import skew_L
 from mountlab.model.system import System
 
 __all__ = [
@@ -20,6 +23,7 @@ __all__ = [
     "element_stiffnesses",
     "mass_matrix",
     "mount_forces",
+    "point_displacements",
     "reference_stiffness_matrix",
     "stiffness_matrix",
 ]
@@ -113,3 +117,19 @@ def mount_forces(emap: ElementMap, element_forces: ComplexArray | FloatArray) ->
     if np.iscomplexobj(forces):
         out = out + 1j * (forces.imag @ to_global)
     return np.asarray(out.reshape(*forces.shape[:-1], n, 3))
+
+
+def point_displacements(
+    points: Mapping[str, ArrayLike] | None, q: NDArray[Any]
+) -> tuple[tuple[str, ...], NDArray[Any]]:
+    """Displacements [I, L(r_p)] q of named body points (positions relative to the CG [m]).
+
+    ``q`` has shape (n, 6) (frequencies or times); the result has shape (n, n_points, 3).
+    """
+    if not points:
+        return (), np.zeros((q.shape[0], 0, 3), dtype=q.dtype)
+    names = tuple(points)
+    maps = np.stack(
+        [np.hstack([np.eye(3), skew_L(np.asarray(points[n], dtype=float).reshape(3))]) for n in names]
+    )
+    return names, np.einsum("pab,nb->npa", maps, q)

@@ -15,9 +15,9 @@ from mountlab.assembly import (
     element_stiffnesses,
     mass_matrix,
     mount_forces,
+    point_displacements,
 )
 from mountlab.errors import InputError, MethodError, NumericalError
-from mountlab.model.body import skew_L
 from mountlab.model.system import DOF_NAMES, System
 
 __all__ = ["FRF_METHODS", "FrequencyResponse", "check_frequency_grid", "frequency_grid", "frf"]
@@ -122,14 +122,6 @@ def frequency_grid(fmin_hz: float, fmax_hz: float, points: int, spacing: Literal
     return check_frequency_grid(f)
 
 
-def _points(points: Mapping[str, ArrayLike] | None) -> tuple[tuple[str, ...], FloatArray]:
-    if not points:
-        return (), np.zeros((0, 3))
-    names = tuple(points)
-    coords = np.array([np.asarray(points[n], dtype=float).reshape(3) for n in names])
-    return names, coords
-
-
 def assemble_outputs(
     system: System,
     omega: FloatArray,
@@ -138,12 +130,7 @@ def assemble_outputs(
     points: Mapping[str, ArrayLike] | None,
 ) -> tuple[tuple[str, ...], ComplexArray, ComplexArray]:
     """Point displacements and transmitted mount forces from q(ω) and the element stiffnesses K_j(jω)."""
-    names, coords = _points(points)
-    if names:
-        maps = np.stack([np.hstack([np.eye(3), skew_L(r)]) for r in coords])  # (P, 3, 6)
-        point_disp = np.einsum("pab,fb->fpa", maps, q)
-    else:
-        point_disp = np.zeros((omega.size, 0, 3), dtype=complex)
+    names, point_disp = point_displacements(points, q)
     emap = axis_matrix(system)
     vectors = emap.vectors.T
     # Real matrix products on real and imaginary parts: several times faster than complex einsum.

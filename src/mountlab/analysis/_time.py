@@ -26,10 +26,9 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from mountlab.analysis._complex import REAL_EIGENVALUE_TOLERANCE, Eigensolution, eigensolution
-from mountlab.assembly import axis_matrix, mount_forces
+from mountlab.assembly import axis_matrix, mount_forces, point_displacements
 from mountlab.errors import InputError, MethodError
 from mountlab.extended import METHOD_ALIASES, extended_system, methods_supported
-from mountlab.model.body import skew_L
 from mountlab.model.system import DOF_NAMES, System
 from mountlab.signals import LoadHistory, time_grid
 
@@ -201,13 +200,7 @@ def _outputs(
     q = np.real(eta @ modal.body.T)
     element_force = np.real(eta @ modal.force_residue.T) + load @ modal.force_direct.T
     mount_force = np.asarray(mount_forces(axis_matrix(system), element_force), dtype=float)
-    if points:
-        names = tuple(points)
-        maps = np.stack([np.hstack([np.eye(3), skew_L(np.asarray(points[n], dtype=float))]) for n in names])
-        point_disp = np.einsum("pab,tb->tpa", maps, q)
-    else:
-        names = ()
-        point_disp = np.zeros((q.shape[0], 0, 3))
+    names, point_disp = point_displacements(points, q)
     return q, names, point_disp, mount_force
 
 

@@ -19,7 +19,7 @@ from numpy.typing import NDArray
 from mountlab._units import QuantityError, parse_quantity
 from mountlab.errors import InputError, SourceLocation
 
-__all__ = ["ColumnSpec", "Columns", "read_columns"]
+__all__ = ["ColumnSpec", "Columns", "read_columns", "read_text"]
 
 FloatArray = NDArray[np.float64]
 _NAME_UNIT = re.compile(r"^\s*([^\[\(]+?)\s*(?:[\[\(]\s*(.*?)\s*[\]\)])?\s*$")
@@ -43,6 +43,18 @@ class Columns:
     path: str
 
 
+def read_text(path: Path, name: str) -> str:
+    """The text of a UTF-8 (optionally BOM-marked) file, or an InputError naming the file."""
+    try:
+        return path.read_text(encoding="utf-8-sig")
+    except OSError as exc:
+        raise InputError(f"cannot read the file: {exc.strerror}", SourceLocation(file=name)) from None
+    except UnicodeDecodeError as exc:
+        raise InputError(
+            f"not UTF-8 text (byte {exc.start}); save it as UTF-8 CSV", SourceLocation(file=name)
+        ) from None
+
+
 def _float(text: str) -> float | None:
     try:
         return float(text)
@@ -60,14 +72,7 @@ def read_columns(
 ) -> Columns:
     """Read the columns of ``spec`` (those in ``required`` must be present) from a CSV file."""
     name = shown or str(path)
-    try:
-        text = path.read_text(encoding="utf-8-sig")
-    except OSError as exc:
-        raise InputError(f"cannot read the file: {exc.strerror}", SourceLocation(file=name)) from None
-    except UnicodeDecodeError as exc:
-        raise InputError(
-            f"not UTF-8 text (byte {exc.start}); save it as UTF-8 CSV", SourceLocation(file=name)
-        ) from None
+    text = read_text(path, name)
     rows = [
         (i + 1, row) for i, row in enumerate(csv.reader(text.splitlines())) if any(c.strip() for c in row)
     ]

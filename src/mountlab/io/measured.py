@@ -42,7 +42,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from mountlab._units import QuantityError, parse_quantity
 from mountlab.errors import InputError, SourceLocation
-from mountlab.io._csv import _NAME_UNIT
+from mountlab.io._csv import _NAME_UNIT, read_text
 
 __all__ = ["COLUMN_ROLES", "MeasuredData", "read_measured"]
 
@@ -216,14 +216,7 @@ def _read_csv(
     path: Path, columns: Mapping[str, str] | None, sep: str | None, decimal: str | None
 ) -> MeasuredData:
     name = str(path)
-    try:
-        text = path.read_text(encoding="utf-8-sig")
-    except OSError as exc:
-        raise InputError(f"cannot read the file: {exc.strerror}", SourceLocation(file=name)) from None
-    except UnicodeDecodeError as exc:
-        raise InputError(
-            f"not UTF-8 text (byte {exc.start}); save it as UTF-8 CSV", SourceLocation(file=name)
-        ) from None
+    text = read_text(path, name)
     lines = text.splitlines()
     content = [
         (i + 1, line) for i, line in enumerate(lines) if line.strip() and not line.lstrip().startswith("#")
