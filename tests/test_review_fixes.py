@@ -113,3 +113,44 @@ def test_hydraulic_without_track_damping_is_refused(tmp_path: Path) -> None:
         1,
     )
     assert "mounts[0].w.hydraulic.c_M: c_M must be positive" in _validate(tmp_path, text)
+
+
+def test_paper_form_transient_with_a_load_that_starts_nonzero() -> None:
+    """The paper form's force coordinates jump with the load; ζ does not (second review)."""
+    system = mountlab.load(
+        Path(__file__).resolve().parents[1] / "examples" / "park_singh_sec52_hydraulic.yaml"
+    )
+    t = np.arange(301) * 1e-3
+    f = np.outer(1.0 + np.sin(60.0 * t), system.excitation.generalized)
+    history = mountlab.LoadHistory(t, f)
+    reference = mountlab.transient(system, history, "tf")
+    paper = mountlab.transient(system, history, "tf-paper")
+    scale = np.max(np.abs(reference.response))
+    assert np.max(np.abs(paper.response - reference.response)) < 1e-9 * scale
+    force_scale = np.max(np.abs(reference.mount_force))
+    assert np.max(np.abs(paper.mount_force - reference.mount_force)) < 1e-9 * force_scale
+
+
+def test_paper_form_mount_forces_with_a_quartic_numerator() -> None:
+    """A den-order-2 element in the paper form carries its whole force in r: no extra s² term."""
+    element = TransferFunction.from_coefficients([0.5, 600.0, 3e5, 2.8e7, 1e9], [1.0, 100.0, 1e4])
+    system = _system(element)
+    t = np.arange(401) * 5e-4
+    signal = np.where(t > 0.02, np.sin(2 * np.pi * 20 * (t - 0.02)), 0.0) + (t > 0.1)
+    history = mountlab.signals.scaled(t, signal, system.excitation.generalized)
+    reference = mountlab.transient(system, history, "tf")
+    paper = mountlab.transient(system, history, "tf-paper")
+    force_scale = np.max(np.abs(reference.mount_force))
+    assert np.max(np.abs(paper.mount_force - reference.mount_force)) < 1e-9 * force_scale
+
+
+def test_maxwell_round_trips_through_the_system_writer() -> None:
+    from mountlab.model import Maxwell
+
+    element = Maxwell(2.0e5, ((8e4, 300.0), (5e4, 40.0)))
+    system = _system(element)
+    again = mountlab.loads(mountlab.dump_system(system))
+    w = np.geomspace(1.0, 1e3, 20)
+    np.testing.assert_allclose(
+        again.mounts[0].elements[2].dynamic_stiffness(w), element.dynamic_stiffness(w), rtol=1e-9
+    )

@@ -170,7 +170,10 @@ def _modal(system: System, method: str) -> tuple[str, _Modal]:
         assert tf is not None  # guaranteed by the method check
         residue[j] = tf(lam) * deflection[j]
         p = tf.polynomial_part
-        if p.size == 3 and p[0] != 0.0:
+        # In the paper's form an element with a denominator carries its total force in r, so the residue
+        # sum is complete; only elements folded into the body (and the remainder form) need the p₂ term.
+        folded = ext.method != "tf-paper" or tf.denominator_order == 0
+        if folded and p.size == 3 and p[0] != 0.0:
             direct[j] = p[0] * (emap.vectors[j] @ accel_input)
     # A real input gives conjugate modal coordinates for conjugate eigenvalues: keep one of each pair
     # and double its real part (half the work, exactly the same sum).
@@ -269,8 +272,10 @@ def transient(
         Generalised load at the CG on a time grid (uniform grids use a fast recursive filter).
     method : {"auto", "mechanical", "tf", "tf-paper"} or an alias
     initial_state : array_like, optional
-        State p(t₀) of the extended system of ``method`` (scaled coordinates, ``[q̇_e; q_e; w]``, see
-        :class:`~mountlab.extended.ExtendedSystem`); zero if omitted.
+        State p(t₀⁻) of the extended system of ``method`` (scaled coordinates, ``[q̇_e; q_e; w]``, see
+        :class:`~mountlab.extended.ExtendedSystem`), just before the load starts (the load is zero before
+        t₀); zero (at rest) if omitted. In the paper's form of Method II a load that does not start from
+        zero makes the force coordinates jump at t₀; the modal variable ζ does not.
     progress : callable, optional
         Called with the fraction done (0..1) between chunks of a long run; the library never prints.
     """
@@ -289,9 +294,8 @@ def transient(
                 f"the initial state has {p0.size} entries; method {name!r} needs {sol.eigenvalues.size}"
             )
         eta0 = (sol.left.T @ (sol.extended.A @ p0))[modal.keep]  # η = Vᵀ A p
-    # ζ(t0) = η(t0) − C1 f(t0) − C2 ḟ(t0+)
-    fdot0 = (f[1] - f[0]) / (t[1] - t[0])
-    zeta0 = eta0 - modal.c1 @ f[0] - modal.c2 @ fdot0
+    # ζ = η − C1 f − C2 ḟ is continuous; before t₀ the load is zero, so ζ(t₀) = η(t₀⁻).
+    zeta0 = eta0
     w = f @ modal.d.T  # (n, n_s) modal inputs
     steps = np.diff(t)
     uniform = np.all(np.abs(steps - steps[0]) <= UNIFORM_GRID_TOLERANCE * steps[0])

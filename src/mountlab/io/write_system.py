@@ -18,7 +18,15 @@ import numpy as np
 
 from mountlab.io.results import write_atomic
 from mountlab.model.body import orientation_angles, rotation_xyz
-from mountlab.model.elements import Element, Hydraulic, Hysteretic, KelvinVoigt, Table, TransferFunction
+from mountlab.model.elements import (
+    Element,
+    Hydraulic,
+    Hysteretic,
+    KelvinVoigt,
+    Maxwell,
+    Table,
+    TransferFunction,
+)
 from mountlab.model.system import DOF_NAMES, Mount, System
 
 __all__ = ["ORIENTATION_TOLERANCE", "dump_system", "write_system"]
@@ -80,6 +88,9 @@ def _element(element: Element) -> Any:
             "den": _flow([float(_number(v)) for v in rational.den]),
         }
         return _flow({"tf": _flow(data)})
+    if isinstance(element, Maxwell):
+        branches = [_flow({"k": _q(k, *stiff), "c": _q(c, *damp)}) for k, c in element.branches]
+        return _flow({"maxwell": _flow({"k0": _q(element.k0, *stiff), "branches": _flow(branches)})})
     if isinstance(element, Table):
         data = {
             "f": _flow([_q(v, 1.0, "Hz") for v in element.f_hz]),
