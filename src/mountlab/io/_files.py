@@ -1,0 +1,56 @@
+"""Checks on input files before they are read: a regular file, within a size limit.
+
+Every reader of user files (system files, tables, measured data, load histories, spec files) goes
+through :func:`check_input_file` first, so that ``/dev/zero``, a FIFO or a 5 GB file is refused with a
+one-line error instead of hanging or exhausting memory.
+"""
+
+from __future__ import annotations
+
+import os
+import stat
+from pathlib import Path
+
+from mountlab.errors import InputError, SourceLocation
+
+__all__ = ["DATA_FILE_LIMIT", "SYSTEM_FILE_LIMIT", "check_input_file"]
+
+# Largest system or spec file read [bytes]; a real system file is a few kB.
+SYSTEM_FILE_LIMIT = 20 * 1024 * 1024
+# Largest data file (tables, measured data, load histories, UFF, Excel) read [bytes].
+DATA_FILE_LIMIT = 200 * 1024 * 1024
+
+
+def _megabytes(size: int) -> str:
+    return f"{size / (1024 * 1024):.3g} MB"
+
+
+def check_input_file(path: str | Path, limit_bytes: int, shown: str | None = None) -> Path:
+    """Return ``path`` if it is an existing regular file of at most ``limit_bytes``.
+
+    Raises
+    ------
+    InputError
+        Missing, not a regular file (directory, device, FIFO, socket), or too large; the message names
+        the file and the limit.
+    """
+    p = Path(path)
+    name = str(path) if shown is None else shown
+    where = SourceLocation(file=name)
+    try:
+        info = os.stat(p)  # follows symlinks: the target must be a regular file
+    except FileNotFoundError:
+        raise InputError("no such file", where) from None
+    except OSError as exc:
+        raise InputError(f"cannot read the file: {exc.strerror}", where) from None
+    if stat.S_ISDIR(info.st_mode):
+        raise InputError("is a directory; give a file", where)
+    if not stat.S_ISREG(info.st_mode):
+        raise InputError("not a regular file (a device, FIFO or socket); give a regular file", where)
+    if info.st_size > limit_bytes:
+        raise InputError(
+            f"the file is {_megabytes(info.st_size)}, more than the limit of {_megabytes(limit_bytes)}; "
+            "split it or reduce it",
+            where,
+        )
+    return p
