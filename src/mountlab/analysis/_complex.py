@@ -15,6 +15,7 @@ from numpy.typing import NDArray
 from scipy.linalg import eig, lu_factor, lu_solve
 
 from mountlab.analysis._common import dof_dict
+from mountlab.analysis._finite import MAGNITUDE_HINT, checked
 from mountlab.errors import NumericalError
 from mountlab.extended import ExtendedSystem, extended_system
 from mountlab.model.system import DOF_NAMES, System
@@ -105,11 +106,13 @@ def eigensolution(ext: ExtendedSystem, cluster_tolerance: float = CLUSTER_TOLERA
     if np.linalg.cond(a) > 1.0 / np.finfo(float).eps:
         raise NumericalError(
             "the extended system's A matrix is singular (massless internal coordinate or singular "
-            "stiffness): the pencil has infinite eigenvalues and modal analysis is not possible"
+            f"stiffness): the pencil has infinite eigenvalues and modal analysis is not possible; {MAGNITUDE_HINT}"
         )
     values, vl, vr = eig(-b, a, left=True, right=True)
     if not np.all(np.isfinite(values)):
-        raise NumericalError("the pencil (A, B) is singular: some eigenvalues are infinite or undefined")
+        raise NumericalError(
+            f"the pencil (A, B) is singular: some eigenvalues are infinite or undefined; {MAGNITUDE_HINT}"
+        )
     u = vr / np.linalg.norm(vr, axis=0)
     v = np.conj(vl)  # λ Aᵀ V + Bᵀ V = 0 for V = conj(vl)
     for group in _clusters(values, cluster_tolerance):
@@ -243,6 +246,7 @@ def _participation(sol: Eigensolution, mass: FloatArray) -> FloatArray:
     return np.asarray(2.0 * np.abs(np.einsum("ir,ij,jr->r", v, mass, u)), dtype=float)
 
 
+@checked("complex modes")
 def complex_modes(system: System, method: str = "mechanical") -> ComplexModes:
     """Complex eigensolution of the extended system of ``method`` (Method III or II)."""
     ext = extended_system(system, method)

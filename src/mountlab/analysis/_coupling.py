@@ -26,6 +26,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from mountlab.analysis._common import dof_dict, mass_weighted_cosine
 from mountlab.analysis._complex import ComplexModes
+from mountlab.analysis._finite import checked
 from mountlab.analysis._frf import FrequencyResponse, FrfMethod, frf
 from mountlab.analysis._modes import ModesMethod, modes
 from mountlab.analysis._real import RealModes
@@ -60,6 +61,8 @@ ROLL_DOF = "rx"
 # A mode lies along the TRA when its kinetic energy off the TRA, 1 − cos² of its mass-weighted angle to
 # the TRA, is at most this; 1e-4 is the "KE fraction > 99.99 % in the TRA" of a decoupled design.
 DECOUPLING_TOLERANCE = 1e-4
+# Response-index fields that are infinite where the TRA part of the response vanishes (null in JSON).
+_INFINITE_BY_DESIGN = ("index", "peak_index")
 # A dimensionless coupling ‖K_P,tr‖ / sqrt(‖K_tt‖ ‖K_P,rr‖) at most this makes the elastic centre exact
 # (a stiffness assembled in double precision leaves about 1e-15; 1e-9 allows for ill-conditioned layouts).
 EXACT_CENTRE_TOLERANCE = 1e-9
@@ -152,6 +155,7 @@ def _tra_vector(system: System, torque: FloatArray) -> FloatArray:
     return np.asarray(d / norm, dtype=float)
 
 
+@checked("torque roll axis")
 def torque_roll_axis(system: System, torque: ArrayLike | None = None) -> TorqueRollAxis:
     """Torque roll axis of a system.
 
@@ -294,6 +298,7 @@ def _line_distance(p: FloatArray, e: FloatArray, d: FloatArray) -> float:
     return abs(float(p @ n)) / norm
 
 
+@checked("elastic centre")
 def elastic_centre(
     system: System, omega_ref: float = 0.0, *, torque: ArrayLike | None = None
 ) -> ElasticCentre:
@@ -464,6 +469,7 @@ def roll_purity(result: RealModes | ComplexModes) -> float:
     return float(result.ke_fractions[r, DOF_NAMES.index(ROLL_DOF)])
 
 
+@checked("modal coupling")
 def modal_coupling(
     system: System,
     method: ModesMethod | str = "auto",
@@ -618,6 +624,7 @@ def _decoupling_from(mc: ModalCoupling, tolerance: float) -> DecouplingCheck:
     )
 
 
+@checked("decoupling check")
 def decoupling_check(
     system: System,
     method: ModesMethod | str = "auto",
@@ -708,6 +715,7 @@ def off_axis_ratio(mass: FloatArray, q: ComplexArray, d: FloatArray) -> FloatArr
     return out
 
 
+@checked("response coupling", skip=_INFINITE_BY_DESIGN)
 def response_coupling(
     system: System,
     f_hz: ArrayLike,
@@ -790,6 +798,7 @@ class CouplingReport:
         }
 
 
+@checked("coupling report", skip=_INFINITE_BY_DESIGN)
 def coupling(
     system: System,
     method: ModesMethod | str = "auto",

@@ -39,6 +39,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from mountlab.analysis._complex import ComplexModes
+from mountlab.analysis._finite import checked
 from mountlab.analysis._modes import modes
 from mountlab.analysis._real import RealModes
 from mountlab.errors import InputError
@@ -433,6 +434,7 @@ def _purity_residuals(system: System, method: str, t: int) -> tuple[FloatArray, 
     return res, float(result.ke_fractions[r, t]), float(result.natural_frequencies_hz[r])
 
 
+@checked("decoupling solver")
 def decouple(
     system: System,
     variables: Sequence[DesignVariable],

@@ -27,6 +27,7 @@ from mountlab.analysis._design import (
     check_variables,
     current_values,
 )
+from mountlab.analysis._finite import checked
 from mountlab.analysis._modes import modes
 from mountlab.analysis._real import RealModes
 from mountlab.analysis._static import static
@@ -395,6 +396,7 @@ def _rows(
     return tuple(rows)
 
 
+@checked("optimisation", skip=("table",))
 def optimize(system: System, spec: DesignSpec) -> OptimizationResult:
     """Optimise the design variables of ``spec`` for ``system``.
 

@@ -10,6 +10,7 @@ from numpy.typing import NDArray
 from scipy.linalg import eigh
 
 from mountlab.analysis._common import dof_dict, mass_weighted_cosine, tra_direction
+from mountlab.analysis._finite import checked
 from mountlab.assembly import mass_matrix, stiffness_matrix
 from mountlab.model.system import DOF_NAMES, System
 
@@ -86,6 +87,7 @@ def ke_fraction_matrix(mass: FloatArray, shapes: FloatArray) -> FloatArray:
     return np.asarray((weighted / weighted.sum(axis=0, keepdims=True)).T, dtype=float)
 
 
+@checked("real modes")
 def real_modes(system: System, reference_frequency_hz: float = 0.0) -> RealModes:
     """Undamped natural frequencies and modes with each element's Re K(jω) at the reference frequency.
 

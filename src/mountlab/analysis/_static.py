@@ -9,6 +9,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from mountlab.analysis._common import dof_dict
+from mountlab.analysis._finite import checked
 from mountlab.assembly import axis_matrix, element_stiffnesses, mount_forces, stiffness_matrix
 from mountlab.errors import InputError
 from mountlab.model.system import AXES, System
@@ -63,6 +64,7 @@ class StaticResponse:
         }
 
 
+@checked("static response")
 def static(system: System) -> StaticResponse:
     """Static response K(0) q = f to the system's excitation applied as a constant load."""
     f = system.excitation.generalized

@@ -26,6 +26,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from mountlab.analysis._complex import REAL_EIGENVALUE_TOLERANCE, Eigensolution, eigensolution
+from mountlab.analysis._finite import checked
 from mountlab.assembly import axis_matrix, mount_forces, point_displacements
 from mountlab.errors import InputError, MethodError
 from mountlab.extended import METHOD_ALIASES, extended_system, methods_supported
@@ -207,6 +208,7 @@ def _outputs(
     return q, names, point_disp, mount_force
 
 
+@checked("impulse response")
 def impulse(
     system: System,
     duration_s: float,
@@ -254,6 +256,7 @@ def _phi(lam: ComplexArray, h: float) -> tuple[ComplexArray, ComplexArray, Compl
     return e, phi1, phi2
 
 
+@checked("transient response")
 def transient(
     system: System,
     history: LoadHistory,
