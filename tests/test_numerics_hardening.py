@@ -129,3 +129,142 @@ def test_nonfinite_fields_walks_nested_results() -> None:
     broken = {"a": [1.0, float("inf")], "b": np.array([1.0, np.nan])}
     assert sorted(nonfinite_fields(broken)) == ["['a'][1]", "['b']"]
     assert "1e300" in MAGNITUDE_HINT
+
+
+# --- unstable modes ----------------------------------------------------------------------------------------
+
+
+def _vertical_system(c_total: float, k_total: float = 4e5, mass: float = 100.0) -> ml.System:
+    """Bounce only (dofs z): four equal Kelvin-Voigt mounts, a 1-dof oscillator m z'' + c z' + k z = 0."""
+    mounts = tuple(
+        ml.Mount(
+            str(i),
+            p,
+            np.eye(3),
+            (ml.KelvinVoigt(1e5, 0.0), ml.KelvinVoigt(1e5, 0.0), ml.KelvinVoigt(k_total / 4, c_total / 4)),
+        )
+        for i, p in enumerate(POSITIONS)
+    )
+    body = ml.Body(mass, np.diag([1.6, 2.4, 2.5]))
+    return ml.System(body, mounts, ml.Excitation(force=[0.0, 0.0, 1.0]), dofs=("z",))
+
+
+@pytest.mark.parametrize("method", ["mechanical", "tf", "tf-paper"])
+def test_negative_damping_mode_is_reported_unstable(method: str) -> None:
+    """1-dof closed form: ζ = c / (2 sqrt(k m)); with c < 0 (an active element) the mode grows."""
+    c, k, m = -400.0, 4e5, 100.0
+    result = ml.modes(_vertical_system(c, k, m), method)
+    assert isinstance(result, ml.ComplexModes)
+    zeta = c / (2.0 * np.sqrt(k * m))  # -0.0316
+    np.testing.assert_allclose(result.damping_ratios, [zeta], rtol=1e-9)
+    assert result.unstable.tolist() == [True]
+    mode = result.to_dict()["modes"][0]
+    assert mode["unstable"] is True and mode["damping_ratio"] < 0
+
+
+def test_undamped_and_damped_modes_are_stable() -> None:
+    """ζ = 0 exactly (round-off in Re λ of order 1e-16 must not read as unstable) and ζ > 0."""
+    for c in (0.0, 400.0):
+        result = ml.modes(_vertical_system(c), "mechanical")
+        assert isinstance(result, ml.ComplexModes)
+        assert not result.unstable.any()
+        assert result.to_dict()["modes"][0]["unstable"] is False
+    assert ml.modes(_vertical_system(0.0), "real").to_dict()["modes"][0]["unstable"] is False
+
+
+def test_modes_cli_shows_unstable_in_table_and_json(
+    monkeypatch: pytest.MonkeyPatch, examples_dir: Any
+) -> None:
+    from typer.testing import CliRunner
+
+    from mountlab.cli import app
+
+    # The file layer refuses non-passive elements (another check); here the active system comes from Python.
+    monkeypatch.setattr("mountlab.io.system_file.load", lambda *a, **k: _vertical_system(-400.0))
+    runner = CliRunner()
+    example = str(examples_dir / "park_singh_sec52_rubber.yaml")
+    table = runner.invoke(app, ["modes", example, "--method", "mechanical"])
+    assert table.exit_code == 0, table.output
+    assert "body, unstable" in table.output
+    data = json.loads(runner.invoke(app, ["modes", example, "--method", "mechanical", "--json"]).output)
+    assert [m["unstable"] for m in data["modes"]] == [True]
+
+
+# --- mode labels: body+mount -------------------------------------------------------------------------------
+
+
+def _tuned_hydraulic(m_track: float = 5.0, detune: float = 1.0) -> tuple[ml.System, np.ndarray, np.ndarray]:
+    """Bounce only, a hydraulic mount whose inertia-track resonance √(k_M/m_M) equals the body's bounce
+    frequency with the mount's static stiffness k_r (undamped, so the modes are real and the body
+    participation is the body's share of the modal kinetic energy). Returns the system and the independent
+    2-dof reference: frequencies [Hz] and body KE shares."""
+    from scipy.linalg import eigh
+
+    mass, k_other, k_r = 100.0, 3e5, 1e5
+    omega_b2 = (k_other + k_r) / mass
+    k_m = omega_b2 * m_track * detune**2  # track resonance = detune x the body's bounce frequency
+    hydraulic = ml.Hydraulic(k_r=k_r, c_r=0.0, m_M=m_track, c_M=0.0, k_M=k_m)
+    mounts = [
+        ml.Mount(
+            str(i),
+            p,
+            np.eye(3),
+            (ml.KelvinVoigt(1e5), ml.KelvinVoigt(1e5), ml.KelvinVoigt(k_other / 3)),
+        )
+        for i, p in enumerate(POSITIONS[:3])
+    ]
+    mounts.append(
+        ml.Mount("h", POSITIONS[3], np.eye(3), (ml.KelvinVoigt(1e5), ml.KelvinVoigt(1e5), hydraulic))
+    )
+    system = ml.System(ml.Body(mass, np.diag([1.6, 2.4, 2.5])), tuple(mounts), dofs=("z",))
+    # Body z and track mass x_M: K = [[k_other + k_r + k_M, -k_M], [-k_M, k_M]], M = diag(mass, m_M).
+    values, vectors = eigh(np.array([[k_other + k_r + k_m, -k_m], [-k_m, k_m]]), np.diag([mass, m_track]))
+    body_share = mass * vectors[0] ** 2 / (mass * vectors[0] ** 2 + m_track * vectors[1] ** 2)
+    return system, np.sqrt(values) / (2 * np.pi), body_share
+
+
+def test_tuned_hydraulic_mount_modes_are_labelled_body_plus_mount() -> None:
+    from mountlab.analysis._complex import MOUNT_MODE_PARTICIPATION, SHARED_MODE_PARTICIPATION
+
+    system, f_ref, share = _tuned_hydraulic()
+    result = ml.modes(system, "mechanical")
+    assert isinstance(result, ml.ComplexModes)
+    np.testing.assert_allclose(result.natural_frequencies_hz, f_ref, rtol=1e-9)
+    # Participation = the body's KE share for undamped modes (Rayleigh quotient sensitivity).
+    np.testing.assert_allclose(result.body_participation, share, rtol=1e-8)
+    # Both modes are bounce-dominant (the only body dof); the split shows in the labels.
+    assert result.dominant == ("z", "z")
+    expected = [
+        "mount"
+        if p < MOUNT_MODE_PARTICIPATION
+        else ("body+mount" if p < SHARED_MODE_PARTICIPATION else "body")
+        for p in share
+    ]
+    assert list(result.kinds) == expected
+    # Tuned exactly, the pair splits 4/9 : 5/9 (shares from the 2-dof reference): both are body+mount.
+    assert result.kinds == ("body+mount", "body+mount")
+
+
+def test_detuned_light_track_keeps_plain_labels() -> None:
+    """A track 100 times lighter (resonance 10 times the body's) leaves a pure body mode and a mount mode."""
+    system, f_ref, share = _tuned_hydraulic(0.05, detune=10.0)
+    result = ml.modes(system, "mechanical")
+    np.testing.assert_allclose(result.natural_frequencies_hz, f_ref, rtol=1e-9)
+    assert share[0] > 0.99 and share[1] < 0.01
+    assert result.kinds == ("body", "mount")
+
+
+def test_sec52_hydraulic_example_labels(examples_dir: Any) -> None:
+    """The paper's Sec. 5.2 mount sits at 9.7 Hz, apart from every body mode: one mount mode, six body."""
+    result = ml.modes(ml.load(examples_dir / "park_singh_sec52_hydraulic.yaml"), "mechanical")
+    assert result.kinds == ("mount",) + ("body",) * 6
+
+
+def test_sec83_roll_modes_share_with_the_mounts(examples_dir: Any) -> None:
+    """Sec. 8.3: the two hydraulic mounts' inertia tracks (9.0 Hz) sit on the coupled roll mode (8.9 Hz)."""
+    result = ml.modes(ml.load(examples_dir / "park_singh_sec83_two_hydraulic.yaml"), "mechanical")
+    assert isinstance(result, ml.ComplexModes)
+    shared = [r for r, kind in enumerate(result.kinds) if kind == "body+mount"]
+    assert shared and all(result.dominant[r] == "rx" for r in shared)
+    data = result.to_dict()["modes"]
+    assert [m["kind"] for m in data] == list(result.kinds)

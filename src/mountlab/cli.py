@@ -175,7 +175,10 @@ def modes(
         which = "adjoint" if adjoint else "right"
         title = f"{system.name or file}: complex modes, method {result.method}, KE from {which} vectors"
         fractions = result.ke_fractions_adjoint if adjoint else result.ke_fractions
-        kinds = result.kinds
+        # A growing mode (ζ < 0) says so in its kind cell: "body, unstable".
+        kinds = tuple(
+            k + (", unstable" if u else "") for k, u in zip(result.kinds, result.unstable, strict=True)
+        )
     from rich.markup import escape
 
     table = Table(title=escape(title))

@@ -21,10 +21,13 @@ from mountlab.extended import ExtendedSystem, extended_system
 from mountlab.model.system import DOF_NAMES, System
 
 __all__ = [
+    "BODY_KINDS",
     "CLUSTER_TOLERANCE",
     "DEFECTIVE_CONDITION",
     "MOUNT_MODE_PARTICIPATION",
     "REAL_EIGENVALUE_TOLERANCE",
+    "SHARED_MODE_PARTICIPATION",
+    "UNSTABLE_DAMPING_TOLERANCE",
     "ComplexModes",
     "Eigensolution",
     "complex_modes",
@@ -40,8 +43,19 @@ CLUSTER_TOLERANCE = 1e-6
 DEFECTIVE_CONDITION = 1e10
 # |Im λ| below this fraction of |λ| makes an eigenvalue real (an overdamped mode).
 REAL_EIGENVALUE_TOLERANCE = 1e-9
-# A mode whose body-mass participation 2|λ² vᵀMu| is below this is labelled a mount mode.
-MOUNT_MODE_PARTICIPATION = 0.5
+# Mode labels from the body participation p = 2|λ² vᵀMu| (1 for an undamped pure body mode; for
+# undamped modes it is the body's share of the modal kinetic energy). Two modes that share the body
+# participation between them (a hydraulic mount's inertia track tuned near a body mode) have p₁ + p₂ ≈ 1,
+# so the band of "body+mount" is symmetric about 1/2: both members of a split pair get the same label.
+# p below MOUNT_MODE_PARTICIPATION: "mount" (the mount's internal dynamics dominate);
+MOUNT_MODE_PARTICIPATION = 0.25
+# p in [MOUNT_MODE_PARTICIPATION, SHARED_MODE_PARTICIPATION): "body+mount"; above: "body".
+SHARED_MODE_PARTICIPATION = 0.75
+# Kinds that count as body modes (mode identification, purity, design).
+BODY_KINDS: tuple[str, ...] = ("body", "body+mount")
+# A mode with damping ratio below −UNSTABLE_DAMPING_TOLERANCE (Re λ > 0: it grows) is unstable; the
+# tolerance keeps the round-off of an undamped mode's Re λ (about 1e-16 |λ|) from being called unstable.
+UNSTABLE_DAMPING_TOLERANCE = 1e-9
 
 
 @dataclass(frozen=True, eq=False)
@@ -173,7 +187,11 @@ class ComplexModes:
         2 |λ² vᵀ M u| with Vᵀ A U = 1: the sensitivity −2 (dλ/λ)/(dm/m) of the eigenvalue to a scaling of
         the body inertia; 1 for an undamped body mode, near 0 for a mode of the mounts' internal dynamics.
     kinds : tuple of str
-        ``"body"``, ``"mount"`` (participation below ``MOUNT_MODE_PARTICIPATION``) or ``"overdamped"``.
+        ``"body"``, ``"body+mount"`` (participation in [``MOUNT_MODE_PARTICIPATION``,
+        ``SHARED_MODE_PARTICIPATION``): a body mode that shares its participation with a mount's internal
+        mode), ``"mount"`` (participation below ``MOUNT_MODE_PARTICIPATION``) or ``"overdamped"``.
+    unstable : ndarray of bool, shape (n,)
+        ζ < −``UNSTABLE_DAMPING_TOLERANCE``: the mode grows (negative damping, e.g. an active element).
     residual_right, residual_left, biorthonormality, biorthonormality_b : float
         See :class:`Eigensolution`.
     """
@@ -191,6 +209,7 @@ class ComplexModes:
     dominant: tuple[str, ...]
     body_participation: FloatArray
     kinds: tuple[str, ...]
+    unstable: NDArray[np.bool_]
     residual_right: float
     residual_left: float
     biorthonormality: float
@@ -211,6 +230,7 @@ class ComplexModes:
                     "ke_fraction_adjoint": dof_dict(self.ke_fractions_adjoint[r]),
                     "dominant": self.dominant[r],
                     "kind": self.kinds[r],
+                    "unstable": bool(self.unstable[r]),
                     "body_participation": float(self.body_participation[r]),
                 }
                 for r in range(self.eigenvalues.size)
@@ -246,6 +266,15 @@ def _participation(sol: Eigensolution, mass: FloatArray) -> FloatArray:
     return np.asarray(2.0 * np.abs(np.einsum("ir,ij,jr->r", v, mass, u)), dtype=float)
 
 
+def mode_kind(real: bool, participation: float) -> str:
+    """Label of a mode from its eigenvalue (real: overdamped) and its body participation."""
+    if real:
+        return "overdamped"
+    if participation < MOUNT_MODE_PARTICIPATION:
+        return "mount"
+    return "body+mount" if participation < SHARED_MODE_PARTICIPATION else "body"
+
+
 @checked("complex modes")
 def complex_modes(system: System, method: str = "mechanical") -> ComplexModes:
     """Complex eigensolution of the extended system of ``method`` (Method III or II)."""
@@ -279,15 +308,13 @@ def complex_modes(system: System, method: str = "mechanical") -> ComplexModes:
     fractions = _fractions(mass_diag, u_body)
     fractions_adj = _fractions(mass_diag, v_body)
     values = lam[keep]
-    kinds = tuple(
-        "overdamped" if real[i] else ("mount" if p < MOUNT_MODE_PARTICIPATION else "body")
-        for i, p in zip(keep, participation, strict=True)
-    )
+    kinds = tuple(mode_kind(bool(real[i]), float(p)) for i, p in zip(keep, participation, strict=True))
+    damping = -values.real / np.abs(values)
     return ComplexModes(
         method=ext.method,
         eigenvalues=values,
         natural_frequencies_hz=np.abs(values) / (2.0 * np.pi),
-        damping_ratios=-values.real / np.abs(values),
+        damping_ratios=damping,
         mode_shapes=body,
         internal_shapes=internal,
         internal_labels=ext.internal_labels,
@@ -297,6 +324,7 @@ def complex_modes(system: System, method: str = "mechanical") -> ComplexModes:
         dominant=tuple(DOF_NAMES[int(i)] for i in np.argmax(fractions, axis=1)),
         body_participation=participation,
         kinds=kinds,
+        unstable=np.asarray(damping < -UNSTABLE_DAMPING_TOLERANCE, dtype=bool),
         residual_right=sol.residual_right,
         residual_left=sol.residual_left,
         biorthonormality=sol.biorthonormality,

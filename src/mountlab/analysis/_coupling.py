@@ -25,7 +25,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from mountlab.analysis._common import dof_dict, mass_weighted_cosine
-from mountlab.analysis._complex import ComplexModes
+from mountlab.analysis._complex import BODY_KINDS, ComplexModes
 from mountlab.analysis._finite import checked
 from mountlab.analysis._frf import FrequencyResponse, FrfMethod, frf
 from mountlab.analysis._modes import ModesMethod, modes
@@ -394,7 +394,7 @@ class ModalCoupling:
     natural_frequencies_hz : ndarray, shape (n,) [Hz]
     damping_ratios : ndarray, shape (n,)
     kinds : tuple of str
-        ``"body"``, ``"mount"`` or ``"overdamped"`` (all ``"body"`` for real modes).
+        ``"body"``, ``"body+mount"``, ``"mount"`` or ``"overdamped"`` (all ``"body"`` for real modes).
     ke_fractions : ndarray, shape (n, 6)
         Kinetic-energy fraction of each dof in each mode, from the right vectors (rows sum to 1).
     ke_fractions_adjoint : ndarray, shape (n, 6)
@@ -452,7 +452,7 @@ class ModalCoupling:
 
 def _roll_mode(fractions: FloatArray, kinds: tuple[str, ...]) -> int:
     roll = DOF_NAMES.index(ROLL_DOF)
-    body = [r for r, kind in enumerate(kinds) if kind == "body"] or list(range(len(kinds)))
+    body = [r for r, kind in enumerate(kinds) if kind in BODY_KINDS] or list(range(len(kinds)))
     return int(body[int(np.argmax(fractions[body, roll]))])
 
 
@@ -600,7 +600,7 @@ class DecouplingCheck:
 
 
 def _decoupling_from(mc: ModalCoupling, tolerance: float) -> DecouplingCheck:
-    body = [r for r, kind in enumerate(mc.kinds) if kind == "body"] or list(range(len(mc.kinds)))
+    body = [r for r, kind in enumerate(mc.kinds) if kind in BODY_KINDS] or list(range(len(mc.kinds)))
     off = 1.0 - np.clip(mc.tra_alignment, 0.0, 1.0) ** 2
     off_adj = 1.0 - np.clip(mc.tra_alignment_adjoint, 0.0, 1.0) ** 2
     best = int(body[int(np.argmin(off[body]))])

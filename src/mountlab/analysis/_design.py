@@ -38,7 +38,7 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from mountlab.analysis._complex import ComplexModes
+from mountlab.analysis._complex import BODY_KINDS, ComplexModes
 from mountlab.analysis._finite import checked
 from mountlab.analysis._modes import modes
 from mountlab.analysis._real import RealModes
@@ -298,7 +298,7 @@ def _candidates(result: RealModes | ComplexModes, n_kept: int) -> NDArray[np.int
     n = result.natural_frequencies_hz.size
     if isinstance(result, RealModes):
         return np.arange(n)
-    body = np.array([k == "body" for k in result.kinds])
+    body = np.array([k in BODY_KINDS for k in result.kinds])
     if body.sum() < n_kept:
         body = np.array([k != "overdamped" for k in result.kinds])
     return np.flatnonzero(body)

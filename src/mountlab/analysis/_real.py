@@ -71,6 +71,7 @@ class RealModes:
                     "ke_fraction_adjoint": dof_dict(self.ke_fractions[r]),
                     "dominant": self.dominant[r],
                     "kind": "body",
+                    "unstable": False,
                     "tra_alignment": float(self.tra_alignment[r]),
                     "shape": dof_dict(self.mode_shapes[:, r]),
                 }
