@@ -806,12 +806,26 @@ def fit(
     json_out: JsonOpt = False,
 ) -> None:
     """Fit a causal, stable (and passive) mount model to measured dynamic stiffness."""
+    from mountlab.fitting import NonPassiveFitError
     from mountlab.fitting import fit as fit_fn
     from mountlab.io.measured import read_measured
 
     _check_targets(out, plot)
     measured = read_measured(data, sheet=sheet)
-    result = fit_fn(measured, model.value, order=order, branches=branches)
+    try:
+        result = fit_fn(measured, model.value, order=order, branches=branches)
+    except NonPassiveFitError as exc:
+        if exc.fallback is None:
+            raise  # no fit could be made: exit 2
+        # Exit 1: the report of the best passive fit on stdout, no files written, one error line.
+        if json_out:
+            _emit_json({"error": str(exc), "best_passive_fit": exc.fallback.to_dict()})
+        else:
+            for line in exc.fallback.comments():
+                _console().print(f"# {line}", markup=False)
+            _console().print(exc.fallback.element_spec(), markup=False)
+        _console(stderr=True).print(f"error: {exc}", markup=False)
+        raise typer.Exit(1) from None
     if out is not None:
         from mountlab.io.results import write_atomic
 

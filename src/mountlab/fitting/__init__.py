@@ -15,9 +15,12 @@ consistency verdict of the measured Re/Im pair (see :mod:`mountlab.fitting._caus
 
 from __future__ import annotations
 
-import numpy as np
+from typing import NoReturn
 
-from mountlab.errors import InputError, NumericalError
+import numpy as np
+from numpy.typing import NDArray
+
+from mountlab.errors import InputError, NumericalError, SourceLocation
 from mountlab.fitting._causality import (
     KK_THRESHOLD,
     DataCheck,
@@ -28,7 +31,7 @@ from mountlab.fitting._causality import (
     kramers_kronig,
 )
 from mountlab.fitting._mechanical import MechanicalFit, fit_hydraulic, fit_maxwell
-from mountlab.fitting._result import FitResult, Model, element_parameters
+from mountlab.fitting._result import FitResult, Model, NonPassiveFitError, element_parameters
 from mountlab.fitting._vectfit import (
     PASSIVITY_POINTS_PER_DECADE,
     Criterion,
@@ -43,10 +46,13 @@ from mountlab.model.elements import Hydraulic, Maxwell, TransferFunction
 
 __all__ = [
     "KK_THRESHOLD",
+    "MAX_MAXWELL_BRANCHES",
+    "MAX_RATIONAL_ORDER",
     "DataCheck",
     "DataIssue",
     "FitResult",
     "KramersKronigCheck",
+    "NonPassiveFitError",
     "PoleResidueModel",
     "VectorFit",
     "check_data",
@@ -56,10 +62,33 @@ __all__ = [
     "vector_fit",
 ]
 
+FloatArray = NDArray[np.float64]
+
 _MODELS = ("rational", "hydraulic", "maxwell")
 #: A fit whose RMS error exceeds this multiple of the estimated noise (and MISFIT_FLOOR) gets a note.
 MISFIT_FACTOR = 3.0
 MISFIT_FLOOR = 0.02
+#: Largest number of poles of a rational fit that is attempted (a num/den form of that order already
+#: loses accuracy; the criterion picks 1 ... ``max_order``, 10 by default).
+MAX_RATIONAL_ORDER = 100
+#: Largest number of Maxwell branches that is attempted (BIC picks 1 ... 6 by default).
+MAX_MAXWELL_BRANCHES = 20
+
+
+def _check_count(name: str, value: int | None, limit: int, n_points: int, n_fixed: int, source: str) -> None:
+    """``value`` (order or branches) is an integer in 1 ... min(limit, what the points determine)."""
+    if value is None:
+        return
+    # Each pole or branch has two real unknowns; the n complex points give 2n equations.
+    by_points = (2 * n_points - n_fixed - 1) // 2
+    top = min(limit, by_points)
+    if isinstance(value, bool) or not isinstance(value, int | np.integer) or not 1 <= value <= top:
+        what = "poles" if name == "order" else "branches"
+        why = "" if top == limit else f" ({n_points} points determine at most {top})"
+        raise InputError(
+            f"{value!r} is not possible; give a whole number of {what} from 1 to {top}{why}",
+            SourceLocation(source, None, name),
+        )
 
 
 def fit(
@@ -84,9 +113,10 @@ def fit(
         Vector-fitted rational K(s) (a ``tf`` element), the hydraulic mount of Eq. 3, or a generalised
         Maxwell chain for rubber.
     order : int, optional
-        Rational model: number of poles; chosen by ``criterion`` over 1 ... ``max_order`` if not given.
+        Rational model: number of poles, 1 ... :data:`MAX_RATIONAL_ORDER` (and fewer than the points
+        determine); chosen by ``criterion`` over 1 ... ``max_order`` if not given.
     branches : int, optional
-        Maxwell model: number of branches; chosen by BIC if not given.
+        Maxwell model: number of branches, 1 ... :data:`MAX_MAXWELL_BRANCHES`; chosen by BIC if not given.
     terms : {"de", "d"}
         Rational model: polynomial part d + e s, or d only.
     criterion : {"bic", "aic"}
@@ -101,7 +131,11 @@ def fit(
     Raises
     ------
     InputError
-        Frequencies not increasing or not finite (the message names the file and line), an unknown model.
+        Frequencies not increasing or not finite (the message names the file and line), an unknown model,
+        an order or branch count out of range.
+    NonPassiveFitError
+        The fitted element is not passive (Im K < 0 on the passivity grid) or its K(jω) overflows; its
+        ``fallback`` is the best passive fit with the order chosen by the criterion, if one exists.
     NumericalError
         The fit failed (e.g. passivity constraints that cannot be met, a non-positive static stiffness).
     """
@@ -131,6 +165,8 @@ def fit(
         )
     if f.size < 10:
         raise InputError(f"{f.size} points are too few to fit a model; give at least 10", data.location(0))
+    _check_count("order", order, MAX_RATIONAL_ORDER, f.size, 2 if terms == "de" else 1, data.source)
+    _check_count("branches", branches, MAX_MAXWELL_BRANCHES, f.size, 1, data.source)
     omega = 2.0 * np.pi * f
     notes = list(data.notes)
     relative_std: dict[str, float] = {}
@@ -146,7 +182,8 @@ def fit(
         scores = dict(vf.criterion) if order is None else {}
         if vf.passivity_enforced:
             notes.append("passivity enforced: the unconstrained residues gave Im K < 0 on the grid")
-        drift = np.max(np.abs(element.dynamic_stiffness(omega) - vf.model(1j * omega)) / np.abs(K))
+        with np.errstate(all="ignore"):
+            drift = np.max(np.abs(element.dynamic_stiffness(omega) - vf.model(1j * omega)) / np.abs(K))
         if drift > 1e-6:
             notes.append(f"pole-residue to num/den conversion changes K by up to {drift:.2g} (relative)")
         n_poles = vf.order
@@ -161,8 +198,9 @@ def fit(
         scores = dict(mech.criterion) if branches is None else {}
         n_poles = len(mech.element.branches)
         notes += list(mech.notes)
-    K_fit = element.dynamic_stiffness(omega)
-    error = np.abs(K_fit - K) / np.abs(K)
+    with np.errstate(all="ignore"):  # a num/den of very high order may overflow: refused below
+        K_fit = element.dynamic_stiffness(omega)
+        error = np.abs(K_fit - K) / np.abs(K)
     rms = float(np.sqrt(np.mean(error**2)))
     if np.isfinite(check.noise) and rms > max(MISFIT_FACTOR * check.noise, MISFIT_FLOOR):
         notes.append(
@@ -170,8 +208,15 @@ def fit(
             f"level of {100 * check.noise:.2g} %"
         )
     grid = passivity_grid_hz(float(f.max()), 10 * PASSIVITY_POINTS_PER_DECADE)
-    K_grid = element.dynamic_stiffness(2.0 * np.pi * grid)
-    margin = float(np.min(K_grid.imag / np.abs(K_grid)))
+    with np.errstate(all="ignore"):  # an overflowing num/den is reported below, not warned about
+        K_grid = element.dynamic_stiffness(2.0 * np.pi * grid)
+        ratio = K_grid.imag / np.abs(K_grid)
+    finite = np.isfinite(ratio) & np.isfinite(K_fit).all()
+    if not np.all(finite) or float(np.min(ratio)) < 0.0:
+        _refuse_not_passive(
+            data, model, n_poles, grid, ratio, order, branches, terms, criterion, max_order, f_range_hz
+        )
+    margin = float(np.min(ratio))
     rational = element.transfer_function()
     return FitResult(
         model=model,
@@ -194,4 +239,51 @@ def fit(
         notes=tuple(notes),
         preload=data.preload,
         amplitude=data.amplitude,
+    )
+
+
+def _refuse_not_passive(
+    data: MeasuredData,
+    model: Model,
+    n_poles: int,
+    grid: FloatArray,
+    ratio: FloatArray,
+    order: int | None,
+    branches: int | None,
+    terms: Terms,
+    criterion: Criterion,
+    max_order: int,
+    f_range_hz: tuple[float, float] | None,
+) -> NoReturn:
+    """Raise :class:`NonPassiveFitError` for a fit whose element is not passive (or overflows), with the
+    best passive fit of the same model (the criterion's choice of order) when the order was given."""
+    bad = ~np.isfinite(ratio)
+    if bad.any():
+        what = (
+            f"K(jω) of its num/den form overflows from {grid[int(np.argmax(bad))]:.4g} Hz on (the "
+            "polynomial form cannot carry this many poles)"
+        )
+    else:
+        i = int(np.argmin(ratio))
+        what = f"Im K/|K| = {ratio[i]:.3g} < 0 at {grid[i]:.4g} Hz (the mount would deliver energy)"
+    label = f"the {model} fit with {n_poles} poles" if model == "rational" else f"the {model} fit"
+    fallback: FitResult | None = None
+    if order is not None or branches is not None:
+        try:
+            fallback = fit(
+                data, model, terms=terms, criterion=criterion, max_order=max_order, f_range_hz=f_range_hz
+            )
+        except NumericalError:
+            fallback = None
+    if fallback is not None:
+        hint = (
+            f"the best passive fit ({fallback.order} poles, by {criterion.upper()}) is reported instead; "
+            "use a lower --order or leave it out"
+        )
+    else:
+        hint = "no passive fit of this model was found; try another model or a narrower band"
+    raise NonPassiveFitError(
+        f"{label} is not passive on {grid[0]:.3g}-{grid[-1]:.4g} Hz: {what}; {hint}",
+        fallback=fallback,
+        source=data.source,
     )

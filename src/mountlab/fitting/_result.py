@@ -9,10 +9,11 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import NDArray
 
+from mountlab.errors import NumericalError, SourceLocation
 from mountlab.fitting._causality import DataCheck
 from mountlab.model.elements import Hydraulic, Maxwell, TransferFunction
 
-__all__ = ["FitResult", "Model"]
+__all__ = ["FitResult", "Model", "NonPassiveFitError"]
 
 FloatArray = NDArray[np.float64]
 ComplexArray = NDArray[np.complex128]
@@ -27,6 +28,28 @@ _UNITS: dict[str, tuple[str, float]] = {
 }
 #: Significant digits of the physical parameters in :meth:`FitResult.element_yaml` (far below fit errors).
 YAML_DIGITS = 7
+
+
+class NonPassiveFitError(NumericalError):
+    """The fit that was asked for is not passive (Im K < 0 somewhere, or its K(jω) overflows).
+
+    Attributes
+    ----------
+    fallback : FitResult or None
+        The best passive fit of the same model with the order chosen by the criterion, when the order (or
+        branch count) was given and such a fit exists; the CLI reports it and exits with code 1.
+    """
+
+    def __init__(self, message: str, fallback: FitResult | None = None, source: str | None = None) -> None:
+        self.fallback = fallback
+        self.location = SourceLocation(file=source)
+        prefix = self.location.prefix()
+        super().__init__(f"{prefix}: {message}" if prefix else message)
+
+
+def _finite_or_none(value: float) -> float | None:
+    """NaN (e.g. no noise estimate) -> None, so that the report is strict JSON."""
+    return float(value) if np.isfinite(value) else None
 
 
 def _quantity(value_si: float, kind: str) -> tuple[float, str]:
@@ -202,7 +225,7 @@ class FitResult:
             "max_error": self.max_error,
             "passivity_margin": self.passivity_margin,
             "passivity_band_hz": list(self.passivity_band_hz),
-            "noise": self.check.noise,
+            "noise": _finite_or_none(self.check.noise),
             "kramers_kronig": None
             if self.check.kk is None
             else {

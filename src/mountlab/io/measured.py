@@ -32,10 +32,12 @@ from __future__ import annotations
 import csv
 import math
 import re
+import zipfile
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
+from xml.etree.ElementTree import ParseError
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -43,6 +45,7 @@ from numpy.typing import ArrayLike, NDArray
 from mountlab._units import QuantityError, parse_quantity
 from mountlab.errors import InputError, SourceLocation
 from mountlab.io._csv import _NAME_UNIT, read_text
+from mountlab.io._files import DATA_FILE_LIMIT, check_input_file
 
 __all__ = ["COLUMN_ROLES", "MeasuredData", "read_measured"]
 
@@ -187,7 +190,7 @@ def read_measured(
         Unreadable file, missing or unknown columns, a cell that is not a number, a missing optional
         reader (``pip install mountlab[io]``); the message names the file, line and column.
     """
-    p = Path(path)
+    p = check_input_file(path, DATA_FILE_LIMIT, str(path))
     suffix = p.suffix.lower()
     if columns is not None:
         unknown = sorted(set(columns) - set(COLUMN_ROLES))
@@ -261,15 +264,30 @@ def _read_csv(
 def _excel_rows(path: Path, sheet: str | None) -> tuple[list[tuple[int, list[Any]]], str]:
     try:
         import openpyxl
+        from openpyxl.utils.exceptions import InvalidFileException
     except ImportError:
         raise InputError(
             "reading Excel files needs openpyxl; install it with: pip install 'mountlab[io]'",
             SourceLocation(str(path)),
         ) from None
+    # A file that is not a zip archive, a zip without the workbook parts, or broken XML inside: openpyxl
+    # lets zipfile's, its own and the XML parser's exceptions through, none of them a user's bug.
+    unreadable = (
+        OSError,
+        ValueError,
+        KeyError,
+        EOFError,
+        zipfile.BadZipFile,
+        InvalidFileException,
+        ParseError,
+    )
     try:
         book = openpyxl.load_workbook(path, read_only=True, data_only=True)
-    except (OSError, ValueError, KeyError) as exc:
-        raise InputError(f"cannot open the workbook: {exc}", SourceLocation(str(path))) from None
+    except unreadable as exc:
+        raise InputError(
+            f"cannot open the workbook ({exc}); give an .xlsx file saved by a spreadsheet program, or a CSV",
+            SourceLocation(str(path)),
+        ) from None
     try:
         if sheet is None:
             ws = book.worksheets[0]
@@ -281,7 +299,12 @@ def _excel_rows(path: Path, sheet: str | None) -> tuple[list[tuple[int, list[Any
                 SourceLocation(str(path)),
             )
         shown = f"{path}[{ws.title}]"
-        rows = [(i, list(row)) for i, row in enumerate(ws.iter_rows(values_only=True), start=1)]
+        try:
+            rows = [(i, list(row)) for i, row in enumerate(ws.iter_rows(values_only=True), start=1)]
+        except unreadable as exc:
+            raise InputError(
+                f"cannot read the sheet {ws.title!r}: {exc}", SourceLocation(str(path))
+            ) from None
     finally:
         book.close()
     return rows, shown
@@ -511,8 +534,7 @@ def _read_uff(path: Path, dataset: int | None) -> MeasuredData:
         raise InputError(
             "reading UFF files needs pyuff; install it with: pip install 'mountlab[io]'", SourceLocation(name)
         ) from None
-    if not path.is_file():
-        raise InputError("cannot read the file: no such file", SourceLocation(name))
+    check_input_file(path, DATA_FILE_LIMIT, name)
     try:
         sets = pyuff.UFF(str(path)).read_sets()
     except Exception as exc:  # pyuff raises bare Exceptions and others on malformed files
@@ -549,8 +571,13 @@ def _read_uff(path: Path, dataset: int | None) -> MeasuredData:
             "give a frequency-domain function",
             where,
         )
-    x = np.asarray(s.get("x"), dtype=float)
-    y = np.asarray(s.get("data"))
+    try:
+        x = np.asarray(s.get("x"), dtype=float)
+        y = np.asarray(s.get("data"))
+        if y.dtype == object:
+            y = y.astype(complex)
+    except (TypeError, ValueError) as exc:
+        raise InputError(f"the dataset's abscissa or data cannot be read as numbers ({exc})", where) from None
     if not np.iscomplexobj(y):
         raise InputError(
             "the ordinate is real; dynamic stiffness needs complex data (ord_data_type 5 or 6)", where
