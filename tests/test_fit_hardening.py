@@ -189,3 +189,120 @@ def test_fit_report_has_no_nan_when_the_noise_is_unknown() -> None:
     unknown = dataclasses.replace(result, check=dataclasses.replace(result.check, noise=float("nan")))
     json.dumps(unknown.to_dict(), allow_nan=False)
     assert unknown.to_dict()["noise"] is None
+
+
+# --- Kramers-Kronig check: O(n) memory, fast for many points ----------------------------------------------
+
+
+def _dense_reference(omega: np.ndarray, nodes: np.ndarray) -> np.ndarray:
+    """The dense matrix of the old implementation, re-implemented as the independent reference: per
+    linear piece y = α + βω' on [a, b] the closed form
+    (1/π)[2β(b − a) + (α + βω) ln|(b − ω)/(a − ω)| + (α − βω) ln((b + ω)/(a + ω))], ln 0 taken as 0."""
+    T = np.zeros((omega.size, nodes.size))
+    for j in range(nodes.size - 1):
+        a, b = nodes[j], nodes[j + 1]
+        h = b - a
+        with np.errstate(divide="ignore"):
+            lb = np.where(np.abs(b - omega) > 0, np.log(np.abs(b - omega)), 0.0)
+            la = np.where(np.abs(a - omega) > 0, np.log(np.abs(a - omega)), 0.0)
+        l1 = lb - la
+        l2 = np.log(b + omega) - np.log(a + omega)
+        # value = (1/π)[2(y_b − y_a) + α(l1 + l2) + βω(l1 − l2)], α = (y_a b − y_b a)/h, β = (y_b − y_a)/h
+        T[:, j] += (-2.0 + b / h * (l1 + l2) - omega / h * (l1 - l2)) / np.pi
+        T[:, j + 1] += (2.0 - a / h * (l1 + l2) + omega / h * (l1 - l2)) / np.pi
+    return T
+
+
+def _nodes(n: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
+    omega = 2 * np.pi * np.geomspace(0.5, 100.0, n)
+    lo = omega[0] * np.logspace(-3, 0, 61)[:-1]
+    hi = omega[-1] * np.logspace(0, 3, 61)[1:]
+    nodes = np.concatenate([[0.0], lo, omega, hi])
+    y = np.concatenate([[0.0], 1e3 * (1.0 + 0.2 * rng.normal(size=nodes.size - 1))])
+    return omega, nodes, y, 1 + lo.size
+
+
+def test_blocked_transform_equals_the_dense_formula() -> None:
+    """Same closed form, evaluated by blocks of rows (more than one block at 700 rows): to 1e-12."""
+    from mountlab.fitting._hilbert import BLOCK_ROWS, transform_exact
+
+    omega, nodes, y, _ = _nodes(700, np.random.default_rng(3))
+    assert omega.size > 2 * BLOCK_ROWS
+    reference = _dense_reference(omega, nodes) @ y
+    got = transform_exact(omega, nodes, y)
+    assert np.max(np.abs(got - reference)) <= 1e-12 * np.max(np.abs(reference))
+
+
+def test_kramers_kronig_unchanged_against_the_dense_formula(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The whole check on the bundled data (300 rows), new against the dense matrix: to 1e-12."""
+    import mountlab.fitting._causality as causality
+    from mountlab.fitting import kramers_kronig
+
+    data = read_measured(DATA)
+    new = kramers_kronig(data.f_hz, data.K)
+    monkeypatch.setattr(
+        causality, "transform", lambda w, nodes, y, first, last: _dense_reference(w, nodes) @ y
+    )
+    old = kramers_kronig(data.f_hz, data.K)
+    scale = np.max(np.abs(old.re_predicted))
+    assert np.max(np.abs(new.re_predicted - old.re_predicted)) <= 1e-12 * scale
+    assert new.residual == pytest.approx(old.residual, rel=1e-10)
+    assert new.subtraction == pytest.approx(old.subtraction, rel=1e-9)
+
+
+def test_fast_kernel_sum_against_direct_summation() -> None:
+    from mountlab.fitting._hilbert import kernel_sum
+
+    rng = np.random.default_rng(4)
+    x = np.sort(rng.uniform(1.0, 600.0, 2500))
+    c = rng.normal(size=x.size)
+    s = np.concatenate([x[::7], -x[::5], rng.uniform(0.0, 700.0, 40), [x[0], x[-1]]])
+    d = x[None, :] - s[:, None]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        reference = np.where(d == 0, 0.0, d * np.log(np.abs(d))) @ c
+    got = kernel_sum(x, c, s)
+    assert np.max(np.abs(got - reference)) <= 1e-13 * np.max(np.abs(reference))
+
+
+def test_fast_transform_against_exact_above_the_switch() -> None:
+    """Above FAST_MIN_POINTS the data pieces use the node form (cancellation costs a few digits)."""
+    from mountlab.fitting._hilbert import FAST_MIN_POINTS, transform, transform_exact
+
+    omega, nodes, y, first = _nodes(FAST_MIN_POINTS + 500, np.random.default_rng(5))
+    exact = transform_exact(omega, nodes, y)
+    fast = transform(omega, nodes, y, first, first + omega.size - 1)
+    assert np.max(np.abs(fast - exact)) <= 1e-10 * np.max(np.abs(exact))
+
+
+def test_kramers_kronig_memory_is_linear() -> None:
+    """10^4 rows: the dense matrix and its temporaries took 5.6 GB; now a few MB."""
+    import tracemalloc
+
+    from mountlab.fitting import kramers_kronig
+    from mountlab.model.elements import Hydraulic
+
+    f = np.geomspace(0.5, 100.0, 10_000)
+    K = Hydraulic(512.95e3, 198.0, 62.8, 2666.0, 436.95e3).dynamic_stiffness(2 * np.pi * f)
+    tracemalloc.start()
+    try:
+        check = kramers_kronig(f, K)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak < 100e6, f"peak {peak / 1e6:.0f} MB"
+    assert check.causal and check.residual < 1e-3  # a causal model's exact K passes
+
+
+def test_estimate_noise_vectorised_equals_the_pointwise_formula() -> None:
+    from mountlab.fitting import estimate_noise
+
+    rng = np.random.default_rng(6)
+    f = np.geomspace(1.0, 100.0, 200)
+    K = (1e5 + 300j * f) * (1 + 0.01 * rng.normal(size=f.size))
+    x = np.log(f)
+    ratios = []
+    for i in range(2, f.size - 2):  # the cubic through two neighbours on each side, on log f
+        nb = [i - 2, i - 1, i + 1, i + 2]
+        w = np.array([np.prod([(x[i] - x[b]) / (x[a] - x[b]) for b in nb if b != a]) for a in nb])
+        ratios.append(abs(K[i] - w @ K[nb]) ** 2 / abs(K[i]) ** 2 / (1 + w @ w))
+    assert estimate_noise(f, K) == pytest.approx(np.sqrt(np.median(ratios) / np.log(2.0)), rel=1e-12)

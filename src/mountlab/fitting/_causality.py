@@ -18,7 +18,9 @@ check here says what it assumes:
   growth, hysteretic-like constancy or relaxation-like decay), over :data:`TAIL_DECADES` decades, and
   taken linearly to 0 at ω = 0 (Im K is odd and continuous for a real, causal K).
 * **Transform.** Im K is taken piecewise linear in ω between the nodes; the principal-value integral of
-  each linear piece is closed-form (logarithms), so the transform is exact for that interpolant.
+  each linear piece is closed-form (logarithms), so the transform is exact for that interpolant. It is
+  evaluated in O(n) memory, by blocks of rows, and for many points by a fast summation
+  (:mod:`mountlab.fitting._hilbert`): 10^5 points take seconds, not the 560 GB of the dense matrix.
 * **Verdict.** ``residual`` = RMS over the band of |Re K − prediction| / |K|. The data are called causal
   when ``residual <= max(threshold, NOISE_ALLOWANCE * noise)``, where ``noise`` is the estimate of
   :func:`estimate_noise`, so that noisy data are not called non-causal for their noise. Over less than
@@ -36,6 +38,8 @@ from typing import Literal
 
 import numpy as np
 from numpy.typing import NDArray
+
+from mountlab.fitting._hilbert import transform
 
 __all__ = [
     "KK_THRESHOLD",
@@ -216,17 +220,16 @@ def estimate_noise(f_hz: FloatArray, K: ComplexArray) -> float:
     n = x.size
     if n < 5:
         return float("nan")
-    ratios = np.empty(n - 4)
-    for m, i in enumerate(range(2, n - 2)):
-        nb = np.array([i - 2, i - 1, i + 1, i + 2])
-        xs = x[nb]
-        w = np.ones(4)
-        for a in range(4):
-            for b in range(4):
-                if a != b:
-                    w[a] *= (x[i] - xs[b]) / (xs[a] - xs[b])
-        e = K[i] - w @ K[nb]
-        ratios[m] = abs(e) ** 2 / abs(K[i]) ** 2 / (1.0 + w @ w)
+    centre = np.arange(2, n - 2)
+    nb = centre[:, None] + np.array([-2, -1, 1, 2])[None, :]  # (n - 4, 4) neighbours of each point
+    xs = x[nb]
+    w = np.ones_like(xs)  # Lagrange weights of the cubic through the neighbours, at x[i]
+    for a in range(4):
+        for b in range(4):
+            if a != b:
+                w[:, a] *= (x[centre] - xs[:, b]) / (xs[:, a] - xs[:, b])
+    e = K[centre] - np.sum(w * K[nb], axis=1)
+    ratios = np.abs(e) ** 2 / np.abs(K[centre]) ** 2 / (1.0 + np.sum(w * w, axis=1))
     return float(np.sqrt(np.median(ratios) / np.log(2.0)))
 
 
@@ -236,40 +239,6 @@ def _tail_exponent(omega: FloatArray, im: FloatArray, lo: float, hi: float) -> f
         return float(np.clip(1.0, lo, hi))
     slope = np.polyfit(np.log(omega[positive]), np.log(im[positive]), 1)[0]
     return float(np.clip(slope, lo, hi))
-
-
-def _hilbert_matrix(omega: FloatArray, nodes: FloatArray) -> FloatArray:
-    """Matrix T with (T y)(ω_i) = (2/π) P∫ ω' y(ω')/(ω'² − ω_i²) dω' for y piecewise linear on ``nodes``.
-
-    For a piece y = α + βω' on [a, b] the integral is
-    (1/π)[2β(b − a) + (α + βω) ln|(b − ω)/(a − ω)| + (α − βω) ln((b + ω)/(a + ω))]; the ln 0 of a node that
-    coincides with ω cancels between the two pieces that meet there (y is continuous), so it is set to 0.
-    """
-    a = nodes[:-1][None, :]
-    b = nodes[1:][None, :]
-    w = omega[:, None]
-    h = b - a
-
-    def safe_log(x: FloatArray) -> FloatArray:
-        out = np.zeros_like(x)
-        nz = x > 0
-        out[nz] = np.log(x[nz])
-        return out
-
-    l1 = safe_log(np.abs(b - w)) - safe_log(np.abs(a - w))
-    l2 = np.log(b + w) - np.log(a + w)
-    # y on the piece: α = (y_a b − y_b a)/h, β = (y_b − y_a)/h. Collect the coefficients of y_a and y_b.
-    # Piece value: (1/π)[2β h + (α + βω) l1 + (α − βω) l2]
-    ca_alpha, cb_alpha = b / h, -a / h
-    ca_beta, cb_beta = -1.0 / h, 1.0 / h
-    coef_alpha = (l1 + l2) / np.pi
-    coef_beta = (2.0 * h + w * (l1 - l2)) / np.pi
-    ta = coef_alpha * ca_alpha + coef_beta * ca_beta
-    tb = coef_alpha * cb_alpha + coef_beta * cb_beta
-    T = np.zeros((omega.size, nodes.size))
-    T[:, :-1] += ta
-    T[:, 1:] += tb
-    return T
 
 
 def kramers_kronig(
@@ -324,7 +293,8 @@ def kramers_kronig(
             hi_sign * hi_level * (hi_nodes / omega[-1]) ** p_hi,
         ]
     )
-    hilbert = -_hilbert_matrix(omega, nodes) @ y
+    first = 1 + lo_nodes.size  # nodes[first : first + n] are the data frequencies
+    hilbert = -transform(omega, nodes, y, first, first + omega.size - 1)
     scale = omega[-1] ** 2
     basis = np.column_stack([np.ones_like(omega), omega**2 / scale])
     weight = 1.0 / np.abs(K)
