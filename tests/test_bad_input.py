@@ -102,7 +102,13 @@ def _error_line(output: str) -> str:
 
 
 def test_every_bad_fixture_is_in_the_table() -> None:
-    fixtures = {p.name for p in BAD.iterdir() if p.suffix in {".yaml", ".json", ".toml"}}
+    # numeric_* files load and fail in the analyses (finite but extreme magnitudes): they are checked, per
+    # command, in tests/test_numerics_hardening.py.
+    fixtures = {
+        p.name
+        for p in BAD.iterdir()
+        if p.suffix in {".yaml", ".json", ".toml"} and not p.name.startswith("numeric_")
+    }
     assert fixtures == {row[0] for row in BAD_FILES}
 
 

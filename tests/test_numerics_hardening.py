@@ -268,3 +268,36 @@ def test_sec83_roll_modes_share_with_the_mounts(examples_dir: Any) -> None:
     assert shared and all(result.dominant[r] == "rx" for r in shared)
     data = result.to_dict()["modes"]
     assert [m["kind"] for m in data] == list(result.kinds)
+
+
+# --- the same through the CLI: system files with extreme magnitudes (fixtures bad/numeric_*) --------------
+
+NUMERIC_CASES = [
+    ("numeric_huge_damping.yaml", ["modes"]),
+    ("numeric_huge_damping.yaml", ["modes", "--json"]),
+    ("numeric_huge_damping.yaml", ["impulse", "--duration", "0.1", "--dt", "1e-3", "--json"]),
+    ("numeric_huge_damping.yaml", ["coupling"]),
+    ("numeric_tiny_mass.yaml", ["modes", "--json"]),
+    ("numeric_tiny_mass.yaml", ["impulse", "--duration", "0.1", "--dt", "1e-3"]),
+    ("numeric_tiny_mass.yaml", ["coupling", "--json"]),
+    ("numeric_tiny_positions.yaml", ["static"]),
+    ("numeric_tiny_positions.yaml", ["modes", "--json"]),
+]
+
+
+@pytest.mark.parametrize(("fixture", "command"), NUMERIC_CASES)
+def test_extreme_system_files_give_one_error_line(fixture: str, command: list[str]) -> None:
+    """Exit 2 and one ``error:`` line, never NaN in a table or JSON (whichever layer refuses the file:
+    the reader's magnitude checks or the analysis's finiteness check)."""
+    from pathlib import Path
+
+    from typer.testing import CliRunner
+
+    from mountlab.cli import app
+
+    path = Path(__file__).parent / "fixtures" / "bad" / fixture
+    result = CliRunner().invoke(app, [command[0], str(path), *command[1:]])
+    assert result.exit_code == 2, result.output
+    lines = [line for line in result.stderr.splitlines() if line.strip()]
+    assert len(lines) == 1 and lines[0].startswith("error: "), result.stderr
+    assert "Traceback" not in result.stderr and "nan" not in result.stdout.lower()

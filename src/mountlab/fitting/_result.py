@@ -229,8 +229,8 @@ class FitResult:
             "kramers_kronig": None
             if self.check.kk is None
             else {
-                "residual": self.check.kk.residual,
-                "threshold": self.check.kk.threshold,
+                "residual": _finite_or_none(self.check.kk.residual),
+                "threshold": _finite_or_none(self.check.kk.threshold),
                 "causal": self.check.kk.causal,
                 "conclusive": self.check.kk.conclusive,
             },
