@@ -128,7 +128,8 @@ def test_frf_csv_and_plot_files(example: Path, tmp_path: Path) -> None:
     result = ok("frf", example, "--points", "40", "--csv", out_csv, "--plot", out_png)
     assert "wrote" in result.stdout
     rows = list(csv.reader(io.StringIO(out_csv.read_text(encoding="utf-8"))))
-    header = ["f_hz"] + [f"{d}_{part}" for d in DOFS for part in ("re", "im", "abs")]
+    units = {"x": "m", "y": "m", "z": "m", "rx": "rad", "ry": "rad", "rz": "rad"}
+    header = ["f [Hz]"] + [f"{d}.{part} [{units[d]}]" for d in DOFS for part in ("re", "im", "abs")]
     assert rows[0] == header
     table = np.array(rows[1:], dtype=float)
     assert table.shape == (40, len(header))

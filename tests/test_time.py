@@ -282,7 +282,7 @@ def test_cli_impulse_json_and_transient(tmp_path: Path) -> None:
         ],
     )
     assert result.exit_code == 0, result.output
-    assert out.read_text(encoding="utf-8").startswith("time_s,x,y,z,rx,ry,rz\n")
+    assert out.read_text(encoding="utf-8").startswith("t [s],x [m],y [m],z [m],rx [rad],ry [rad],rz [rad]\n")
     result = runner.invoke(app, ["transient", example])
     assert result.exit_code == 2 and "exactly one of --input" in result.output
 

@@ -6,57 +6,40 @@ fast. Every :class:`~mountlab.errors.MountlabError` becomes one ``error: ...`` l
 
 from __future__ import annotations
 
-import functools
 import json
 import sys
 from collections.abc import Callable
 from enum import Enum
 from pathlib import Path
-from typing import Annotated, Any, TypeVar
+from typing import Annotated, Any
 
 import typer
 
-__all__ = ["app", "main"]
+from mountlab._cliutil import (
+    EXIT_INPUT,
+    MAX_FREQUENCIES,
+    MAX_TIME_SAMPLES,
+    MountlabTyper,
+    check_frequency_count,
+    check_sample_count,
+    check_sample_total,
+    commit_outputs,
+    note_inputs,
+    parse_numbers,
+    parse_points,
+)
+from mountlab._cliutil import console as _console
+from mountlab._cliutil import guard as _guard
 
-app = typer.Typer(
+__all__ = ["EXIT_INPUT", "app", "main"]
+
+app = MountlabTyper(
     name="mountlab",
     help="Rigid-body mounting systems with frequency-dependent mounts: modes, coupling, responses.",
     no_args_is_help=True,
     add_completion=False,
     pretty_exceptions_enable=False,
 )
-
-EXIT_INPUT = 2
-F = TypeVar("F", bound=Callable[..., Any])
-
-
-def _console(stderr: bool = False) -> Any:
-    from rich.console import Console
-
-    console = Console(stderr=stderr, soft_wrap=True, highlight=False)
-    if not console.is_terminal:
-        console.width = 160  # files and pipes: do not squeeze tables into 80 columns
-    return console
-
-
-def _fail(message: str) -> typer.Exit:
-    _console(stderr=True).print(f"error: {message}", markup=False)
-    return typer.Exit(EXIT_INPUT)
-
-
-def _guard(func: F) -> F:
-    """Turn mountlab's own errors into a clean message and exit code 2 (no traceback)."""
-
-    @functools.wraps(func)
-    def wrapper(*args: Any, **kwargs: Any) -> Any:
-        from mountlab.errors import MountlabError
-
-        try:
-            return func(*args, **kwargs)
-        except MountlabError as exc:
-            raise _fail(str(exc)) from None
-
-    return wrapper  # type: ignore[return-value]
 
 
 def _emit_json(data: Any) -> None:
@@ -81,6 +64,11 @@ class ModesMethodChoice(str, Enum):
     III = "III"
     II = "II"
     II_paper = "II-paper"
+
+
+class PlotUnits(str, Enum):
+    si = "si"
+    mm = "mm"
 
 
 class FrfMethodChoice(str, Enum):
@@ -202,14 +190,42 @@ def modes(
         )
 
 
+STANDARD_GRAVITY = 9.80665  # [m/s²], the conventional value (CGPM 1901)
+
+
+def with_gravity(system: Any) -> Any:
+    """A copy of ``system`` whose excitation also carries the body weight m g along -z at the CG."""
+    import dataclasses
+
+    import numpy as np
+
+    from mountlab.model.system import Excitation
+
+    load = system.excitation.generalized + np.array([0.0, 0.0, -system.body.mass * STANDARD_GRAVITY, 0, 0, 0])
+    excitation = Excitation(torque=load[3:], force=load[:3], point=np.zeros(3))
+    return dataclasses.replace(system, excitation=excitation)
+
+
 @app.command()
 @_guard
-def static(file: FileArg, json_out: JsonOpt = False) -> None:
-    """Static deflection of the body and of each mount under the file's excitation."""
+def static(
+    file: FileArg,
+    gravity: Annotated[
+        bool,
+        typer.Option(
+            "--gravity",
+            help="Add the body weight, m g [N] with g = 9.80665 m/s², along -z of the file at the CG.",
+        ),
+    ] = False,
+    json_out: JsonOpt = False,
+) -> None:
+    """Static deflection of the body and of each mount under the file's excitation (and, with --gravity,
+    the body weight)."""
     from mountlab.analysis._static import static as static_fn
     from mountlab.io.system_file import load
 
-    result = static_fn(load(file))
+    system = load(file)
+    result = static_fn(with_gravity(system) if gravity else system)
     if json_out:
         _emit_json(result.to_dict())
         return
@@ -237,54 +253,122 @@ def static(file: FileArg, json_out: JsonOpt = False) -> None:
     console.print(mounts)
 
 
+CsvOpt = Annotated[
+    Path | None, typer.Option("--csv", help="Write the response to this CSV file (headers carry units).")
+]
+PlotOpt = Annotated[Path | None, typer.Option("--plot", help="Write a plot (PNG, PDF, SVG).")]
+ForceOpt = Annotated[
+    bool, typer.Option("--force", help="Write through a symbolic link (replaces the file it points to).")
+]
+ForcesOpt = Annotated[
+    bool,
+    typer.Option(
+        "--forces", help="Also export the force each mount transmits to the base, global x, y, z [N]."
+    ),
+]
+PointOpt = Annotated[
+    list[str] | None,
+    typer.Option(
+        "--point",
+        help="Also export a body point's displacement [m]: NAME=X,Y,Z relative to the CG, with units, "
+        "e.g. 'front=400 mm,0 mm,300 mm'. Repeatable.",
+    ),
+]
+
+
+def _excitation_unit(system: Any) -> str | None:
+    """The unit of a unit excitation ("N·m" for a unit torque, "N" for a unit force), else None."""
+    import numpy as np
+
+    excitation = system.excitation
+    torque, force = np.linalg.norm(excitation.torque), np.linalg.norm(excitation.force)
+    if force == 0 and np.isclose(torque, 1.0, rtol=1e-12):
+        return "N·m"
+    if torque == 0 and np.isclose(force, 1.0, rtol=1e-12):
+        return "N"
+    return None
+
+
+def _export_json(result: Any, data: dict[str, Any], forces: bool, points: bool, complex_values: bool) -> None:
+    def series(values: Any) -> Any:
+        if complex_values:
+            return {"re": values.real.tolist(), "im": values.imag.tolist()}
+        return values.tolist()
+
+    if points:
+        displacement = result.point_displacement
+        data["points"] = {
+            name: {axis: series(displacement[:, p, a]) for a, axis in enumerate("xyz")}
+            for p, name in enumerate(result.point_names)
+        }
+    if forces:
+        force = result.mount_force
+        data["mount_force"] = {
+            name: {axis: series(force[:, m, a]) for a, axis in enumerate("xyz")}
+            for m, name in enumerate(result.mount_names)
+        }
+    _emit_json(data)
+
+
+def _wrote(*targets: Path | None) -> None:
+    console = _console()
+    for target in targets:
+        if target is not None:
+            console.print(f"wrote {target}", markup=False)
+
+
 @app.command()
 @_guard
 def frf(
     file: FileArg,
     fmin: Annotated[float, typer.Option("--fmin", help="Lowest frequency [Hz].")] = 0.5,
     fmax: Annotated[float, typer.Option("--fmax", help="Highest frequency [Hz].")] = 100.0,
-    points: Annotated[int, typer.Option("--points", help="Number of frequencies.")] = 400,
+    points: Annotated[
+        int, typer.Option("--points", help=f"Number of frequencies (at most {MAX_FREQUENCIES}).")
+    ] = 400,
     spacing: Annotated[Spacing, typer.Option("--spacing", help="lin or log spacing.")] = Spacing.lin,
     method: Annotated[FrfMethodChoice, typer.Option(help="Response method.")] = FrfMethodChoice.direct,
-    csv: Annotated[Path | None, typer.Option("--csv", help="Write the CG response to this CSV file.")] = None,
-    plot: Annotated[Path | None, typer.Option("--plot", help="Write a plot (PNG, PDF, SVG).")] = None,
+    forces: ForcesOpt = False,
+    point: PointOpt = None,
+    csv: CsvOpt = None,
+    plot: PlotOpt = None,
+    force: ForceOpt = False,
     json_out: JsonOpt = False,
 ) -> None:
     """Frequency response of the CG to the file's excitation (direct inversion or modal superposition)."""
     from mountlab.analysis._frf import frequency_grid
     from mountlab.analysis._frf import frf as frf_fn
     from mountlab.io.system_file import load
+    from mountlab.model.system import DOF_NAMES
 
+    check_frequency_count(points)
     f_hz = frequency_grid(fmin, fmax, points, spacing.value)
-    # Check every output target before anything is computed or written: all or nothing.
-    for target in (csv, plot):
-        if target is not None:
-            _check_folder(target)
-    if plot is not None:
-        _check_plot_target(plot)
+    body_points = parse_points(point)
     system = load(file)
-    result = frf_fn(system, f_hz, method.value)
+    note_inputs(system)
+    result = frf_fn(system, f_hz, method.value, points=body_points)
     if csv is not None:
-        from mountlab.io.results import write_frf_csv
+        from mountlab.io.results import frf_csv_text, write_atomic
 
-        write_frf_csv(result, csv)
+        write_atomic(csv, frf_csv_text(result, forces=forces, points=body_points is not None))
     if plot is not None:
         from mountlab.plotting import plot_frf, save_figure
 
-        axes = plot_frf(result)
+        axes = plot_frf(result, excitation_unit=_excitation_unit(system))
         figure = axes[0].get_figure(root=True)
         assert figure is not None
         figure.suptitle(f"{system.name or file}: response to the file's excitation")
         save_figure(figure, plot)
+    commit_outputs()
     if json_out:
-        data = result.to_dict()
-        _emit_json(
-            {"method": data["method"], "frequency_hz": data["frequency_hz"], "response": data["response"]}
-        )
+        data = {"method": result.method, "frequency_hz": result.f_hz.tolist()}
+        data["response"] = {
+            name: {"re": result.response[:, i].real.tolist(), "im": result.response[:, i].imag.tolist()}
+            for i, name in enumerate(DOF_NAMES)
+        }
+        _export_json(result, data, forces, body_points is not None, complex_values=True)
         return
     import numpy as np
-
-    from mountlab.model.system import DOF_NAMES
 
     console = _console()
     peaks = [
@@ -295,15 +379,13 @@ def frf(
         f"{len(result.f_hz)} frequencies {f_hz[0]:g}-{f_hz[-1]:g} Hz, method {result.method}", markup=False
     )
     console.print("peak of |response| per dof: " + ", ".join(peaks), markup=False)
-    for target in (csv, plot):
-        if target is not None:
-            console.print(f"wrote {target}", markup=False)
+    _wrote(csv, plot)
 
 
 class TimeMethodChoice(str, Enum):
+    """Time-domain methods only: Method I (direct) has no time-domain form and is not offered."""
+
     auto = "auto"
-    direct = "direct"  # refused with an explanation: Method I has no time-domain form
-    I = "I"
     mechanical = "mechanical"
     tf = "tf"
     tf_paper = "tf-paper"
@@ -326,32 +408,46 @@ TimeMethodOpt = Annotated[
         help="mechanical (III), tf (II) or tf-paper; auto: III if every element has a model, else II."
     ),
 ]
-CsvOpt = Annotated[Path | None, typer.Option("--csv", help="Write the CG response to this CSV file.")]
-PlotOpt = Annotated[Path | None, typer.Option("--plot", help="Write a plot (PNG, PDF, SVG).")]
+UnitsOpt = Annotated[
+    PlotUnits, typer.Option("--plot-units", help="Plot lengths and angles in m and rad, or mm and mrad.")
+]
 
 
 def _time_outputs(
-    result: Any, system: Any, file: Path, csv: Path | None, plot: Path | None, json_out: bool
+    result: Any,
+    system: Any,
+    file: Path,
+    outputs: tuple[Path | None, Path | None],
+    exports: tuple[bool, bool],
+    plot_units: PlotUnits,
+    json_out: bool,
 ) -> None:
+    from mountlab.model.system import DOF_NAMES
+
+    csv, plot = outputs
+    forces, points = exports
     if csv is not None:
         from mountlab.io.results import time_csv_text, write_atomic
 
-        write_atomic(csv, time_csv_text(result.time_s, result.response))
+        write_atomic(csv, time_csv_text(result, forces=forces, points=points))
     if plot is not None:
         from mountlab.plotting import plot_time_response, save_figure
 
-        axes = plot_time_response(result)
+        axes = plot_time_response(result, length_unit="mm" if plot_units is PlotUnits.mm else "m")
         figure = axes[0].get_figure(root=True)
         assert figure is not None
         figure.suptitle(f"{system.name or file}: {result.kind} response, method {result.method}")
         save_figure(figure, plot)
+    commit_outputs()
     if json_out:
-        data = result.to_dict()
-        _emit_json({"method": data["method"], "time_s": data["time_s"], "response": data["response"]})
+        data = {
+            "method": result.method,
+            "time_s": result.time_s.tolist(),
+            "response": {name: result.response[:, i].tolist() for i, name in enumerate(DOF_NAMES)},
+        }
+        _export_json(result, data, forces, points, complex_values=False)
         return
     import numpy as np
-
-    from mountlab.model.system import DOF_NAMES
 
     console = _console()
     console.print(
@@ -364,17 +460,12 @@ def _time_outputs(
         for i, name in enumerate(DOF_NAMES)
     ]
     console.print("peak |response| [m, rad]: " + ", ".join(peaks), markup=False)
-    for target in (csv, plot):
-        if target is not None:
-            console.print(f"wrote {target}", markup=False)
+    _wrote(csv, plot)
 
 
 def _check_targets(csv: Path | None, plot: Path | None) -> None:
-    for target in (csv, plot):
-        if target is not None:
-            _check_folder(target)
-    if plot is not None:
-        _check_plot_target(plot)
+    """Kept for the commands that call it: every target is checked by the command guard already."""
+    del csv, plot
 
 
 @app.command()
@@ -382,20 +473,53 @@ def _check_targets(csv: Path | None, plot: Path | None) -> None:
 def impulse(
     file: FileArg,
     duration: Annotated[float, typer.Option("--duration", help="Length of the response [s].")] = 1.0,
-    dt: Annotated[float, typer.Option("--dt", help="Time step [s].")] = 1e-3,
+    dt: Annotated[
+        float, typer.Option("--dt", help=f"Time step [s] (at most {MAX_TIME_SAMPLES} samples in all).")
+    ] = 1e-3,
     method: TimeMethodOpt = TimeMethodChoice.auto,
+    forces: ForcesOpt = False,
+    point: PointOpt = None,
     csv: CsvOpt = None,
     plot: PlotOpt = None,
+    plot_units: UnitsOpt = PlotUnits.si,
+    force: ForceOpt = False,
     json_out: JsonOpt = False,
 ) -> None:
     """Response to a unit impulse of the file's excitation, by modal superposition (Methods II, III)."""
     from mountlab.analysis._time import impulse as impulse_fn
     from mountlab.io.system_file import load
 
-    _check_targets(csv, plot)
+    check_sample_count(duration, dt)
+    body_points = parse_points(point)
     system = load(file)
-    result = impulse_fn(system, duration, dt, method.value)
-    _time_outputs(result, system, file, csv, plot, json_out)
+    note_inputs(system)
+    result = impulse_fn(system, duration, dt, method.value, points=body_points)
+    _time_outputs(result, system, file, (csv, plot), (forces, body_points is not None), plot_units, json_out)
+
+
+def _input_history(input_csv: Path, system: Any, duration: float | None, dt: float | None) -> Any:
+    """The load history of --input; --duration may shorten it but not extend it (no zero padding)."""
+    from mountlab.errors import InputError
+    from mountlab.io.load_csv import read_load_history
+    from mountlab.signals import LoadHistory
+
+    if dt is not None:
+        raise InputError("--dt is for generators; with --input the CSV's own times are used, drop --dt")
+    history = read_load_history(input_csv, force_point=system.excitation.point, shown=str(input_csv))
+    check_sample_total(history.time_s.size, f"--input {input_csv}")
+    if duration is None:
+        return history
+    t0, t1 = float(history.time_s[0]), float(history.time_s[-1])
+    if duration <= 0:
+        raise InputError(f"--duration is {duration:g} s; give a positive length")
+    if t1 - t0 < duration * (1 - 1e-12):
+        raise InputError(
+            f"--input {input_csv} covers {t1 - t0:g} s ({t0:g}-{t1:g} s), shorter than --duration "
+            f"{duration:g} s; the load is not extended with zeros: add samples (e.g. a final row of zeros "
+            "at the end time) or drop --duration"
+        )
+    keep = history.time_s <= t0 + duration * (1 + 1e-12)
+    return LoadHistory(time_s=history.time_s[keep], load=history.load[keep])
 
 
 @app.command()
@@ -411,8 +535,20 @@ def transient(
             help="Built-in history; its signal multiplies the file's excitation (make that a unit load)."
         ),
     ] = None,
-    duration: Annotated[float, typer.Option("--duration", help="Length for a generator [s].")] = 1.0,
-    dt: Annotated[float, typer.Option("--dt", help="Time step for a generator [s].")] = 1e-4,
+    duration: Annotated[
+        float | None,
+        typer.Option(
+            "--duration",
+            help="Length [s]; a generator: default 1 s; --input: keeps that much of the CSV, which must "
+            "be at least that long (it is never extended with zeros).",
+        ),
+    ] = None,
+    dt: Annotated[
+        float | None,
+        typer.Option(
+            "--dt", help=f"Time step of a generator [s], default 1e-4 (at most {MAX_TIME_SAMPLES} samples)."
+        ),
+    ] = None,
     amplitude: Annotated[float, typer.Option(help="step/harmonic amplitude; ramp: rate per second.")] = 1.0,
     t_start: Annotated[float, typer.Option("--t-start", help="step/ramp start time [s].")] = 0.0,
     rise_time: Annotated[float, typer.Option("--rise-time", help="step rise time [s] (tip-in).")] = 0.0,
@@ -427,31 +563,34 @@ def transient(
         str, typer.Option("--harmonics", help="Amplitudes [N m] of firing orders k n/2, comma separated.")
     ] = "150,40,10",
     method: TimeMethodOpt = TimeMethodChoice.auto,
+    forces: ForcesOpt = False,
+    point: PointOpt = None,
     csv: CsvOpt = None,
     plot: PlotOpt = None,
+    plot_units: UnitsOpt = PlotUnits.si,
+    force: ForceOpt = False,
     json_out: JsonOpt = False,
 ) -> None:
     """Response to a load history (CSV or a built-in generator), exact for linear-between-samples input."""
     from mountlab import signals
     from mountlab.analysis._time import transient as transient_fn
     from mountlab.errors import InputError
-    from mountlab.io.load_csv import read_load_history
     from mountlab.io.system_file import load
 
     if (input_csv is None) == (generator is None):
         raise InputError("give exactly one of --input CSV and --generator NAME")
-    _check_targets(csv, plot)
+    if input_csv is None:
+        duration = 1.0 if duration is None else duration
+        dt = 1e-4 if dt is None else dt
+        check_sample_count(duration, dt)
+    amplitudes = parse_numbers(harmonics, "--harmonics", "150,40,10")
+    body_points = parse_points(point)
     system = load(file)
+    note_inputs(system)
     if input_csv is not None:
-        history = read_load_history(input_csv, force_point=system.excitation.point, shown=str(input_csv))
+        history = _input_history(input_csv, system, duration, dt)
     else:
-        assert generator is not None
-        try:
-            amplitudes = [float(a) for a in harmonics.split(",") if a.strip()]
-        except ValueError:
-            raise InputError(
-                f"--harmonics {harmonics!r}: give numbers separated by commas, e.g. 150,40,10"
-            ) from None
+        assert generator is not None and duration is not None and dt is not None
         t = signals.time_grid(duration, dt)
         shape = {
             Generator.step: lambda: signals.step(t, amplitude, t_start, rise_time),
@@ -465,10 +604,10 @@ def transient(
         history = signals.scaled(t, shape, system.excitation.generalized)
     progress_cb, finish = _progress(history.time_s.size)
     try:
-        result = transient_fn(system, history, method.value, progress=progress_cb)
+        result = transient_fn(system, history, method.value, points=body_points, progress=progress_cb)
     finally:
         finish()
-    _time_outputs(result, system, file, csv, plot, json_out)
+    _time_outputs(result, system, file, (csv, plot), (forces, body_points is not None), plot_units, json_out)
 
 
 # A run with more samples than this shows a progress bar when stderr is a terminal.
@@ -491,6 +630,12 @@ def _progress(samples: int) -> tuple[Callable[[float], None] | None, Callable[[]
     return update, bar.stop
 
 
+RESPONSE_INDEX_OMITTED = (
+    "response index: not computed, because it needs a frequency response over a band and no --fmin "
+    "was given; add --fmin HZ (and --fmax, --points) to compute it"
+)
+
+
 @app.command("coupling")
 @_guard
 def coupling_command(
@@ -502,10 +647,14 @@ def coupling_command(
         float | None, typer.Option("--fmin", help="Response index from this frequency [Hz].")
     ] = None,
     fmax: Annotated[float, typer.Option("--fmax", help="Response index up to this frequency [Hz].")] = 100.0,
-    points: Annotated[int, typer.Option("--points", help="Frequencies of the response index.")] = 400,
+    points: Annotated[
+        int,
+        typer.Option("--points", help=f"Frequencies of the response index (at most {MAX_FREQUENCIES})."),
+    ] = 400,
     json_out: JsonOpt = False,
 ) -> None:
-    """Torque roll axis, elastic centre, modal coupling indices and the TRA decoupling check."""
+    """Torque roll axis, elastic centre, modal coupling indices and the TRA decoupling check; with
+    --fmin also the response-based index."""
     import numpy as np
     from rich.markup import escape
     from rich.table import Table
@@ -515,11 +664,15 @@ def coupling_command(
     from mountlab.io.system_file import load
     from mountlab.model.system import DOF_NAMES
 
+    check_frequency_count(points)
     f_hz = None if fmin is None else frequency_grid(fmin, fmax, points, "lin")
     system = load(file)
     report = coupling(system, method.value, f_hz=f_hz)
     if json_out:
-        _emit_json(report.to_dict())
+        data = report.to_dict()
+        if report.response is None:
+            data["response_note"] = RESPONSE_INDEX_OMITTED
+        _emit_json(data)
         return
     console = _console()
     tra, centre = report.tra, report.elastic_centre
@@ -569,6 +722,8 @@ def coupling_command(
             f"at {report.response.peak_f_hz:.2f} Hz",
             markup=False,
         )
+    else:
+        console.print(RESPONSE_INDEX_OMITTED, markup=False)
 
 
 @app.command("focalize")
@@ -664,6 +819,7 @@ def decouple(
     seed: Annotated[int, typer.Option(help="Seed of the random starts.")] = 0,
     goal: Annotated[float, typer.Option(help="Target KE fraction of the decoupled mode.")] = 0.999,
     output: OutputOpt = None,
+    force: ForceOpt = False,
     json_out: JsonOpt = False,
 ) -> None:
     """Find mount positions, orientations or rates that decouple the roll mode of the complex system."""
@@ -671,15 +827,15 @@ def decouple(
     from mountlab.io.spec_file import parse_vary
     from mountlab.io.system_file import load
 
-    if output is not None:
-        _check_folder(output)
     system = load(file)
+    note_inputs(system)
     variables = [parse_vary(text, system) for text in vary]
     result = decouple_fn(system, variables, method.value, target, starts=starts, seed=seed, purity_goal=goal)
     if output is not None:
         from mountlab.io.write_system import write_system
 
         write_system(result.system, output)
+        commit_outputs()
     if json_out:
         _emit_json(result.to_dict())
     else:
@@ -716,6 +872,7 @@ def optimize(
     seed: Annotated[int | None, typer.Option(help="Override the spec's seed.")] = None,
     maxiter: Annotated[int | None, typer.Option(help="Override the spec's iteration budget.")] = None,
     output: OutputOpt = None,
+    force: ForceOpt = False,
     json_out: JsonOpt = False,
 ) -> None:
     """Optimise mount positions, orientations and rates against a spec; prints a before/after table."""
@@ -725,9 +882,8 @@ def optimize(
     from mountlab.io.spec_file import load_spec
     from mountlab.io.system_file import load
 
-    if output is not None:
-        _check_folder(output)
     system = load(file)
+    note_inputs(system)
     design = load_spec(spec, system)
     overrides: dict[str, Any] = {}
     if backend is not None:
@@ -743,6 +899,7 @@ def optimize(
         from mountlab.io.write_system import write_system
 
         write_system(result.system, output)
+        commit_outputs()
     if json_out:
         _emit_json(result.to_dict())
     else:
@@ -800,6 +957,7 @@ def fit(
         Path | None, typer.Option("--out", help="Write the element (YAML, as under u/v/w).")
     ] = None,
     plot: PlotOpt = None,
+    force: ForceOpt = False,
     json_out: JsonOpt = False,
 ) -> None:
     """Fit a causal, stable (and passive) mount model to measured dynamic stiffness."""
@@ -831,27 +989,6 @@ def fit(
     for target in (out, plot):
         if target is not None:
             console.print(f"wrote {target}", markup=False)
-
-
-def _check_folder(path: Path) -> None:
-    from mountlab.errors import InputError
-
-    folder = path.parent if str(path.parent) else Path(".")
-    if not folder.is_dir():
-        raise InputError(f"{path}: the folder {str(folder)!r} does not exist; create it or write elsewhere")
-
-
-def _check_plot_target(path: Path) -> None:
-    from mountlab.errors import InputError
-
-    try:
-        import matplotlib  # noqa: F401
-    except ImportError:
-        raise InputError(
-            "--plot needs matplotlib; install mountlab with the plot extra: pip install 'mountlab[plot]'"
-        ) from None
-    if path.suffix.lower() not in (".png", ".pdf", ".svg"):
-        raise InputError(f"--plot {path}: give a .png, .pdf or .svg file name")
 
 
 def main() -> None:

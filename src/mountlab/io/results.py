@@ -1,76 +1,360 @@
-"""Write results: whole or not at all (temporary file in the same folder, then rename)."""
+"""Write results: all outputs of one command or none of them, with the user's umask.
+
+:class:`OutputSet` is the transaction of one command. Each target is checked when it is added (a
+regular file or a new name in an existing folder, not a symlink unless ``force``, not one of the
+command's inputs, not given twice) and a temporary file is reserved beside it at once, which proves the
+folder writable before anything is computed. Writers fill the temporary files; :meth:`OutputSet.commit`
+gives each the mode the target has (a new file: ``0o666 & ~umask``) and renames them all; any failure
+removes every temporary file and leaves every target as it was.
+
+:func:`write_atomic` and :func:`atomic_path` write one file whole or not at all; while an
+:class:`OutputSet` is active (``with outputs.active():``) and holds the path, they write into its
+temporary file instead, so that every writer of the package joins the command's transaction.
+"""
 
 from __future__ import annotations
 
 import contextlib
+import contextvars
 import csv
 import io
 import os
+import stat
 import tempfile
-from collections.abc import Callable, Iterator
+from collections.abc import Iterable, Iterator
+from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from mountlab.analysis._frf import FrequencyResponse
-from mountlab.errors import InputError, SourceLocation
-from mountlab.model.system import DOF_NAMES
+from mountlab.errors import InputError
 
-__all__ = ["atomic_path", "frf_csv_text", "time_csv_text", "write_atomic", "write_frf_csv"]
+if TYPE_CHECKING:
+    from mountlab.analysis._frf import FrequencyResponse
+    from mountlab.analysis._time import TimeResponse
+
+__all__ = [
+    "OutputSet",
+    "atomic_path",
+    "current_outputs",
+    "frf_csv_text",
+    "time_csv_text",
+    "write_atomic",
+]
+
+DOF_UNITS = (("x", "m"), ("y", "m"), ("z", "m"), ("rx", "rad"), ("ry", "rad"), ("rz", "rad"))
+
+_ACTIVE: contextvars.ContextVar[OutputSet | None] = contextvars.ContextVar("mountlab_outputs", default=None)
+
+
+def _umask() -> int:
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
+def _new_file_mode() -> int:
+    return 0o666 & ~_umask()
+
+
+def _identity(path: str | Path) -> tuple[int, int] | None:
+    try:
+        info = os.stat(path)
+    except OSError:
+        return None
+    return info.st_dev, info.st_ino
+
+
+@dataclass
+class _Target:
+    option: str
+    shown: str
+    final: Path
+    temp: Path
+    mode: int | None  # the existing target's permission bits; None for a new file
+
+
+class OutputSet:
+    """The output files of one command, written all or nothing.
+
+    Parameters
+    ----------
+    inputs : iterable of path
+        The command's input files: no output may be one of them.
+    force : bool
+        Write through a symbolic link (to the file it points to) instead of refusing it.
+    """
+
+    def __init__(self, inputs: Iterable[str | Path] = (), *, force: bool = False) -> None:
+        self._force = force
+        self._inputs: dict[tuple[int, int], str] = {}
+        self._targets: dict[Path, _Target] = {}
+        self._done = False
+        self.add_inputs(inputs)
+
+    # -- checks -------------------------------------------------------------------------------------
+    def add_inputs(self, paths: Iterable[str | Path]) -> None:
+        """Record more inputs (e.g. the data files a system file read) and check the targets again."""
+        for path in paths:
+            ident = _identity(path)
+            if ident is not None:
+                self._inputs.setdefault(ident, str(path))
+        for target in self._targets.values():
+            self._check_not_input(target.option, target.shown, target.final)
+
+    def _check_not_input(self, option: str, shown: str, final: Path) -> None:
+        ident = _identity(final)
+        if ident is not None and ident in self._inputs:
+            self.discard()
+            raise InputError(
+                f"{option} {shown}: this is one of the command's inputs ({self._inputs[ident]}); "
+                "write the results to another file"
+            )
+
+    def add(self, path: str | Path, option: str) -> None:
+        """Check ``path`` as a target of ``option`` and reserve its temporary file.
+
+        Raises
+        ------
+        InputError
+            Empty name, a directory, device, FIFO or socket, a symlink (without ``force``), an input of
+            the command, a name given twice, a missing or unwritable folder, or an unwritable file.
+        """
+        try:
+            self._add(path, option)
+        except InputError:
+            self.discard()
+            raise
+
+    def _add(self, path: str | Path, option: str) -> None:
+        shown = str(path)
+        if not shown.strip() or shown == ".":
+            raise InputError(f"{option}: the file name is empty; give a file name")
+        final = Path(path)
+        mode: int | None = None
+        try:
+            info = os.lstat(final)
+        except FileNotFoundError:
+            info = None
+        except OSError as exc:
+            raise InputError(f"{option} {shown}: cannot use this name: {exc.strerror}") from None
+        if info is not None and stat.S_ISLNK(info.st_mode):
+            if not self._force:
+                raise InputError(
+                    f"{option} {shown}: is a symbolic link; give --force to replace the file it points "
+                    "to, or write to another name"
+                )
+            final = Path(os.path.realpath(final))
+            try:
+                info = os.stat(final)
+            except FileNotFoundError:
+                info = None  # a dangling link: its target is a new file
+        if info is not None:
+            if stat.S_ISDIR(info.st_mode):
+                raise InputError(f"{option} {shown}: is a directory; give a file name")
+            if not stat.S_ISREG(info.st_mode):
+                raise InputError(
+                    f"{option} {shown}: is not a regular file (a device, FIFO or socket); "
+                    "give a regular file or a new name"
+                )
+            if not os.access(final, os.W_OK):
+                raise InputError(f"{option} {shown}: the file is not writable; change its permissions")
+            mode = stat.S_IMODE(info.st_mode)
+        folder = final.parent
+        if not folder.is_dir():
+            raise InputError(
+                f"{option} {shown}: the folder {str(folder)!r} does not exist; create it or write elsewhere"
+            )
+        key = Path(os.path.realpath(final))
+        if key in self._targets:
+            raise InputError(
+                f"{option} {shown}: the same file is also given to {self._targets[key].option}; "
+                "give each output its own file"
+            )
+        self._check_not_input(option, shown, final)
+        try:
+            fd, temp = tempfile.mkstemp(prefix=f".{final.name}.", suffix=".tmp", dir=folder)
+        except OSError as exc:
+            raise InputError(
+                f"{option} {shown}: cannot write in the folder {str(folder)!r}: {exc.strerror}"
+            ) from None
+        os.close(fd)
+        self._targets[key] = _Target(option, shown, final, Path(temp), mode)
+
+    # -- writing ------------------------------------------------------------------------------------
+    def temp_for(self, path: str | Path) -> Path | None:
+        """The temporary file reserved for ``path``, or None if ``path`` is not a target."""
+        target = self._targets.get(Path(os.path.realpath(path)))
+        return None if target is None else target.temp
+
+    def write_text(self, path: str | Path, text: str) -> None:
+        """Fill the temporary file of ``path`` with ``text`` (UTF-8)."""
+        temp = self.temp_for(path)
+        if temp is None:
+            raise KeyError(f"{path} is not an output of this command")
+        temp.write_text(text, encoding="utf-8")
+
+    def commit(self) -> None:
+        """Give every temporary file its mode and rename them all onto their targets.
+
+        If a rename fails, the targets already replaced are restored from hard-link backups.
+        """
+        if self._done:
+            return
+        self._done = True
+        targets = list(self._targets.values())
+        backups: list[tuple[Path, Path | None]] = []
+        try:
+            new_mode = _new_file_mode()
+            for target in targets:
+                os.chmod(target.temp, new_mode if target.mode is None else target.mode)
+            for target in targets:
+                backup: Path | None = None
+                if target.mode is not None:
+                    backup = target.temp.with_name(target.temp.name + ".bak")
+                    with contextlib.suppress(OSError):
+                        os.link(target.final, backup)
+                os.replace(target.temp, target.final)
+                backups.append((target.final, backup))
+        except OSError as exc:
+            for final, backup in reversed(backups):
+                with contextlib.suppress(OSError):
+                    if backup is None:
+                        final.unlink()
+                    else:
+                        os.replace(backup, final)
+            self._remove_temps()
+            raise InputError(f"could not write the outputs ({exc}); no output was changed") from None
+        for _, backup in backups:
+            if backup is not None:
+                with contextlib.suppress(OSError):
+                    backup.unlink()
+
+    def _remove_temps(self) -> None:
+        for target in self._targets.values():
+            target.temp.unlink(missing_ok=True)
+            target.temp.with_name(target.temp.name + ".bak").unlink(missing_ok=True)
+
+    def discard(self) -> None:
+        """Remove every temporary file; no target is touched."""
+        self._done = True
+        self._remove_temps()
+
+    @contextlib.contextmanager
+    def active(self) -> Iterator[OutputSet]:
+        """Make this the set that :func:`write_atomic` and :func:`atomic_path` write into; commit on
+        normal exit, discard on an exception."""
+        token = _ACTIVE.set(self)
+        try:
+            yield self
+        except BaseException:
+            self.discard()
+            raise
+        else:
+            self.commit()
+        finally:
+            _ACTIVE.reset(token)
+
+
+def current_outputs() -> OutputSet | None:
+    """The active :class:`OutputSet`, if any."""
+    return _ACTIVE.get()
 
 
 @contextlib.contextmanager
 def atomic_path(path: str | Path) -> Iterator[Path]:
-    """Yield a temporary path beside ``path``; on success it replaces ``path``, on error it is removed."""
-    target = Path(path)
-    folder = target.parent if str(target.parent) else Path(".")
-    if not folder.is_dir():
-        raise InputError(f"the folder {str(folder)!r} does not exist", SourceLocation(file=str(path)))
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=target.suffix, dir=folder)
-    os.close(fd)
-    tmp_path = Path(tmp)
+    """Yield a temporary path to write ``path`` into.
+
+    Inside an active :class:`OutputSet` that holds ``path``, this is its reserved temporary file (renamed
+    when the set commits). Otherwise a temporary file beside ``path`` that replaces it on success (with
+    the target's mode, or ``0o666 & ~umask`` for a new file) and is removed on error.
+    """
+    outputs = _ACTIVE.get()
+    staged = None if outputs is None else outputs.temp_for(path)
+    if staged is not None:
+        yield staged
+        return
+    single = OutputSet()
+    single.add(path, "output")
+    temp = single.temp_for(path)
+    assert temp is not None
     try:
-        yield tmp_path
-        os.replace(tmp_path, target)
+        yield temp
     except BaseException:
-        tmp_path.unlink(missing_ok=True)
+        single.discard()
         raise
+    single.commit()
 
 
 def write_atomic(path: str | Path, text: str) -> None:
-    """Write ``text`` to ``path`` atomically."""
+    """Write ``text`` to ``path`` whole or not at all (see :func:`atomic_path`)."""
     with atomic_path(path) as tmp:
         tmp.write_text(text, encoding="utf-8")
 
 
-def frf_csv_text(result: FrequencyResponse) -> str:
-    """CSV of the CG response: f_hz, then re, im and abs of every dof (SI: m or rad per unit excitation)."""
+def _complex_columns(name: str, unit: str, values: np.ndarray) -> tuple[list[str], list[np.ndarray]]:
+    return (
+        [f"{name}.re [{unit}]", f"{name}.im [{unit}]", f"{name}.abs [{unit}]"],
+        [values.real, values.imag, np.abs(values)],
+    )
+
+
+def _table_text(header: list[str], columns: list[np.ndarray]) -> str:
     buffer = io.StringIO()
     writer = csv.writer(buffer, lineterminator="\n")
-    header = ["f_hz"]
-    for name in DOF_NAMES:
-        header += [f"{name}_re", f"{name}_im", f"{name}_abs"]
     writer.writerow(header)
-    for i, f in enumerate(result.f_hz):
-        row = [repr(float(f))]
-        for j in range(len(DOF_NAMES)):
-            value = complex(result.response[i, j])
-            row += [repr(value.real), repr(value.imag), repr(abs(value))]
-        writer.writerow(row)
+    table = np.column_stack([np.asarray(c, dtype=float) for c in columns])
+    for row in table:
+        writer.writerow([repr(float(v)) for v in row])
     return buffer.getvalue()
 
 
-def write_frf_csv(
-    result: FrequencyResponse, path: str | Path, writer: Callable[[str | Path, str], None] = write_atomic
-) -> None:
-    writer(path, frf_csv_text(result))
+def frf_csv_text(result: FrequencyResponse, *, forces: bool = False, points: bool = False) -> str:
+    """CSV of a frequency response; every header names its unit.
+
+    Columns: ``f [Hz]``; ``x.re [m]``, ``x.im [m]``, ``x.abs [m]`` ... ``rz.abs [rad]`` (the CG response
+    to the file's excitation); with ``points`` ``NAME.x.re [m]`` ... for every body point; with ``forces``
+    ``MOUNT.x.re [N]`` ... (force each mount transmits to the base, global x, y, z).
+    """
+    header = ["f [Hz]"]
+    columns: list[np.ndarray] = [np.asarray(result.f_hz, dtype=float)]
+
+    def add(name: str, unit: str, values: np.ndarray) -> None:
+        h, c = _complex_columns(name, unit, np.asarray(values, dtype=complex))
+        header.extend(h)
+        columns.extend(c)
+
+    for i, (name, unit) in enumerate(DOF_UNITS):
+        add(name, unit, result.response[:, i])
+    if points:
+        displacement = result.point_displacement
+        for p, point in enumerate(result.point_names):
+            for a, axis in enumerate("xyz"):
+                add(f"{point}.{axis}", "m", displacement[:, p, a])
+    if forces:
+        force = result.mount_force
+        for m, mount in enumerate(result.mount_names):
+            for a, axis in enumerate("xyz"):
+                add(f"{mount}.{axis}", "N", force[:, m, a])
+    return _table_text(header, columns)
 
 
-def time_csv_text(time_s: np.ndarray, response: np.ndarray) -> str:
-    """CSV of a time response: time_s, then x, y, z [m] and rx, ry, rz [rad]."""
-    buffer = io.StringIO()
-    writer = csv.writer(buffer, lineterminator="\n")
-    writer.writerow(["time_s", *DOF_NAMES])
-    for t, row in zip(time_s, response, strict=True):
-        writer.writerow([repr(float(t)), *(repr(float(v)) for v in row)])
-    return buffer.getvalue()
+def time_csv_text(result: TimeResponse, *, forces: bool = False, points: bool = False) -> str:
+    """CSV of a time response: ``t [s]``, ``x [m]`` ... ``rz [rad]``; with ``points`` ``NAME.x [m]`` ...;
+    with ``forces`` ``MOUNT.x [N]`` ... (force each mount transmits to the base, global x, y, z)."""
+    header = ["t [s]", *(f"{name} [{unit}]" for name, unit in DOF_UNITS)]
+    columns: list[np.ndarray] = [result.time_s, *(result.response[:, i] for i in range(6))]
+    if points:
+        displacement = result.point_displacement
+        for p, point in enumerate(result.point_names):
+            for a, axis in enumerate("xyz"):
+                header.append(f"{point}.{axis} [m]")
+                columns.append(displacement[:, p, a])
+    if forces:
+        force = result.mount_force
+        for m, mount in enumerate(result.mount_names):
+            for a, axis in enumerate("xyz"):
+                header.append(f"{mount}.{axis} [N]")
+                columns.append(force[:, m, a])
+    return _table_text(header, columns)

@@ -1,0 +1,288 @@
+"""Machinery shared by the CLI commands: errors, option checks, outputs, limits, help rendering.
+
+Kept apart from :mod:`mountlab.cli` (the commands) and free of heavy imports, so that
+``mountlab --help`` imports neither numpy nor scipy nor pint.
+
+Every command is wrapped by :func:`guard`, which
+
+1. rejects every non-finite float option (``nan``, ``inf``) with one ``error:`` line naming the option;
+2. checks every output target (``--csv``, ``--plot``, ``--out``, ``--output``) before any work: a regular
+   file or a new name in an existing, writable folder, not a symlink (unless ``--force``), not one of the
+   command's inputs (the positional file, ``--input``, ``--spec``, the data file); and
+3. runs the command inside an :class:`~mountlab.io.results.OutputSet`, so that all of its outputs are
+   renamed into place together at the end, or none is (and none is changed) if anything fails;
+4. turns every :class:`~mountlab.errors.MountlabError` into one ``error:`` line and exit code 2.
+"""
+
+from __future__ import annotations
+
+import functools
+import inspect
+import math
+import re
+import typing
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any, TypeVar
+
+import typer
+from typer.core import TyperCommand
+
+__all__ = [
+    "BYTES_PER_FREQUENCY",
+    "BYTES_PER_SAMPLE",
+    "EXIT_INPUT",
+    "MAX_FREQUENCIES",
+    "MAX_TIME_SAMPLES",
+    "MountlabTyper",
+    "check_frequency_count",
+    "check_sample_count",
+    "commit_outputs",
+    "console",
+    "guard",
+    "note_inputs",
+    "parse_points",
+]
+
+EXIT_INPUT = 2
+F = TypeVar("F", bound=Callable[..., Any])
+
+# Largest frequency grid of one command (frf, coupling). At about BYTES_PER_FREQUENCY per frequency
+# (measured with tracemalloc on the bundled examples: ~1.7 kB for Method I with mount forces), the limit
+# needs about 0.4 GB.
+MAX_FREQUENCIES = 200_000
+BYTES_PER_FREQUENCY = 2_000
+# Largest number of time samples of one command (impulse, transient): ~2.5 kB per sample for a
+# Method II transient, so about 2.5 GB at the limit (10 s at dt = 10 µs).
+MAX_TIME_SAMPLES = 1_000_000
+BYTES_PER_SAMPLE = 2_500
+
+# Parameters of a command that name its input files, and those that name its outputs.
+INPUT_PARAMS = ("file", "data", "input_csv", "spec")
+OUTPUT_PARAMS = ("csv", "plot", "out", "output")
+
+
+def console(stderr: bool = False) -> Any:
+    from rich.console import Console
+
+    out = Console(stderr=stderr, soft_wrap=True, highlight=False)
+    if not out.is_terminal:
+        out.width = 160  # files and pipes: do not squeeze tables into 80 columns
+    return out
+
+
+def fail(message: str) -> typer.Exit:
+    console(stderr=True).print(f"error: {message}", markup=False)
+    return typer.Exit(EXIT_INPUT)
+
+
+def _input_error(message: str) -> Exception:
+    from mountlab.errors import InputError
+
+    return InputError(message)
+
+
+def _gigabytes(n_bytes: float) -> str:
+    return f"{n_bytes / 1e9:.3g} GB" if n_bytes >= 1e8 else f"{n_bytes / 1e6:.3g} MB"
+
+
+def check_frequency_count(points: int, option: str = "--points") -> None:
+    """Refuse a frequency grid above :data:`MAX_FREQUENCIES`, before anything is allocated."""
+    if points > MAX_FREQUENCIES:
+        raise _input_error(
+            f"{option} is {points}, more than the limit of {MAX_FREQUENCIES} frequencies; it would need "
+            f"about {_gigabytes(points * BYTES_PER_FREQUENCY)} of memory "
+            f"(~{BYTES_PER_FREQUENCY} bytes per frequency); give at most {MAX_FREQUENCIES}"
+        )
+
+
+def check_sample_count(duration_s: float, dt_s: float) -> None:
+    """Refuse a time grid of more than :data:`MAX_TIME_SAMPLES` samples, before it is allocated."""
+    if not (duration_s > 0 and dt_s > 0):
+        return  # signals.time_grid explains these
+    samples = duration_s / dt_s + 1
+    if not math.isfinite(samples) or samples > MAX_TIME_SAMPLES:
+        count = "too many" if not math.isfinite(samples) else f"{samples:.4g}"
+        need = (
+            ""
+            if not math.isfinite(samples)
+            else f"; it would need about {_gigabytes(samples * BYTES_PER_SAMPLE)}"
+        )
+        raise _input_error(
+            f"--duration {duration_s:g} s with --dt {dt_s:g} s gives {count} samples, more than the limit "
+            f"of {MAX_TIME_SAMPLES}{need} of memory (~{BYTES_PER_SAMPLE} bytes per sample); "
+            "shorten --duration or raise --dt"
+        )
+
+
+def check_sample_total(samples: int, what: str) -> None:
+    if samples > MAX_TIME_SAMPLES:
+        raise _input_error(
+            f"{what} has {samples} samples, more than the limit of {MAX_TIME_SAMPLES} (about "
+            f"{_gigabytes(samples * BYTES_PER_SAMPLE)} of memory); resample it or shorten it"
+        )
+
+
+def parse_points(texts: list[str] | None) -> dict[str, list[float]] | None:
+    """``--point NAME=X,Y,Z`` (lengths with units, e.g. ``front=400 mm,0,300 mm``) relative to the CG."""
+    if not texts:
+        return None
+    from mountlab._units import QuantityError, parse_quantity
+
+    points: dict[str, list[float]] = {}
+    for text in texts:
+        name, sep, rest = text.partition("=")
+        name = name.strip()
+        parts = [p.strip() for p in rest.split(",")]
+        if not sep or not name or len(parts) != 3:
+            raise _input_error(
+                f"--point {text!r}: write NAME=X,Y,Z with lengths relative to the CG, "
+                "e.g. 'front=400 mm,0 mm,300 mm'"
+            )
+        if name in points:
+            raise _input_error(f"--point {name!r} is given twice; give each point its own name")
+        values = []
+        for axis, part in zip("xyz", parts, strict=True):
+            try:
+                bare = float(part)
+            except ValueError:
+                bare = None
+            if bare is not None and bare != 0:
+                raise _input_error(
+                    f"--point {name}: {axis} = {part!r} has no unit; write e.g. '{part} mm' or '{part} m'"
+                )
+            try:
+                values.append(parse_quantity(part, "length"))
+            except QuantityError as exc:
+                raise _input_error(f"--point {name}: {axis} = {part!r}: {exc}") from None
+        points[name] = values
+    return points
+
+
+def parse_numbers(text: str, option: str, example: str) -> list[float]:
+    """Comma-separated finite numbers, e.g. ``--harmonics 150,40,10``."""
+    try:
+        values = [float(a) for a in text.split(",") if a.strip()]
+    except ValueError:
+        raise _input_error(f"{option} {text!r}: give numbers separated by commas, e.g. {example}") from None
+    if not all(math.isfinite(v) for v in values):
+        raise _input_error(f"{option} {text!r}: every value must be a finite number, e.g. {example}")
+    return values
+
+
+def _option_names(func: Callable[..., Any]) -> dict[str, str]:
+    """Parameter name -> the option as the user writes it (``reference_frequency`` -> ``--reference-frequency``)."""
+    hints = typing.get_type_hints(func, include_extras=True)
+    names: dict[str, str] = {}
+    for param in inspect.signature(func).parameters:
+        decl = None
+        for meta in getattr(hints.get(param), "__metadata__", ()):
+            decls = getattr(meta, "param_decls", None) or ()
+            decl = next((d for d in decls if d.startswith("--")), decl)
+        names[param] = decl or "--" + param.replace("_", "-")
+    return names
+
+
+def _check_numbers(names: dict[str, str], kwargs: dict[str, Any]) -> None:
+    for param, value in kwargs.items():
+        if isinstance(value, float) and not math.isfinite(value):
+            raise _input_error(f"{names.get(param, param)} is {value}; give a finite number")
+
+
+def _check_plot_target(path: Path) -> None:
+    try:
+        import matplotlib  # noqa: F401
+    except ImportError:
+        raise _input_error(
+            "--plot needs matplotlib; install mountlab with the plot extra: pip install 'mountlab[plot]'"
+        ) from None
+    if path.suffix.lower() not in (".png", ".pdf", ".svg"):
+        raise _input_error(f"--plot {path}: give a .png, .pdf or .svg file name")
+
+
+def note_inputs(system: Any) -> None:
+    """Add the files a system read (``System.input_files``) to the inputs no output may overwrite."""
+    from mountlab.io.results import current_outputs
+
+    outputs = current_outputs()
+    if outputs is not None:
+        outputs.add_inputs(getattr(system, "input_files", ()) or ())
+
+
+def commit_outputs() -> None:
+    """Rename the command's outputs into place now (before saying ``wrote ...``)."""
+    from mountlab.io.results import current_outputs
+
+    outputs = current_outputs()
+    if outputs is not None:
+        outputs.commit()
+
+
+def guard(func: F) -> F:
+    """Checks, an all-or-nothing output transaction and one-line errors around a command (see above)."""
+
+    @functools.wraps(func)
+    def wrapper(*args: Any, **kwargs: Any) -> Any:
+        from mountlab.errors import MountlabError
+
+        try:
+            names = _option_names(func)
+            _check_numbers(names, kwargs)
+            if kwargs.get("plot") is not None:
+                _check_plot_target(Path(kwargs["plot"]))
+            from mountlab.io.results import OutputSet
+
+            inputs = [kwargs[p] for p in INPUT_PARAMS if kwargs.get(p) is not None]
+            outputs = OutputSet(inputs, force=bool(kwargs.get("force", False)))
+            for param in OUTPUT_PARAMS:
+                if kwargs.get(param) is not None:
+                    outputs.add(kwargs[param], names[param])
+            pending: typer.Exit | None = None
+            with outputs.active():
+                try:
+                    value = func(*args, **kwargs)
+                except typer.Exit as exc:
+                    if exc.exit_code == EXIT_INPUT:
+                        raise
+                    pending = exc  # e.g. exit 1 "goal not met": the results are still written
+        except MountlabError as exc:
+            raise fail(str(exc)) from None
+        if pending is not None:
+            raise pending
+        return value
+
+    return wrapper  # type: ignore[return-value]
+
+
+_MARKUP = re.compile(r"(\\*)(\[[a-z#/@][^[]*?])")
+
+
+def escape_markup(text: str) -> str:
+    """Escape rich markup (``[s]`` and ``[rpm]`` would be read as style tags and vanish from --help)."""
+
+    def repl(match: re.Match[str]) -> str:
+        backslashes, tag = match.groups()
+        return f"{backslashes}{backslashes}\\{tag}"
+
+    return _MARKUP.sub(repl, text)
+
+
+class EscapedCommand(TyperCommand):
+    """A command whose help texts are shown literally: units in brackets survive rich rendering."""
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        if self.help:
+            self.help = escape_markup(self.help)
+        for param in self.params:
+            text = getattr(param, "help", None)
+            if text:
+                param.help = escape_markup(text)  # type: ignore[attr-defined]
+
+
+class MountlabTyper(typer.Typer):
+    """typer.Typer whose commands escape rich markup in their help (see :class:`EscapedCommand`)."""
+
+    def command(self, *args: Any, **kwargs: Any) -> Any:
+        kwargs.setdefault("cls", EscapedCommand)
+        return super().command(*args, **kwargs)
