@@ -33,10 +33,12 @@ __all__ = [
     "BYTES_PER_SAMPLE",
     "EXIT_INPUT",
     "MAX_FREQUENCIES",
+    "MAX_OPTION_MAGNITUDE",
     "MAX_TIME_SAMPLES",
     "MountlabTyper",
     "check_frequency_count",
     "check_sample_count",
+    "check_sample_total",
     "commit_outputs",
     "console",
     "guard",
@@ -56,6 +58,10 @@ BYTES_PER_FREQUENCY = 2_000
 # Method II transient, so about 2.5 GB at the limit (10 s at dt = 10 µs).
 MAX_TIME_SAMPLES = 1_000_000
 BYTES_PER_SAMPLE = 2_500
+
+# Largest magnitude of any float option (SI or the unit its help names): far beyond any physical
+# frequency, time, speed or load of a powertrain, and far below where products overflow to inf.
+MAX_OPTION_MAGNITUDE = 1e12
 
 # Parameters of a command that name its input files, and those that name its outputs.
 INPUT_PARAMS = ("file", "data", "input_csv", "spec")
@@ -185,8 +191,15 @@ def _option_names(func: Callable[..., Any]) -> dict[str, str]:
 
 def _check_numbers(names: dict[str, str], kwargs: dict[str, Any]) -> None:
     for param, value in kwargs.items():
-        if isinstance(value, float) and not math.isfinite(value):
+        if not isinstance(value, float):
+            continue
+        if not math.isfinite(value):
             raise _input_error(f"{names.get(param, param)} is {value}; give a finite number")
+        if abs(value) > MAX_OPTION_MAGNITUDE:
+            raise _input_error(
+                f"{names.get(param, param)} is {value:g}, beyond the bound of {MAX_OPTION_MAGNITUDE:g} "
+                f"for any number option (results would overflow); give a value within ±{MAX_OPTION_MAGNITUDE:g}"
+            )
 
 
 def _check_plot_target(path: Path) -> None:

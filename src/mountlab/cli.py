@@ -824,9 +824,14 @@ def decouple(
 ) -> None:
     """Find mount positions, orientations or rates that decouple the roll mode of the complex system."""
     from mountlab.analysis._design import decouple as decouple_fn
+    from mountlab.errors import InputError
     from mountlab.io.spec_file import parse_vary
     from mountlab.io.system_file import load
 
+    if not 0 < goal <= 1:
+        raise InputError(
+            f"--goal is {goal:g}; give a kinetic-energy fraction above 0 and at most 1, e.g. 0.999"
+        )
     system = load(file)
     note_inputs(system)
     variables = [parse_vary(text, system) for text in vary]
