@@ -279,3 +279,21 @@ def test_bad_values_give_no_traceback(args: list[str]) -> None:
     assert "Traceback" not in result.stdout + result.stderr
     if "Usage" not in result.stderr:  # typer's boxed usage errors are fine; everything else is one line
         assert result.stderr.startswith("error: ") and result.stderr.count("\n") == 1, result.stderr
+
+
+# -- start-up -----------------------------------------------------------------------------------------
+def test_help_imports_no_numpy_scipy_or_pint() -> None:
+    """``mountlab --help`` stays light (issue 10): the commands import the heavy packages themselves."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys\n"
+        "sys.argv = ['mountlab', '--help']\n"
+        "from mountlab.cli import main\n"
+        "try:\n    main()\nexcept SystemExit:\n    pass\n"
+        "heavy = sorted({m.split('.')[0] for m in sys.modules} & {'numpy', 'scipy', 'pint', 'matplotlib'})\n"
+        "print('HEAVY', heavy, file=sys.stderr)\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert "HEAVY []" in done.stderr, done.stderr
