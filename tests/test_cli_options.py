@@ -14,6 +14,7 @@ import pytest
 from typer.main import get_command
 from typer.testing import CliRunner, Result
 
+from conftest import cli_refused_check
 from mountlab._cliutil import MAX_FREQUENCIES, MAX_OPTION_MAGNITUDE, MAX_TIME_SAMPLES, _option_names
 from mountlab.cli import app
 
@@ -48,13 +49,7 @@ def invoke(*args: object, **kwargs: object) -> Result:
     return runner.invoke(app, [str(a) for a in args], **kwargs)  # type: ignore[arg-type]
 
 
-def refused(result: Result, *needles: str) -> None:
-    assert result.exit_code == 2, (result.stdout, result.stderr)
-    assert result.stderr.startswith("error: "), result.stderr
-    assert result.stderr.count("\n") == 1, result.stderr
-    assert "Traceback" not in result.stdout + result.stderr
-    for needle in needles:
-        assert needle in result.stderr, result.stderr
+refused = cli_refused_check
 
 
 def test_every_command_has_base_arguments() -> None:

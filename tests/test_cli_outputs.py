@@ -18,6 +18,7 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner, Result
 
+from conftest import cli_refused_check
 from mountlab.cli import app
 
 runner = CliRunner()
@@ -29,14 +30,7 @@ def invoke(*args: object) -> Result:
     return runner.invoke(app, [str(a) for a in args])
 
 
-def refused(result: Result, *needles: str) -> None:
-    """Exit 2, one ``error:`` line naming what is wrong, no traceback."""
-    assert result.exit_code == 2, (result.stdout, result.stderr)
-    assert result.stderr.startswith("error: "), result.stderr
-    assert result.stderr.count("\n") == 1, result.stderr
-    assert "Traceback" not in result.stdout + result.stderr
-    for needle in needles:
-        assert needle in result.stderr, result.stderr
+refused = cli_refused_check
 
 
 @pytest.fixture

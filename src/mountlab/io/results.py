@@ -293,11 +293,20 @@ def write_atomic(path: str | Path, text: str) -> None:
         tmp.write_text(text, encoding="utf-8")
 
 
-def _complex_columns(name: str, unit: str, values: np.ndarray) -> tuple[list[str], list[np.ndarray]]:
-    return (
-        [f"{name}.re [{unit}]", f"{name}.im [{unit}]", f"{name}.abs [{unit}]"],
-        [values.real, values.imag, np.abs(values)],
-    )
+def _series(
+    result: FrequencyResponse | TimeResponse, forces: bool, points: bool
+) -> list[tuple[str, str, np.ndarray]]:
+    """(name, unit, values) of the CG dofs, then the body points' x, y, z, then the mount forces'."""
+    series = [(name, unit, result.response[:, i]) for i, (name, unit) in enumerate(DOF_UNITS)]
+    groups = []
+    if points:
+        groups.append((result.point_names, "m", result.point_displacement))
+    if forces:
+        groups.append((result.mount_names, "N", result.mount_force))
+    for names, unit, values in groups:
+        for k, owner in enumerate(names):
+            series.extend((f"{owner}.{axis}", unit, values[:, k, a]) for a, axis in enumerate("xyz"))
+    return series
 
 
 def _table_text(header: list[str], columns: list[np.ndarray]) -> str:
@@ -319,42 +328,16 @@ def frf_csv_text(result: FrequencyResponse, *, forces: bool = False, points: boo
     """
     header = ["f [Hz]"]
     columns: list[np.ndarray] = [np.asarray(result.f_hz, dtype=float)]
-
-    def add(name: str, unit: str, values: np.ndarray) -> None:
-        h, c = _complex_columns(name, unit, np.asarray(values, dtype=complex))
-        header.extend(h)
-        columns.extend(c)
-
-    for i, (name, unit) in enumerate(DOF_UNITS):
-        add(name, unit, result.response[:, i])
-    if points:
-        displacement = result.point_displacement
-        for p, point in enumerate(result.point_names):
-            for a, axis in enumerate("xyz"):
-                add(f"{point}.{axis}", "m", displacement[:, p, a])
-    if forces:
-        force = result.mount_force
-        for m, mount in enumerate(result.mount_names):
-            for a, axis in enumerate("xyz"):
-                add(f"{mount}.{axis}", "N", force[:, m, a])
+    for name, unit, values in _series(result, forces, points):
+        z = np.asarray(values, dtype=complex)
+        header += [f"{name}.re [{unit}]", f"{name}.im [{unit}]", f"{name}.abs [{unit}]"]
+        columns += [z.real, z.imag, np.abs(z)]
     return _table_text(header, columns)
 
 
 def time_csv_text(result: TimeResponse, *, forces: bool = False, points: bool = False) -> str:
     """CSV of a time response: ``t [s]``, ``x [m]`` ... ``rz [rad]``; with ``points`` ``NAME.x [m]`` ...;
     with ``forces`` ``MOUNT.x [N]`` ... (force each mount transmits to the base, global x, y, z)."""
-    header = ["t [s]", *(f"{name} [{unit}]" for name, unit in DOF_UNITS)]
-    columns: list[np.ndarray] = [result.time_s, *(result.response[:, i] for i in range(6))]
-    if points:
-        displacement = result.point_displacement
-        for p, point in enumerate(result.point_names):
-            for a, axis in enumerate("xyz"):
-                header.append(f"{point}.{axis} [m]")
-                columns.append(displacement[:, p, a])
-    if forces:
-        force = result.mount_force
-        for m, mount in enumerate(result.mount_names):
-            for a, axis in enumerate("xyz"):
-                header.append(f"{mount}.{axis} [N]")
-                columns.append(force[:, m, a])
-    return _table_text(header, columns)
+    series = _series(result, forces, points)
+    header = ["t [s]", *(f"{name} [{unit}]" for name, unit, _ in series)]
+    return _table_text(header, [result.time_s, *(values for _, _, values in series)])
