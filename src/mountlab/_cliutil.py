@@ -178,7 +178,10 @@ def parse_numbers(text: str, option: str, example: str) -> list[float]:
 
 def _option_names(func: Callable[..., Any]) -> dict[str, str]:
     """Parameter name -> the option as the user writes it (``reference_frequency`` -> ``--reference-frequency``)."""
-    hints = typing.get_type_hints(func, include_extras=True)
+    try:
+        hints = typing.get_type_hints(func, include_extras=True)
+    except (NameError, TypeError):  # an annotation that cannot be evaluated: fall back to the names
+        hints = {}
     names: dict[str, str] = {}
     for param in inspect.signature(func).parameters:
         decl = None
