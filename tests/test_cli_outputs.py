@@ -333,3 +333,34 @@ def test_time_exports(cli_system: Path, command: str) -> None:
 )
 def test_bad_points_are_refused(cli_system: Path, text: str) -> None:
     refused(invoke("frf", cli_system, "--point", text), "--point")
+
+
+def test_a_failed_rename_restores_the_outputs_already_replaced(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """OutputSet.commit: if the second rename fails, the first target gets its old content back."""
+    from mountlab.errors import InputError
+    from mountlab.io.results import OutputSet
+
+    first, second = tmp_path / "a.csv", tmp_path / "b.csv"
+    first.write_text(SENTINEL, encoding="utf-8")
+    outputs = OutputSet()
+    outputs.add(first, "--csv")
+    outputs.add(second, "--plot")
+    outputs.write_text(first, "new a\n")
+    outputs.write_text(second, "new b\n")
+    real_replace = os.replace
+    calls: list[object] = []
+
+    def flaky(src: object, dst: object) -> None:
+        calls.append(dst)
+        if Path(str(dst)) == second:
+            raise OSError(28, "No space left on device")
+        real_replace(src, dst)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(os, "replace", flaky)
+    with pytest.raises(InputError, match="no output was changed"):
+        outputs.commit()
+    monkeypatch.setattr(os, "replace", real_replace)
+    assert first.read_text(encoding="utf-8") == SENTINEL
+    assert names(tmp_path) == ["a.csv"]
