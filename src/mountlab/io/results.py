@@ -91,6 +91,7 @@ class OutputSet:
         self._inputs: dict[tuple[int, int], str] = {}
         self._targets: dict[Path, _Target] = {}
         self._done = False
+        self._written: set[Path] = set()
         self.add_inputs(inputs)
 
     # -- checks -------------------------------------------------------------------------------------
@@ -186,7 +187,10 @@ class OutputSet:
     def temp_for(self, path: str | Path) -> Path | None:
         """The temporary file reserved for ``path``, or None if ``path`` is not a target."""
         target = self._targets.get(Path(os.path.realpath(path)))
-        return None if target is None else target.temp
+        if target is None:
+            return None
+        self._written.add(target.final)  # handed to a writer: renamed at commit
+        return target.temp
 
     def write_text(self, path: str | Path, text: str) -> None:
         """Fill the temporary file of ``path`` with ``text`` (UTF-8)."""
@@ -203,7 +207,9 @@ class OutputSet:
         if self._done:
             return
         self._done = True
-        targets = list(self._targets.values())
+        # A target that no writer asked for (e.g. a command that stopped with exit 1 before writing it)
+        # is not created: renaming its empty temporary file would make an empty output.
+        targets = [t for t in self._targets.values() if t.final in self._written]
         backups: list[tuple[Path, Path | None]] = []
         try:
             new_mode = _new_file_mode()
@@ -230,6 +236,7 @@ class OutputSet:
             if backup is not None:
                 with contextlib.suppress(OSError):
                     backup.unlink()
+        self._remove_temps()  # the temporary files of targets that were never written
 
     def _remove_temps(self) -> None:
         for target in self._targets.values():
