@@ -1,12 +1,13 @@
 # mountlab: two commands on a fresh machine.
 #   make demo   create .venv, install mountlab with plotting, run the bundled example into out/
 #   make test   create .venv, install with test extras, run ruff, mypy and pytest
+#   make fuzz   10^4 random mutations of the bundled examples through load and modes (make test runs 2,000)
 PYTHON ?= python3.11
 VENV := .venv
 BIN := $(VENV)/bin
 EXAMPLE := examples/park_singh_sec52_hydraulic.yaml
 
-.PHONY: demo test lint bench clean
+.PHONY: demo test lint bench fuzz clean
 
 $(BIN)/python:
 	@command -v $(PYTHON) >/dev/null 2>&1 || { echo "$(PYTHON) not found; set PYTHON=/path/to/python3.11"; exit 1; }
@@ -38,6 +39,11 @@ lint: $(VENV)/.test-installed
 
 test: lint
 	$(BIN)/python -m pytest -q
+
+# 10^4 mutated examples (the normal run has 2,000); --runxfail shows the failing classes while the fuzz
+# test is still marked xfail for known bugs.
+fuzz: $(VENV)/.test-installed
+	MOUNTLAB_FUZZ_CASES=10000 $(BIN)/python -m pytest -q --runxfail tests/test_fuzz.py
 
 bench: $(VENV)/.test-installed
 	$(BIN)/python -m pip install --quiet -e ".[test,bench]"
