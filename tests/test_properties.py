@@ -39,6 +39,7 @@ from mountlab.model import (
     orientation_angles,
     rotation_xyz,
 )
+from test_invariants import random_rotation  # a uniformly random proper rotation from a seed
 
 FloatArray = NDArray[np.float64]
 ComplexArray = NDArray[np.complex128]
@@ -145,12 +146,6 @@ def build(layout: Layout, rotation: FloatArray | None = None) -> System:
     )
     inertia = q @ layout.inertia @ q.T
     return System(body=Body(layout.mass, 0.5 * (inertia + inertia.T)), mounts=mounts)
-
-
-def random_rotation(rng: np.random.Generator) -> FloatArray:
-    q, r = np.linalg.qr(rng.normal(size=(3, 3)))
-    q = q * np.sign(np.diag(r))
-    return np.asarray(q if np.linalg.det(q) > 0 else -q, dtype=float)
 
 
 def unit_load(i: int) -> Excitation:
@@ -301,7 +296,7 @@ def test_ke_fractions_sum_to_100_percent(layout: Layout) -> None:
 def test_frequencies_are_invariant_under_a_rigid_rotation(layout: Layout, seed: int) -> None:
     """Rotate positions, mount axes and the inertia tensor by Q: real-mode frequencies and the complex
     eigenvalues of Method III do not change."""
-    q = random_rotation(np.random.default_rng(seed))
+    q = random_rotation(seed)
     base, turned = build(layout), build(layout, rotation=q)
     # rtol 1e-9: the rotation rounds every input once (O(eps)); eigenvalues move by O(eps κ) with
     # κ = cond(M⁻¹K) below ~1e4 for these layouts.
@@ -395,8 +390,7 @@ def test_file_frequencies_are_invariant_under_rotation_translation_and_units(
     * units: the same file written in m, N/m, kg, kg*m^2, rad and in mm, N/mm, kN/m, N*s/mm, g,
       kg*mm^2, deg gives the same modes.
     """
-    rng = np.random.default_rng(seed)
-    q, t = random_rotation(rng), rng.uniform(-2.0, 2.0, size=3)
+    q, t = random_rotation(seed), np.random.default_rng(seed).uniform(-2.0, 2.0, size=3)
     f_ref, lam_ref = frequencies(build(layout))
     f_m, lam_m = frequencies(mountlab.loads(to_yaml(layout, "m", rotation=q, shift=t)))
     f_mm, lam_mm = frequencies(mountlab.loads(to_yaml(layout, "mm", rotation=q, shift=t)))
