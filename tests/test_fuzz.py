@@ -24,6 +24,7 @@ import random
 import re
 import shutil
 import signal
+import sys
 import time
 import traceback
 import warnings
@@ -36,6 +37,7 @@ import pytest
 
 import mountlab
 from mountlab.errors import MountlabError
+from mountlab.extended import methods_supported
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 SEED = 20261216
@@ -368,6 +370,28 @@ def non_finite_fields(obj: Any, prefix: str = "") -> list[str]:
     return bad
 
 
+# Frequencies of the cheap Method I check [Hz]: below, among and above the examples' modes.
+FRF_HZ = np.array([1.0, 10.0, 100.0])
+
+
+def analyse(system: mountlab.System, stage: list[str]) -> list[str]:
+    """Run the default modes, Method II modes where every element has a K(s), and Method I at FRF_HZ;
+    the non-finite fields of the first result that has any. ``stage[0]`` names the analysis running."""
+    runs: list[tuple[str, Callable[[], Any]]] = [("modes", lambda: mountlab.modes(system))]
+    if "tf" in methods_supported(system):
+        runs.append(("modes tf", lambda: mountlab.modes(system, method="tf")))
+    runs.append(("frf", lambda: mountlab.frf(system, FRF_HZ)))
+    for name, run in runs:
+        stage[0] = name
+        try:
+            bad = non_finite_fields(run(), name)
+        except MountlabError:
+            continue  # a clean refusal of this analysis; the others still run
+        if bad:
+            return bad
+    return []
+
+
 @functools.cache
 def _spec_system(path: Path) -> mountlab.System:
     """The (unmutated) system a spec file belongs to, loaded once: systems are frozen."""
@@ -385,7 +409,7 @@ def run_case(case: Case, workdir: Path) -> Failure | None:
     previous = signal.signal(signal.SIGALRM, _alarm)
     signal.setitimer(signal.ITIMER_REAL, HARD_TIMEOUT_S)
     start = time.perf_counter()
-    stage = "load"
+    stage = ["load"]
     try:
         with warnings.catch_warnings():
             # Warnings (extrapolation, non-causal elements, numpy overflow) are not part of the contract;
@@ -393,31 +417,30 @@ def run_case(case: Case, workdir: Path) -> Failure | None:
             warnings.simplefilter("ignore")
             if case.source in SPEC_FILES:
                 system = _spec_system(SPEC_FILES[case.source])
-                stage = "load_spec"
+                stage[0] = "load_spec"
                 spec = mountlab.load_spec(path, system)
                 bad = non_finite_fields(spec, "spec")
             else:
                 system = mountlab.load(path)
                 bad = non_finite_fields(system, "system")
                 if not bad:
-                    stage = "modes"
-                    bad = non_finite_fields(mountlab.modes(system), "modes")
+                    bad = analyse(system, stage)
         if bad:
-            return Failure(case, "non-finite", f"{stage}: {', '.join(bad[:3])}")
+            return Failure(case, "non-finite", f"{stage[0]}: {', '.join(bad[:3])}")
     except MountlabError:
         pass
     except Hang as exc:
-        return Failure(case, "hang", f"{stage}: {exc}")
+        return Failure(case, "hang", f"{stage[0]}: {exc}")
     except (Exception, RecursionError) as exc:
         frame = traceback.extract_tb(exc.__traceback__)[-1]
         where = f"{Path(frame.filename).name}:{frame.name}"
-        return Failure(case, "exception", f"{stage}: {type(exc).__name__} in {where}: {exc}")
+        return Failure(case, "exception", f"{stage[0]}: {type(exc).__name__} in {where}: {exc}")
     finally:
         signal.setitimer(signal.ITIMER_REAL, 0.0)
         signal.signal(signal.SIGALRM, previous)
     elapsed = time.perf_counter() - start
     if elapsed > TIME_BUDGET_S:
-        return Failure(case, "slow", f"{stage}: {elapsed:.1f} s > budget {TIME_BUDGET_S} s")
+        return Failure(case, "slow", f"{stage[0]}: {elapsed:.1f} s > budget {TIME_BUDGET_S} s")
     return None
 
 
@@ -458,22 +481,48 @@ def test_the_mutations_change_the_files() -> None:
     assert kinds == {m.__name__ for m in MUTATIONS}
 
 
-def test_the_contract_check_sees_a_failure(tmp_path: Path) -> None:
-    """run_case reports a non-mountlab exception and a non-finite number (so the fuzz test can fail)."""
-    assert non_finite_fields(mountlab.Body(1.0, np.eye(3) * math.nan), "body") == ["body.inertia"]
+def test_the_contract_check_sees_a_failure(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """run_case passes a clean example and reports another exception, a hang and a non-finite number,
+    so the fuzz test can fail."""
     source = SYSTEM_FILES[0]
-    ok = Case(0, source, (), source.read_bytes())
-    assert run_case(ok, tmp_path) is None
+    case = Case(0, source, (), source.read_bytes())
+    assert run_case(case, tmp_path) is None
+    good = mountlab.load(source)
+
+    def raises(path: Path) -> mountlab.System:
+        raise KeyError("boom")
+
+    monkeypatch.setattr(mountlab, "load", raises)
+    failure = run_case(case, tmp_path)
+    assert failure is not None and failure.kind == "exception" and "KeyError" in failure.detail
+
+    def nan_mass(path: Path) -> mountlab.System:
+        return dataclasses.replace(good, body=mountlab.Body(math.nan, np.eye(3)))
+
+    monkeypatch.setattr(mountlab, "load", nan_mass)
+    failure = run_case(case, tmp_path)
+    assert failure is not None and failure.kind == "non-finite" and "system.body.mass" in failure.detail
+
+    def hangs(path: Path) -> mountlab.System:
+        time.sleep(60.0)
+        return good
+
+    monkeypatch.setattr(mountlab, "load", hangs)
+    monkeypatch.setattr(sys.modules[__name__], "HARD_TIMEOUT_S", 0.2)
+    failure = run_case(case, tmp_path)
+    assert failure is not None and failure.kind == "hang"
 
 
 # Failing classes on the code of 2026-12-16 (2,000 cases, seed SEED; reproducers in the report of the
 # "props" branch). Remove the xfail once they are fixed: strict, so the test fails when it starts passing.
 KNOWN_FAILURES = (
-    "RecursionError from ruamel for nesting deeper than ~500 levels ('mass: [[[...1...]]]', 600 deep); "
-    "OverflowError 'int too large to convert to float' for a 400-digit number ('xx: 1999...9 kg*m^2', "
-    "'position: [..., 1999...9 mm]'); ValueError 'array must not contain infs or NaNs' for "
-    "'position: [-318 mm, 198 mm, -1e300 mm]'; NaN in modes for 'c: 1e300 N*s/m'; inf in the hydraulic "
-    "element's K(s) for 'm_M: 1e-300 kg' (accepted); spec file accepts 'idle: {rpm: .inf}'"
+    "RecursionError from ruamel (scanner/reader) for nesting deeper than ~500 levels "
+    "('mass: [[[...1...]]]', 600 deep), in system and spec files; OverflowError 'int too large to convert "
+    "to float' in _units._parse_with_units for a 400-digit number ('xx: 1999...9 kg*m^2', "
+    "'position: [..., 1999...9 mm]'); ValueError 'array must not contain infs or NaNs' from "
+    "_checks.free_motions for 'position: [-318 mm, 198 mm, -1e300 mm]'; NaN damping ratios, mode shapes "
+    "and KE fractions from modes for 'c: 1e300 N*s/m'; inf coefficients in the hydraulic element's K(s) "
+    "accepted for 'm_M: 1e-300 kg'; spec file accepts 'idle: {rpm: .inf}'"
 )
 
 
@@ -489,7 +538,6 @@ def test_fuzz_file_layer(tmp_path: Path) -> None:
 
 
 if __name__ == "__main__":  # pragma: no cover - a report for humans: python tests/test_fuzz.py [N]
-    import sys
     import tempfile
 
     n = int(sys.argv[1]) if len(sys.argv) > 1 else CASES
