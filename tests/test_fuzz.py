@@ -516,7 +516,7 @@ def test_the_contract_check_sees_a_failure(tmp_path: Path, monkeypatch: pytest.M
 # Failing classes on the code of 2026-12-16 (2,000 cases, seed SEED; reproducers in the report of the
 # "props" branch). Remove the xfail once they are fixed: strict, so the test fails when it starts passing.
 # `make fuzz` (10^4 cases, run with --runxfail so that it lists them) finds three more: LinAlgError
-# "ggev did not converge" from modes for 'u: {k: 112 N/mm, c: 1e300 N*s/m'}; OverflowError from
+# "ggev did not converge" from modes for 'u: {k: 112 N/mm, c: 1e300 N*s/m}'; OverflowError from
 # Hydraulic._rational (k_M**2) for 'k_M: 1e300 N/mm'; OverflowError in _units.parse_quantity for a bare
 # 400-digit number ('xy: 1999...9').
 KNOWN_FAILURES = (
