@@ -17,19 +17,27 @@ from mountlab.model.body import skew_L
 from mountlab.model.system import System
 
 __all__ = [
+    "FREQUENCY_BLOCK",
     "ElementMap",
+    "StiffnessSplit",
     "axis_matrix",
     "dynamic_stiffness_matrix",
     "element_stiffnesses",
+    "general_stiffnesses",
     "mass_matrix",
     "mount_forces",
     "point_displacements",
     "reference_stiffness_matrix",
     "stiffness_matrix",
+    "stiffness_split",
+    "transmitted_forces",
 ]
 
 FloatArray = NDArray[np.float64]
 ComplexArray = NDArray[np.complex128]
+
+# Frequencies per block in grid-wide output computations: a block's temporaries stay in cache.
+FREQUENCY_BLOCK = 4096
 
 
 @dataclass(frozen=True, eq=False)
@@ -100,23 +108,140 @@ def reference_stiffness_matrix(system: System) -> FloatArray:
     return _real_sum(system, np.array([element.reference_stiffness() for _, _, element in system.elements()]))
 
 
+def _global_map(emap: ElementMap) -> FloatArray:
+    """The block-diagonal real map (n_elements, 3 n_mounts) from element forces along their axes to the
+    mounts' global force components."""
+    n_el = emap.vectors.shape[0]
+    to_global = np.zeros((n_el, n_el))
+    for j in range(n_el):
+        m = emap.mount_index[j]
+        to_global[j, 3 * m : 3 * m + 3] = emap.directions[j]
+    return to_global
+
+
 def mount_forces(emap: ElementMap, element_forces: ComplexArray | FloatArray) -> ComplexArray:
     """Element forces along their axes, shape (..., n_elements), to each mount's global force (..., n_mounts, 3).
 
     A block-diagonal real map, applied to real and imaginary parts separately (a real matrix product
     is several times faster than a complex einsum over 100,000 frequencies).
     """
-    n_el = emap.vectors.shape[0]
-    n = n_el // 3
-    to_global = np.zeros((n_el, 3 * n))
-    for j in range(n_el):
-        m = emap.mount_index[j]
-        to_global[j, 3 * m : 3 * m + 3] = emap.directions[j]
+    n = emap.vectors.shape[0] // 3
+    to_global = _global_map(emap)
     forces = np.asarray(element_forces)
     out = forces.real @ to_global
     if np.iscomplexobj(forces):
         out = out + 1j * (forces.imag @ to_global)
     return np.asarray(out.reshape(*forces.shape[:-1], n, 3))
+
+
+def _interleaved(real_map: FloatArray) -> FloatArray:
+    """A real map (a, b) as the map (2a, 2b) of complex vectors stored as interleaved (re, im) pairs."""
+    return np.asarray(np.kron(real_map, np.eye(2)), dtype=float)
+
+
+@dataclass(frozen=True, eq=False)
+class StiffnessSplit:
+    """The elements of a system split by how K_j(jω) is evaluated on a frequency grid.
+
+    An element whose transfer function has no denominator (Kelvin-Voigt, or a polynomial transfer
+    function) has K_j(jω) = k + jωc − ω²m exactly, so its share of K(ω) + jωC(ω) is three constant
+    matrices; every other element is evaluated on the grid.
+
+    Attributes
+    ----------
+    polynomial : ndarray of int, shape (n_poly,)
+        Element indices (in ``system.elements()`` order) with K(s) = k + c s + m s².
+    coefficients : ndarray, shape (n_poly, 3)
+        [k, c, m] of each polynomial element [N/m, N s/m, kg].
+    general : ndarray of int, shape (n_general,)
+        The other elements.
+    stiffness, damping, mass : ndarray, shape (6, 6)
+        Σ k t tᵀ, Σ c t tᵀ, Σ m t tᵀ over the polynomial elements.
+    """
+
+    polynomial: NDArray[np.int_]
+    coefficients: FloatArray
+    general: NDArray[np.int_]
+    stiffness: FloatArray
+    damping: FloatArray
+    mass: FloatArray
+
+
+def stiffness_split(system: System) -> StiffnessSplit:
+    """Split the elements into polynomial ones (constant matrices) and the rest."""
+    t = axis_matrix(system).vectors
+    poly: list[int] = []
+    coefficients: list[FloatArray] = []
+    general: list[int] = []
+    for j, (_, _, element) in enumerate(system.elements()):
+        tf = element.transfer_function()
+        if tf is not None and tf.denominator_order == 0 and tf.num.size <= 3:
+            descending = np.zeros(3)
+            descending[3 - tf.num.size :] = tf.num / tf.den[0]
+            poly.append(j)
+            coefficients.append(descending[::-1].copy())  # [k, c, m]
+        else:
+            general.append(j)
+    index = np.array(poly, dtype=int)
+    coef = np.array(coefficients, dtype=float).reshape(-1, 3)
+    tp = t[index]
+    mats = [np.asarray(0.5 * (x + x.T)) for x in (tp.T @ (coef[:, i : i + 1] * tp) for i in range(3))]
+    return StiffnessSplit(
+        polynomial=index,
+        coefficients=coef,
+        general=np.array(general, dtype=int),
+        stiffness=mats[0],
+        damping=mats[1],
+        mass=mats[2],
+    )
+
+
+def general_stiffnesses(system: System, split: StiffnessSplit, omega: FloatArray) -> ComplexArray:
+    """K_j(jω) of the non-polynomial elements only, shape (n_omega, n_general) [N/m]."""
+    w = np.atleast_1d(np.asarray(omega, dtype=float))
+    elements = [element for _, _, element in system.elements()]
+    if split.general.size == 0:
+        return np.zeros((w.size, 0), dtype=complex)
+    return np.stack([elements[j].dynamic_stiffness(w) for j in split.general], axis=-1).astype(complex)
+
+
+def transmitted_forces(
+    system: System,
+    omega: FloatArray,
+    q: ComplexArray,
+    general_k: ComplexArray | None = None,
+    block: int = FREQUENCY_BLOCK,
+) -> ComplexArray:
+    """Force each mount transmits to the base, K_j(jω) (t_j q(ω)) mapped to global axes.
+
+    Shape (n_omega, n_mounts, 3) complex [N]. Evaluated in blocks of frequencies with real matrix
+    products on interleaved (re, im) storage; the polynomial elements' K_j(jω) = k + jωc − ω²m come from
+    their coefficients, the others from ``general_k`` (``general_stiffnesses``) when given.
+    """
+    emap = axis_matrix(system)
+    split = stiffness_split(system)
+    order = np.concatenate([split.polynomial, split.general])
+    n_poly, n_el = split.polynomial.size, order.size
+    to_defl = _interleaved(emap.vectors[order].T)  # (12, 2 n_el)
+    to_out = _interleaved(_global_map(emap)[order])  # (2 n_el, 6 n_mounts)
+    w_all = np.asarray(omega, dtype=float)
+    kg = general_stiffnesses(system, split, w_all) if general_k is None else general_k
+    qf = np.ascontiguousarray(q, dtype=complex).view(float)
+    out = np.empty((w_all.size, n_el // 3, 3), dtype=complex)
+    flat = out.reshape(w_all.size, n_el).view(float)
+    k0, c0, m0 = split.coefficients.T
+    kj = np.empty((min(block, max(w_all.size, 1)), n_el), dtype=complex)
+    for lo in range(0, w_all.size, block):
+        w = w_all[lo : lo + block]
+        n = w.size
+        kb = kj[:n]
+        kb.real[:, :n_poly] = k0 - np.multiply.outer(w * w, m0)
+        kb.imag[:, :n_poly] = np.multiply.outer(w, c0)
+        kb[:, n_poly:] = kg[lo : lo + n]
+        force = (qf[lo : lo + n] @ to_defl).view(complex)
+        force *= kb
+        np.matmul(force.view(float), to_out, out=flat[lo : lo + n])
+    return out
 
 
 def point_displacements(
@@ -129,7 +254,11 @@ def point_displacements(
     if not points:
         return (), np.zeros((q.shape[0], 0, 3), dtype=q.dtype)
     names = tuple(points)
-    maps = np.stack(
+    maps = np.vstack(
         [np.hstack([np.eye(3), skew_L(np.asarray(points[n], dtype=float).reshape(3))]) for n in names]
-    )
-    return names, np.einsum("pab,nb->npa", maps, q)
+    )  # (3 n_points, 6)
+    if np.iscomplexobj(q):
+        # Complex q as interleaved (re, im) pairs: one real matrix product.
+        flat = np.ascontiguousarray(q, dtype=complex).view(float) @ _interleaved(maps.T)
+        return names, flat.view(complex).reshape(q.shape[0], len(names), 3)
+    return names, np.asarray(q @ maps.T).reshape(q.shape[0], len(names), 3)

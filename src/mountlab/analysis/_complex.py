@@ -15,6 +15,7 @@ from numpy.typing import NDArray
 from scipy.linalg import eig, lu_factor, lu_solve
 
 from mountlab.analysis._common import dof_dict
+from mountlab.analysis._modal_frf import modal_response as modal_response  # moved: modal FRF kernel
 from mountlab.errors import NumericalError
 from mountlab.extended import ExtendedSystem, extended_system
 from mountlab.model.system import DOF_NAMES, System
@@ -298,29 +299,6 @@ def complex_modes(system: System, method: str = "mechanical") -> ComplexModes:
         biorthonormality=sol.biorthonormality,
         biorthonormality_b=sol.biorthonormality_b,
     )
-
-
-def modal_response(
-    sol: Eigensolution, omega: FloatArray, force: FloatArray
-) -> tuple[ComplexArray, ComplexArray]:
-    """p(ω) = U (jωI − Λ)⁻¹ Vᵀ G(ω) (Eq. 33, paper notes item 10) for a load f e^{jωt}.
-
-    Returns the body response q (n_omega, 6) and the internal coordinates (n_omega, n_internal),
-    the latter in physical units.
-    """
-    ext = sol.extended
-    s = 1j * np.asarray(omega, dtype=float)
-    resolvent = 1.0 / (s[:, None] - sol.eigenvalues[None, :])  # (F, n_s)
-    weights = np.zeros((s.size, sol.eigenvalues.size), dtype=complex)
-    for order, g in enumerate(ext.forcing):
-        projected = sol.left.T @ (g @ force)  # (n_s,)
-        weights += (s[:, None] ** order) * projected[None, :]
-    modal = resolvent * weights
-    q = modal @ (ext.body_output @ sol.right).T
-    internal = modal @ sol.right[ext.internal_rows].T
-    n2 = ext.n_second_order - ext.n_body
-    internal[:, :n2] *= ext.internal_scale[None, :n2]
-    return q, internal
 
 
 def direct_state_response(ext: ExtendedSystem, omega: FloatArray, force: FloatArray) -> ComplexArray:

@@ -1,21 +1,28 @@
-"""Frequency response: Method I (direct inversion), vectorised over the frequency grid."""
+"""Frequency response: Method I (direct inversion), vectorised over the frequency grid, and the modal
+Methods II and III (kernel in :mod:`mountlab.analysis._modal_frf`).
+
+Only the CG response is computed by :func:`frf`; mount forces and body-point displacements are computed on
+first access of the result's attribute and cached (see :class:`FrequencyResponse`).
+"""
 
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from functools import cached_property
 from typing import Any, Literal
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from mountlab.assembly import (
+    FREQUENCY_BLOCK,
     axis_matrix,
-    dynamic_stiffness_matrix,
-    element_stiffnesses,
+    general_stiffnesses,
     mass_matrix,
-    mount_forces,
     point_displacements,
+    stiffness_split,
+    transmitted_forces,
 )
 from mountlab.errors import InputError, MethodError, NumericalError
 from mountlab.model.system import DOF_NAMES, System
@@ -29,9 +36,38 @@ FrfMethod = Literal["direct", "mechanical", "tf", "tf-paper", "I", "II", "II-pap
 FRF_METHODS: tuple[str, ...] = ("direct", "mechanical", "tf", "tf-paper")
 
 
+def _read_only(values: NDArray[Any]) -> NDArray[Any]:
+    values.flags.writeable = False
+    return values
+
+
+def _first_bad(f_hz: FloatArray, values: NDArray[Any]) -> float | None:
+    """The first frequency [Hz] at which ``values`` (leading axis = frequency) is not finite, or None."""
+    finite = np.isfinite(values).reshape(values.shape[0], -1).all(axis=1)
+    return None if bool(finite.all()) else float(f_hz[int(np.argmin(finite))])
+
+
+@dataclass(frozen=True, eq=False)
+class _Outputs:
+    """What the outputs on request are computed from (private to :class:`FrequencyResponse`)."""
+
+    system: System
+    f_hz: FloatArray
+    q: ComplexArray
+    points: dict[str, FloatArray]
+    general_k: ComplexArray | None  # K_j(jω) of the non-polynomial elements, when Method I computed them
+
+
 @dataclass(frozen=True, eq=False)
 class FrequencyResponse:
     """Steady-state harmonic response to the system's excitation f e^{jωt}.
+
+    Only the CG response is computed by :func:`frf`. ``point_displacement``, ``point_acceleration`` and
+    ``mount_force`` are computed from it on first access and cached (``functools.cached_property`` on
+    this frozen dataclass), so a caller that needs only the CG response pays only for that, and one that
+    reads an output twice pays once. Every array the result returns is read-only, and every value is
+    finite: an output that cannot be (an element pole on the grid) raises
+    :class:`~mountlab.errors.NumericalError` when it is first accessed.
 
     Attributes
     ----------
@@ -41,30 +77,60 @@ class FrequencyResponse:
         CG displacement q(ω) = [x, y, z, θx, θy, θz].
     point_names : tuple of str
     point_displacement : ndarray, shape (n, n_points, 3) complex [m]
+        [I, L(r_p)] q(ω) of each named point (translation plus rotation × r_p).
+    point_acceleration : ndarray, shape (n, n_points, 3) complex [m/s²]
+        −ω² times the point displacement.
     mount_names : tuple of str
     mount_force : ndarray, shape (n, n_mounts, 3) complex [N]
-        Force each mount transmits to the base, global x, y, z.
+        Force each mount transmits to the base, global x, y, z: K_j(jω) times each element's deflection
+        t_j q(ω), in every method (exact in steady state).
     """
 
     method: str
     f_hz: FloatArray
     response: ComplexArray
     point_names: tuple[str, ...]
-    point_displacement: ComplexArray
     mount_names: tuple[str, ...]
-    mount_force: ComplexArray
+    _outputs: _Outputs = field(repr=False)
 
     @property
     def omega(self) -> FloatArray:
-        return 2.0 * np.pi * self.f_hz
+        return _read_only(2.0 * np.pi * self.f_hz)
 
-    @property
+    @cached_property
+    def point_displacement(self) -> ComplexArray:
+        """[I, L(r_p)] q(ω) per named point, shape (n, n_points, 3) [m], computed on first access."""
+        _, values = point_displacements(self._outputs.points, self.response)
+        return _read_only(np.asarray(values, dtype=complex))
+
+    @cached_property
     def point_acceleration(self) -> ComplexArray:
-        """−ω² times the point displacement, shape (n, n_points, 3) [m/s²]."""
-        return np.asarray(-(self.omega**2)[:, None, None] * self.point_displacement, dtype=complex)
+        """−ω² times the point displacement, shape (n, n_points, 3) [m/s²], computed on first access."""
+        return _read_only(
+            np.asarray(-(self.omega**2)[:, None, None] * self.point_displacement, dtype=complex)
+        )
+
+    @cached_property
+    def mount_force(self) -> ComplexArray:
+        """Force each mount transmits to the base, shape (n, n_mounts, 3) [N], computed on first access.
+
+        Raises
+        ------
+        NumericalError
+            An element's K_j(jω) is not finite on the grid (a pole on the imaginary axis).
+        """
+        src = self._outputs
+        forces = transmitted_forces(src.system, self.omega, self.response, src.general_k)
+        bad = _first_bad(self.f_hz, forces)
+        if bad is not None:
+            raise NumericalError(
+                f"the mount forces are undefined at {bad:.6g} Hz (an element pole on the imaginary axis); "
+                "add damping to that element or leave that frequency out"
+            )
+        return _read_only(forces)
 
     def dof(self, name: str) -> ComplexArray:
-        return np.asarray(self.response[:, DOF_NAMES.index(name)], dtype=complex)
+        return _read_only(np.array(self.response[:, DOF_NAMES.index(name)], dtype=complex))
 
     def to_dict(self) -> dict[str, Any]:
         def cplx(values: ComplexArray) -> dict[str, list[float]]:
@@ -122,22 +188,68 @@ def frequency_grid(fmin_hz: float, fmax_hz: float, points: int, spacing: Literal
     return check_frequency_grid(f)
 
 
-def assemble_outputs(
-    system: System,
-    omega: FloatArray,
-    q: ComplexArray,
-    element_k: ComplexArray,
-    points: Mapping[str, ArrayLike] | None,
-) -> tuple[tuple[str, ...], ComplexArray, ComplexArray]:
-    """Point displacements and transmitted mount forces from q(ω) and the element stiffnesses K_j(jω)."""
-    names, point_disp = point_displacements(points, q)
-    emap = axis_matrix(system)
-    vectors = emap.vectors.T
-    # Real matrix products on real and imaginary parts: several times faster than complex einsum.
-    deflection = (q.real @ vectors) + 1j * (q.imag @ vectors)  # (F, n_el)
-    force_el = element_k * deflection
-    mount_force = np.asarray(mount_forces(emap, force_el), dtype=complex)
-    return names, point_disp, mount_force
+def _undefined(f_hz: float) -> NumericalError:
+    return NumericalError(
+        f"the response is undefined at {f_hz:.6g} Hz (a resonance without damping, or an element "
+        "pole on the imaginary axis); add damping or leave that frequency out"
+    )
+
+
+def direct_response(
+    system: System, f_hz: FloatArray, force: FloatArray, block: int = FREQUENCY_BLOCK
+) -> tuple[ComplexArray, ComplexArray]:
+    """Method I: q(ω) = [−ω²M + K(ω) + jωC(ω)]⁻¹ f, exact, by batched LU solves over blocks of frequency.
+
+    Elements with K(s) = k + c s + m s² enter as three constant matrices; only the others are evaluated
+    on the grid, and their K_j(jω) (n, n_general) is returned with q for the mount forces.
+    """
+    omega = 2.0 * np.pi * f_hz
+    split = stiffness_split(system)
+    kg = general_stiffnesses(system, split, omega)
+    bad = _first_bad(f_hz, kg)
+    if bad is not None:
+        raise _undefined(bad)
+    keep = system.dof_indices
+    nk = keep.size
+    ix = np.ix_(keep, keep)
+    stiffness = split.stiffness[ix].ravel()
+    damping = split.damping[ix].ravel()
+    mass = (mass_matrix(system) + split.mass)[ix].ravel()
+    tg = axis_matrix(system).vectors[split.general][:, keep]  # (n_general, nk)
+    # Σ_j K_j t_j t_jᵀ as one real product on interleaved (re, im) storage: (n, 2 n_gen) @ (2 n_gen, 2 nk²).
+    outer = np.kron(np.einsum("ja,jb->jab", tg, tg).reshape(tg.shape[0], nk * nk), np.eye(2))
+    kg_flat = kg.view(float)
+    rhs = force[keep].astype(complex)
+    q = np.zeros((omega.size, 6), dtype=complex)
+    dyn = np.empty((min(block, omega.size), nk, nk), dtype=complex)
+    for lo in range(0, omega.size, block):
+        w = omega[lo : lo + block]
+        n = w.size
+        d = dyn[:n]
+        flat = d.view(float).reshape(n, 2 * nk * nk)
+        if tg.shape[0]:
+            np.matmul(kg_flat[lo : lo + n], outer, out=flat)
+            flat[:, 0::2] += stiffness - np.multiply.outer(w * w, mass)
+            flat[:, 1::2] += np.multiply.outer(w, damping)
+        else:
+            np.subtract(stiffness, np.multiply.outer(w * w, mass), out=flat[:, 0::2])
+            np.multiply.outer(w, damping, out=flat[:, 1::2])
+        try:
+            solved = np.linalg.solve(d, np.broadcast_to(rhs[None, :, None], (n, nk, 1)))[..., 0]
+        except np.linalg.LinAlgError:
+            for i in range(n):  # find the singular one to name it
+                try:
+                    np.linalg.solve(d[i], rhs)
+                except np.linalg.LinAlgError:
+                    raise _undefined(float(f_hz[lo + i])) from None
+            raise _undefined(
+                float(f_hz[lo])
+            ) from None  # pragma: no cover - the batch failed, no single one did
+        if nk == 6:
+            q[lo : lo + n] = solved
+        else:
+            q[lo : lo + n, keep] = solved
+    return q, kg
 
 
 def frf(
@@ -161,6 +273,17 @@ def frf(
         deflection in every method (exact in steady state).
     points : mapping of name to position, shape (3,) [m] relative to the CG, optional
         Body points whose displacement is reported.
+
+    Returns
+    -------
+    FrequencyResponse
+        With the CG response; mount forces and point displacements are computed on first access.
+
+    Raises
+    ------
+    NumericalError
+        The response is not finite somewhere on the grid (undamped resonance, element pole, singular
+        dynamic stiffness), or the eigensolution of a modal method failed.
     """
     from mountlab.extended import METHOD_ALIASES
 
@@ -169,45 +292,30 @@ def frf(
         raise MethodError(
             f"unknown frequency-response method {method!r}; use one of {', '.join(FRF_METHODS)}"
         )
-    f = check_frequency_grid(f_hz)
+    f = np.array(check_frequency_grid(f_hz), dtype=float)  # a copy: the result's grid is read-only
     force = system.excitation.generalized
     if not np.any(force):
         raise InputError(
             "the system has no excitation; add 'excitation: {torque: [1 N*m, 0 N*m, 0 N*m]}' (or a force)"
         )
-    omega = 2.0 * np.pi * f
+    positions = {str(key): np.array(value, dtype=float).reshape(3) for key, value in (points or {}).items()}
+    kg: ComplexArray | None = None
     if name == "direct":
-        kj = element_stiffnesses(system, omega)
-        keep = system.dof_indices
-        dyn = dynamic_stiffness_matrix(system, omega, element_k=kj)
-        if keep.size < 6:
-            dyn = dyn[:, keep][:, :, keep]
-        dyn -= (omega**2)[:, None, None] * mass_matrix(system)[np.ix_(keep, keep)][None, :, :]
-        rhs = np.broadcast_to(force[keep].astype(complex)[None, :, None], (omega.size, keep.size, 1))
-        q = np.zeros((omega.size, 6), dtype=complex)
-        try:
-            q[:, keep] = np.linalg.solve(dyn, rhs)[..., 0]
-        except np.linalg.LinAlgError:
-            q[:] = np.nan
+        q, kg = direct_response(system, f, force)
     else:
-        from mountlab.analysis._complex import eigensolution, modal_response
+        from mountlab.analysis._complex import eigensolution
+        from mountlab.analysis._modal_frf import body_response
         from mountlab.extended import extended_system
 
-        q, _ = modal_response(eigensolution(extended_system(system, name)), omega, force)
-        kj = element_stiffnesses(system, omega)
-    bad = ~(np.all(np.isfinite(q), axis=1) & np.all(np.isfinite(kj), axis=1))
-    if np.any(bad):
-        raise NumericalError(
-            f"the response is undefined at {f[bad][0]:.6g} Hz (a resonance without damping, or an element "
-            "pole on the imaginary axis); add damping or leave that frequency out"
-        )
-    names, point_disp, mount_force = assemble_outputs(system, omega, q, kj, points)
+        q = body_response(eigensolution(extended_system(system, name)), 2.0 * np.pi * f, force)
+    bad = _first_bad(f, q)
+    if bad is not None:
+        raise _undefined(bad)
     return FrequencyResponse(
         method=name,
-        f_hz=f,
-        response=q,
-        point_names=names,
-        point_displacement=point_disp,
+        f_hz=_read_only(f),
+        response=_read_only(q),
+        point_names=tuple(positions),
         mount_names=tuple(m.name for m in system.mounts),
-        mount_force=mount_force,
+        _outputs=_Outputs(system=system, f_hz=f, q=q, points=positions, general_k=kg),
     )
