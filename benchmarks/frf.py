@@ -1,9 +1,10 @@
 """Benchmark: frequency response by Method I (vectorised), by modal superposition (Methods II, III),
-against a plain per-frequency numpy.linalg.solve loop and python-control, all in one process.
+against a straightforward numpy modal superposition, a plain per-frequency numpy.linalg.solve loop and
+python-control, all in one process.
 
 Run from the repository root::
 
-    python benchmarks/frf.py                 # 100,000 points, best of 3
+    python benchmarks/frf.py                 # 100,000 points, best of 5
     python benchmarks/frf.py --points 2000   # quick look
 
 System: examples/park_singh_sec52_hydraulic.yaml (Park and Singh Sec. 5.2, hydraulic mount at #1), sweep
@@ -11,6 +12,14 @@ System: examples/park_singh_sec52_hydraulic.yaml (Park and Singh Sec. 5.2, hydra
 the six CG responses) or the script stops with an error. A new case is one more entry in ``CASES``.
 The modal cases include the eigensolution. python-control (the ``bench`` extra) is timed on the same
 state-space system if it is installed.
+
+Every time is also printed as a ratio to the baseline "numpy modal, straightforward" (Method III system:
+eigensolution of A⁻¹B, inverse of the eigenvector matrix, one complex matrix product for the six CG
+responses) and to a floor estimate: that one complex (n × n_states) @ (n_states × 6) product, 8 n n_states 6
+flops, at the numpy matmul rate measured on the same shapes in the same run. Then it checks the targets of
+issue 10 (CG-only Methods III and II at or below the baseline and within 2x of the floor; Method I within
+1.5x of its lower bound, np.linalg.solve alone on the precomputed matrices; mount forces on request within
+2x of CG-only) and prints which are met; timings never change the exit code (a shared machine is noisy).
 """
 
 from __future__ import annotations
@@ -26,7 +35,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 import mountlab
-from mountlab.assembly import axis_matrix, element_stiffnesses, mass_matrix
+from mountlab.assembly import axis_matrix, dynamic_stiffness_matrix, element_stiffnesses, mass_matrix
 from mountlab.model import System
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -36,12 +45,22 @@ AGREEMENT = 1e-9  # relative, per frequency (Methods I, II, III agree to 1e-9, i
 
 ComplexArray = NDArray[np.complex128]
 Solver = Callable[[System, NDArray[np.float64]], ComplexArray]
+# Untimed preparation that returns the timed part (for a case whose inputs are precomputed).
+Prepared = Callable[[System, NDArray[np.float64]], Callable[[], ComplexArray]]
 
 
 @dataclass(frozen=True)
 class Case:
     name: str
-    run: Solver
+    run: Solver | None = None
+    prepare: Prepared | None = None
+
+    def timed(self, system: System, f_hz: NDArray[np.float64]) -> Callable[[], ComplexArray]:
+        if self.prepare is not None:
+            return self.prepare(system, f_hz)
+        run = self.run
+        assert run is not None
+        return lambda: run(system, f_hz)
 
 
 def vectorised(system: System, f_hz: NDArray[np.float64]) -> ComplexArray:
@@ -79,6 +98,38 @@ def loop_solve(system: System, f_hz: NDArray[np.float64]) -> ComplexArray:
     return q
 
 
+def straightforward_modal(system: System, f_hz: NDArray[np.float64]) -> ComplexArray:
+    """What a straightforward numpy modal superposition does (Method III system): eigensolution of the
+    first-order system ṗ = −A⁻¹B p + A⁻¹G f, inverse of the eigenvector matrix, the modal resolvent on the
+    whole grid and one complex matrix product for the six CG responses."""
+    ext = mountlab.extended_system(system, "mechanical")
+    a_inv = np.linalg.inv(ext.A)
+    lam, vectors = np.linalg.eig(-a_inv @ ext.B)
+    participation = np.linalg.inv(vectors) @ (a_inv @ ext.forcing[0] @ system.excitation.generalized)
+    output = ext.body_output @ vectors  # (6, n_states)
+    s = 1j * 2.0 * np.pi * f_hz
+    return np.asarray((participation / (s[:, None] - lam[None, :])) @ output.T, dtype=complex)
+
+
+def solve_only(system: System, f_hz: NDArray[np.float64]) -> Callable[[], ComplexArray]:
+    """Method I's lower bound: np.linalg.solve alone on the precomputed stacked matrices (not timed: their
+    assembly)."""
+    omega = 2.0 * np.pi * f_hz
+    dyn = dynamic_stiffness_matrix(system, omega) - (omega**2)[:, None, None] * mass_matrix(system)[None]
+    rhs = np.broadcast_to(system.excitation.generalized.astype(complex)[None, :, None], (f_hz.size, 6, 1))
+    return lambda: np.asarray(np.linalg.solve(dyn, rhs)[..., 0], dtype=complex)
+
+
+def mount_forces(method: str) -> Solver:
+    def run(system: System, f_hz: NDArray[np.float64]) -> ComplexArray:
+        """mountlab.frf, then its mount forces (computed on this first access)."""
+        result = mountlab.frf(system, f_hz, method=method)
+        assert np.all(np.isfinite(result.mount_force))
+        return result.response
+
+    return run
+
+
 def modal(method: str) -> Solver:
     def run(system: System, f_hz: NDArray[np.float64]) -> ComplexArray:
         """mountlab.frf by modal superposition: extended system, eigensolution, p = U (jωI − Λ)⁻¹ Vᵀ G."""
@@ -112,28 +163,60 @@ def _has_control() -> bool:
 
 
 REFERENCE = "loop: numpy.linalg.solve per frequency"
+BASELINE = "numpy modal, straightforward (III)"
+CG_III = "mountlab.frf CG-only, mechanical (III)"
+CG_II = "mountlab.frf CG-only, tf (II)"
+CG_II_PAPER = "mountlab.frf CG-only, tf-paper (II-paper)"
+DIRECT = "mountlab.frf CG-only, direct (I)"
+SOLVE_ONLY = "Method I lower bound: np.linalg.solve alone"
+FORCES_III = "mountlab.frf + mount forces, mechanical (III)"
+FORCES_I = "mountlab.frf + mount forces, direct (I)"
 CASES: list[Case] = [
     Case(REFERENCE, loop_solve),
     Case("loop: element K(jω) calls + solve", loop_elements),
-    Case("Method I, mountlab.frf direct (vectorised)", vectorised),
-    Case("modal, mountlab.frf tf (II)", modal("tf")),
-    Case("modal, mountlab.frf tf-paper (II)", modal("tf-paper")),
-    Case("modal, mountlab.frf mechanical (III)", modal("mechanical")),
+    Case(BASELINE, straightforward_modal),
+    Case(CG_III, modal("mechanical")),
+    Case(CG_II, modal("tf")),
+    Case(CG_II_PAPER, modal("tf-paper")),
+    Case(DIRECT, vectorised),
+    Case(SOLVE_ONLY, prepare=solve_only),
+    Case(FORCES_III, mount_forces("mechanical")),
+    Case(FORCES_I, mount_forces("direct")),
+]
+# (case, reference case, factor): the case's time must be at most factor x the reference's.
+TARGETS: list[tuple[str, str, float]] = [
+    (CG_III, BASELINE, 1.0),
+    (CG_II, BASELINE, 1.0),
+    (CG_III, "floor", 2.0),
+    (CG_II, "floor", 2.0),
+    (DIRECT, SOLVE_ONLY, 1.5),
+    (FORCES_III, CG_III, 2.0),
+    (FORCES_I, DIRECT, 2.0),
 ]
 if _has_control():
     CASES.append(Case("python-control frequency_response", python_control))
 
 
-def best_time(
-    run: Solver, system: System, f_hz: NDArray[np.float64], repeat: int
-) -> tuple[float, ComplexArray]:
+def best_time(run: Callable[[], ComplexArray], repeat: int) -> tuple[float, ComplexArray]:
     best, result = np.inf, None
     for _ in range(repeat):
         start = time.perf_counter()
-        result = run(system, f_hz)
+        result = run()
         best = min(best, time.perf_counter() - start)
     assert result is not None
     return best, result
+
+
+def floor_time(system: System, n_points: int, repeat: int) -> tuple[float, float]:
+    """The floor estimate [s] and the measured matmul rate [flop/s]: the straightforward recipe's one
+    complex (n × n_states) @ (n_states × 6) product at the rate numpy reaches on exactly those shapes."""
+    n_states = mountlab.extended_system(system, "mechanical").n_states
+    rng = np.random.default_rng(0)
+    left = rng.standard_normal((n_points, n_states)) + 1j * rng.standard_normal((n_points, n_states))
+    right = rng.standard_normal((n_states, 6)) + 1j * rng.standard_normal((n_states, 6))
+    seconds, _ = best_time(lambda: left @ right, repeat)
+    flops = 8.0 * n_points * n_states * 6
+    return seconds, flops / seconds
 
 
 def relative_difference(q: ComplexArray, reference: ComplexArray) -> float:
@@ -143,34 +226,55 @@ def relative_difference(q: ComplexArray, reference: ComplexArray) -> float:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--points", type=int, default=100_000, help="frequencies in the sweep")
-    parser.add_argument("--repeat", type=int, default=3, help="runs per case; the best is reported")
+    parser.add_argument("--repeat", type=int, default=5, help="runs per case; the best is reported")
     parser.add_argument(
-        "--only", nargs="*", default=None, help="case names to run (the reference always runs)"
+        "--only",
+        nargs="*",
+        default=None,
+        help="case names to run (the reference and the baseline always run)",
     )
     args = parser.parse_args(argv)
 
     system = mountlab.load(SYSTEM_FILE)
     f_hz = np.linspace(F_MIN_HZ, F_MAX_HZ, args.points)
-    cases = [c for c in CASES if args.only is None or c.name == REFERENCE or c.name in args.only]
+    always = (REFERENCE, BASELINE)
+    cases = [c for c in CASES if args.only is None or c.name in always or c.name in args.only]
 
     timings: dict[str, float] = {}
     results: dict[str, ComplexArray] = {}
     for case in cases:
-        timings[case.name], results[case.name] = best_time(case.run, system, f_hz, args.repeat)
+        timings[case.name], results[case.name] = best_time(case.timed(system, f_hz), args.repeat)
+    timings["floor"], rate = floor_time(system, args.points, args.repeat)
 
     reference = results[REFERENCE]
+    base = timings[BASELINE]
     width = max(len(c.name) for c in cases)
     print(
         f"{SYSTEM_FILE.name}: {args.points:,} frequencies {F_MIN_HZ:g}-{F_MAX_HZ:g} Hz, best of {args.repeat}"
     )
-    print(f"{'method':<{width}}  {'time [s]':>10}  {'speed-up vs loop':>16}  {'max rel. diff':>13}")
+    print(
+        f"floor estimate: {timings['floor'] * 1e3:.2f} ms (one complex product for 6 CG responses at the "
+        f"measured numpy matmul rate {rate / 1e9:.2f} GFlop/s on its shapes)"
+    )
+    header = (
+        f"{'case':<{width}}  {'time [ms]':>10}  {'x baseline':>10}  {'x floor':>8}  {'max rel. diff':>13}"
+    )
+    print(header)
     failed = []
     for case in cases:
         diff = relative_difference(results[case.name], reference)
-        speedup = timings[REFERENCE] / timings[case.name]
-        print(f"{case.name:<{width}}  {timings[case.name]:>10.4f}  {speedup:>16.1f}  {diff:>13.1e}")
+        t = timings[case.name]
+        print(
+            f"{case.name:<{width}}  {t * 1e3:>10.2f}  {t / base:>10.2f}  {t / timings['floor']:>8.2f}  {diff:>13.1e}"
+        )
         if not diff <= AGREEMENT:
             failed.append(case.name)
+    print("targets (issue 10):")
+    for name, against, factor in TARGETS:
+        if name in timings and against in timings:
+            ratio = timings[name] / timings[against]
+            verdict = "met" if ratio <= factor else "MISSED"
+            print(f"  {name} / {against}: {ratio:.2f} (target <= {factor:g}) {verdict}")
     if failed:
         print(
             f"error: {', '.join(failed)} disagree with the reference by more than {AGREEMENT:g}",

@@ -43,6 +43,9 @@ def _read_only(values: NDArray[Any]) -> NDArray[Any]:
 
 def _first_bad(f_hz: FloatArray, values: NDArray[Any]) -> float | None:
     """The first frequency [Hz] at which ``values`` (leading axis = frequency) is not finite, or None."""
+    real = values.view(float) if np.iscomplexobj(values) else values
+    if np.isfinite(np.sum(real)):  # one pass; a NaN or inf anywhere makes the sum non-finite
+        return None
     finite = np.isfinite(values).reshape(values.shape[0], -1).all(axis=1)
     return None if bool(finite.all()) else float(f_hz[int(np.argmin(finite))])
 
@@ -212,28 +215,35 @@ def direct_response(
     keep = system.dof_indices
     nk = keep.size
     ix = np.ix_(keep, keep)
-    stiffness = split.stiffness[ix].ravel()
-    damping = split.damping[ix].ravel()
-    mass = (mass_matrix(system) + split.mass)[ix].ravel()
     tg = axis_matrix(system).vectors[split.general][:, keep]  # (n_general, nk)
-    # Σ_j K_j t_j t_jᵀ as one real product on interleaved (re, im) storage: (n, 2 n_gen) @ (2 n_gen, 2 nk²).
-    outer = np.kron(np.einsum("ja,jb->jab", tg, tg).reshape(tg.shape[0], nk * nk), np.eye(2))
+    n_gen = tg.shape[0]
+    # D(ω) = Σ_general K_j t_j t_jᵀ + K0 − ω² M0 + jω C0 as one real product per block on interleaved
+    # (re, im) storage: [K_j (re, im) ..., 1, −ω², ω] (n, 2 n_gen + 3) @ (2 n_gen + 3, 2 nk²).
+    maps = np.zeros((2 * n_gen + 3, nk * nk, 2))
+    outer = np.einsum("ja,jb->jab", tg, tg).reshape(n_gen, nk * nk)
+    maps[0 : 2 * n_gen : 2, :, 0] = outer  # Re K_j -> Re D
+    maps[1 : 2 * n_gen : 2, :, 1] = outer  # Im K_j -> Im D
+    maps[2 * n_gen, :, 0] = split.stiffness[ix].ravel()
+    maps[2 * n_gen + 1, :, 0] = (mass_matrix(system) + split.mass)[ix].ravel()
+    maps[2 * n_gen + 2, :, 1] = split.damping[ix].ravel()
+    maps_flat = maps.reshape(2 * n_gen + 3, 2 * nk * nk)
     kg_flat = kg.view(float)
     rhs = force[keep].astype(complex)
     q = np.zeros((omega.size, 6), dtype=complex)
-    dyn = np.empty((min(block, omega.size), nk, nk), dtype=complex)
+    size = min(block, omega.size)
+    dyn = np.empty((size, nk, nk), dtype=complex)
+    terms = np.empty((size, 2 * n_gen + 3))
+    terms[:, 2 * n_gen] = 1.0
     for lo in range(0, omega.size, block):
         w = omega[lo : lo + block]
         n = w.size
         d = dyn[:n]
-        flat = d.view(float).reshape(n, 2 * nk * nk)
-        if tg.shape[0]:
-            np.matmul(kg_flat[lo : lo + n], outer, out=flat)
-            flat[:, 0::2] += stiffness - np.multiply.outer(w * w, mass)
-            flat[:, 1::2] += np.multiply.outer(w, damping)
-        else:
-            np.subtract(stiffness, np.multiply.outer(w * w, mass), out=flat[:, 0::2])
-            np.multiply.outer(w, damping, out=flat[:, 1::2])
+        x = terms[:n]
+        x[:, : 2 * n_gen] = kg_flat[lo : lo + n]
+        np.multiply(w, w, out=x[:, 2 * n_gen + 1])
+        np.negative(x[:, 2 * n_gen + 1], out=x[:, 2 * n_gen + 1])
+        x[:, 2 * n_gen + 2] = w
+        np.matmul(x, maps_flat, out=d.view(float).reshape(n, 2 * nk * nk))
         try:
             solved = np.linalg.solve(d, np.broadcast_to(rhs[None, :, None], (n, nk, 1)))[..., 0]
         except np.linalg.LinAlgError:
@@ -242,9 +252,7 @@ def direct_response(
                     np.linalg.solve(d[i], rhs)
                 except np.linalg.LinAlgError:
                     raise _undefined(float(f_hz[lo + i])) from None
-            raise _undefined(
-                float(f_hz[lo])
-            ) from None  # pragma: no cover - the batch failed, no single one did
+            raise _undefined(float(f_hz[lo])) from None  # the batch failed though no single one did
         if nk == 6:
             q[lo : lo + n] = solved
         else:
