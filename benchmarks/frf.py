@@ -197,26 +197,15 @@ if _has_control():
     CASES.append(Case("python-control frequency_response", python_control))
 
 
-def best_time(run: Callable[[], ComplexArray], repeat: int) -> tuple[float, ComplexArray]:
-    best, result = np.inf, None
-    for _ in range(repeat):
-        start = time.perf_counter()
-        result = run()
-        best = min(best, time.perf_counter() - start)
-    assert result is not None
-    return best, result
-
-
-def floor_time(system: System, n_points: int, repeat: int) -> tuple[float, float]:
-    """The floor estimate [s] and the measured matmul rate [flop/s]: the straightforward recipe's one
-    complex (n × n_states) @ (n_states × 6) product at the rate numpy reaches on exactly those shapes."""
+def floor_product(system: System, n_points: int) -> tuple[Callable[[], ComplexArray], int]:
+    """The floor estimate's timed part: the straightforward recipe's one complex (n × n_states) @
+    (n_states × 6) product, on random data of exactly those shapes; its time gives the measured numpy
+    matmul rate, 8 n n_states 6 flop per run."""
     n_states = mountlab.extended_system(system, "mechanical").n_states
     rng = np.random.default_rng(0)
     left = rng.standard_normal((n_points, n_states)) + 1j * rng.standard_normal((n_points, n_states))
     right = rng.standard_normal((n_states, 6)) + 1j * rng.standard_normal((n_states, 6))
-    seconds, _ = best_time(lambda: left @ right, repeat)
-    flops = 8.0 * n_points * n_states * 6
-    return seconds, flops / seconds
+    return (lambda: np.asarray(left @ right, dtype=complex)), n_states
 
 
 def relative_difference(q: ComplexArray, reference: ComplexArray) -> float:
@@ -226,7 +215,9 @@ def relative_difference(q: ComplexArray, reference: ComplexArray) -> float:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--points", type=int, default=100_000, help="frequencies in the sweep")
-    parser.add_argument("--repeat", type=int, default=5, help="runs per case; the best is reported")
+    parser.add_argument(
+        "--repeat", type=int, default=5, help="rounds over all cases; each case's best is reported"
+    )
     parser.add_argument(
         "--only",
         nargs="*",
@@ -240,11 +231,19 @@ def main(argv: list[str] | None = None) -> int:
     always = (REFERENCE, BASELINE)
     cases = [c for c in CASES if args.only is None or c.name in always or c.name in args.only]
 
-    timings: dict[str, float] = {}
+    # Round robin: every round runs every case once, so that a burst of load from other processes on a
+    # shared machine hits all cases alike; each case keeps its best round.
+    runs = {case.name: case.timed(system, f_hz) for case in cases}
+    floor_run, n_states = floor_product(system, args.points)
+    runs["floor"] = floor_run
+    timings = dict.fromkeys(runs, np.inf)
     results: dict[str, ComplexArray] = {}
-    for case in cases:
-        timings[case.name], results[case.name] = best_time(case.timed(system, f_hz), args.repeat)
-    timings["floor"], rate = floor_time(system, args.points, args.repeat)
+    for _ in range(args.repeat):
+        for name, run in runs.items():
+            start = time.perf_counter()
+            results[name] = run()
+            timings[name] = min(timings[name], time.perf_counter() - start)
+    rate = 8.0 * args.points * n_states * 6 / timings["floor"]
 
     reference = results[REFERENCE]
     base = timings[BASELINE]

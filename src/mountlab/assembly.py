@@ -23,6 +23,7 @@ __all__ = [
     "axis_matrix",
     "dynamic_stiffness_matrix",
     "element_stiffnesses",
+    "frequency_block",
     "general_stiffnesses",
     "mass_matrix",
     "mount_forces",
@@ -36,8 +37,18 @@ __all__ = [
 FloatArray = NDArray[np.float64]
 ComplexArray = NDArray[np.complex128]
 
-# Frequencies per block in grid-wide output computations: a block's temporaries stay in cache.
+# Frequencies per block in grid-wide computations: a block's temporaries stay in cache. OpenBLAS runs a
+# matrix product on one thread while m·n·k <= 4 · 65536; the products here are thin, extra threads only
+# cost (a lot, on a shared machine), so a block's products are kept under that by frequency_block.
 FREQUENCY_BLOCK = 4096
+SINGLE_THREAD_PRODUCT = 4 * 65536
+MIN_FREQUENCY_BLOCK = 256
+
+
+def frequency_block(inner: int, columns: int) -> int:
+    """Frequencies per block for a (block × inner) @ (inner × columns) product to stay on one thread."""
+    rows = SINGLE_THREAD_PRODUCT // max(inner * columns, 1)
+    return int(min(FREQUENCY_BLOCK, max(MIN_FREQUENCY_BLOCK, rows)))
 
 
 @dataclass(frozen=True, eq=False)
@@ -210,37 +221,53 @@ def transmitted_forces(
     omega: FloatArray,
     q: ComplexArray,
     general_k: ComplexArray | None = None,
-    block: int = FREQUENCY_BLOCK,
+    block: int | None = None,
 ) -> ComplexArray:
     """Force each mount transmits to the base, K_j(jω) (t_j q(ω)) mapped to global axes.
 
-    Shape (n_omega, n_mounts, 3) complex [N]. Evaluated in blocks of frequencies with real matrix
-    products on interleaved (re, im) storage; the polynomial elements' K_j(jω) = k + jωc − ω²m come from
-    their coefficients, the others from ``general_k`` (``general_stiffnesses``) when given.
+    Shape (n_omega, n_mounts, 3) complex [N]. A polynomial element's share is linear in q with constant
+    maps, (A_k − ω² A_m + jω A_c) q, A_x = Gᵀ diag(x) T; the others' K_j(jω) come from ``general_k``
+    (``general_stiffnesses``) when given. Per block of frequencies it is one real matrix product on
+    interleaved (re, im) storage: [q, ω q, ω² q, K_g ⊙ T_g q] @ [A_k; A_c; −A_m; G_g].
     """
     emap = axis_matrix(system)
     split = stiffness_split(system)
-    order = np.concatenate([split.polynomial, split.general])
-    n_poly, n_el = split.polynomial.size, order.size
-    to_defl = _interleaved(emap.vectors[order].T)  # (12, 2 n_el)
-    to_out = _interleaved(_global_map(emap)[order])  # (2 n_el, 6 n_mounts)
+    to_global = _global_map(emap)  # (n_el, 3 n_mounts)
+    t = emap.vectors
+    n_el, n_gen = t.shape[0], split.general.size
+    turn = np.array([[0.0, 1.0], [-1.0, 0.0]])  # (re, im) times j
+    pieces = []
+    for i, pairing in ((0, np.eye(2)), (1, turn), (2, -np.eye(2))):
+        weights = split.coefficients[:, i]
+        if i == 0 or np.any(weights):
+            a = to_global[split.polynomial].T @ (weights[:, None] * t[split.polynomial])  # (3 n_mounts, 6)
+            pieces.append((i, np.kron(a.T, pairing)))
+    to_defl = _interleaved(t[split.general].T)  # (12, 2 n_gen)
+    maps = np.vstack([m for _, m in pieces] + [_interleaved(to_global[split.general])])
+    powers = [i for i, _ in pieces]
     w_all = np.asarray(omega, dtype=float)
+    block = frequency_block(*maps.shape) if block is None else block
     kg = general_stiffnesses(system, split, w_all) if general_k is None else general_k
     qf = np.ascontiguousarray(q, dtype=complex).view(float)
     out = np.empty((w_all.size, n_el // 3, 3), dtype=complex)
     flat = out.reshape(w_all.size, n_el).view(float)
-    k0, c0, m0 = split.coefficients.T
-    kj = np.empty((min(block, max(w_all.size, 1)), n_el), dtype=complex)
+    terms = np.empty((min(block, max(w_all.size, 1)), maps.shape[0]))
     for lo in range(0, w_all.size, block):
         w = w_all[lo : lo + block]
         n = w.size
-        kb = kj[:n]
-        kb.real[:, :n_poly] = k0 - np.multiply.outer(w * w, m0)
-        kb.imag[:, :n_poly] = np.multiply.outer(w, c0)
-        kb[:, n_poly:] = kg[lo : lo + n]
-        force = (qf[lo : lo + n] @ to_defl).view(complex)
-        force *= kb
-        np.matmul(force.view(float), to_out, out=flat[lo : lo + n])
+        x = terms[:n]
+        qb = qf[lo : lo + n]
+        for slot, power in enumerate(powers):
+            target = x[:, 12 * slot : 12 * slot + 12]
+            if power == 0:
+                target[...] = qb
+            else:
+                np.multiply(qb, (w**power)[:, None], out=target)
+        if n_gen:
+            general = x[:, 12 * len(powers) :]
+            np.matmul(qb, to_defl, out=general)
+            general.view(complex)[...] *= kg[lo : lo + n]
+        np.matmul(x, maps, out=flat[lo : lo + n])
     return out
 
 

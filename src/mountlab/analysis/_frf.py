@@ -16,8 +16,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from mountlab.assembly import (
-    FREQUENCY_BLOCK,
     axis_matrix,
+    frequency_block,
     general_stiffnesses,
     mass_matrix,
     point_displacements,
@@ -199,7 +199,7 @@ def _undefined(f_hz: float) -> NumericalError:
 
 
 def direct_response(
-    system: System, f_hz: FloatArray, force: FloatArray, block: int = FREQUENCY_BLOCK
+    system: System, f_hz: FloatArray, force: FloatArray, block: int | None = None
 ) -> tuple[ComplexArray, ComplexArray]:
     """Method I: q(ω) = [−ω²M + K(ω) + jωC(ω)]⁻¹ f, exact, by batched LU solves over blocks of frequency.
 
@@ -227,6 +227,7 @@ def direct_response(
     maps[2 * n_gen + 1, :, 0] = (mass_matrix(system) + split.mass)[ix].ravel()
     maps[2 * n_gen + 2, :, 1] = split.damping[ix].ravel()
     maps_flat = maps.reshape(2 * n_gen + 3, 2 * nk * nk)
+    block = frequency_block(*maps_flat.shape) if block is None else block
     kg_flat = kg.view(float)
     rhs = force[keep].astype(complex)
     q = np.zeros((omega.size, 6), dtype=complex)

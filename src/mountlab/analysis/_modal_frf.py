@@ -28,18 +28,16 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
+from mountlab.assembly import frequency_block
+
 if TYPE_CHECKING:
     from mountlab.analysis._complex import Eigensolution
 
-__all__ = ["FREQUENCY_BLOCK", "PAIR_TOLERANCE", "PoleResidue", "body_response", "modal_response"]
+__all__ = ["PAIR_TOLERANCE", "PoleResidue", "body_response", "modal_response"]
 
 FloatArray = NDArray[np.float64]
 ComplexArray = NDArray[np.complex128]
 
-# Frequencies per block: the block's basis (2 x block x 2 pairs' columns, float64) stays in the L2 cache
-# and its matrix product stays below OpenBLAS's threading threshold (threads cost more than they give
-# on products this thin).
-FREQUENCY_BLOCK = 2048
 # Two poles (and their residues) are a conjugate pair when they differ from exact conjugates by at most
 # this much relative to the largest |λ| (|R|). LAPACK's real QZ returns exact conjugates; anything else
 # is kept as two single poles, which is exact too, only slower.
@@ -110,9 +108,14 @@ class PoleResidue:
             coefficients=np.ascontiguousarray(coef.reshape(coef.shape[0], 2 * n_out)),
         )
 
-    def evaluate(self, omega: FloatArray, block: int = FREQUENCY_BLOCK) -> ComplexArray:
-        """y at angular frequencies ``omega`` [rad/s], shape (n_omega, n_out) complex."""
+    def evaluate(self, omega: FloatArray, block: int | None = None) -> ComplexArray:
+        """y at angular frequencies ``omega`` [rad/s], shape (n_omega, n_out) complex.
+
+        ``block`` frequencies at a time (default: ``assembly.frequency_block``, in cache and one thread).
+        """
         w_all = np.asarray(omega, dtype=float)
+        if block is None:
+            block = frequency_block(*self.coefficients.shape)
         n_out = self.coefficients.shape[1] // 2
         out = np.empty((w_all.size, n_out), dtype=complex)
         flat = out.view(float)
