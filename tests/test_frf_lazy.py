@@ -6,6 +6,7 @@ axis, in global axes; a point's displacement is translation plus rotation × r.
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -13,7 +14,7 @@ import pytest
 
 import mountlab
 from mountlab.errors import NumericalError
-from mountlab.model import Body, Excitation, Hydraulic, KelvinVoigt, Mount, System, rotation_xyz
+from mountlab.model import Body, Excitation, Hydraulic, KelvinVoigt, Mount, System
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "park_singh_sec52_hydraulic.yaml"
 F_HZ = np.linspace(0.5, 100.0, 700)
@@ -76,20 +77,14 @@ def test_no_points_gives_empty_outputs() -> None:
 
 
 def _system_with_undamped_inner_mass(f_pole_hz: float) -> System:
-    """The example's geometry; mount 1's w element a hydraulic mount whose inner mass is undamped, so that
-    K(jω) = k_r + jωc_r + k_M − k_M²/(k_M − m_M ω²) has a pole exactly at ``f_pole_hz`` (k_M = m_M ω²)."""
-    k_m = (2.0 * np.pi * f_pole_hz) ** 2  # m_M = 1 kg: the denominator is exactly zero there
+    """The example with mount 1's w element replaced by a hydraulic mount whose inner mass is undamped, so
+    that K(jω) = k_r + jωc_r + k_M − k_M²/(k_M − m_M ω²) has a pole exactly at ``f_pole_hz``."""
+    k_m = (2.0 * np.pi * f_pole_hz) ** 2  # m_M = 1 kg: k_M − m_M ω² is exactly zero there
     hydraulic = Hydraulic(k_r=512.95e3, c_r=198.0, m_M=1.0, c_M=0.0, k_M=k_m)
-    shear = KelvinVoigt(k=112e3, c=12.0)
-    mounts = []
-    for i, (x, y) in enumerate([(0.318, -0.198), (0.318, 0.198), (-0.318, -0.198), (-0.318, 0.198)]):
-        w = hydraulic if i == 0 else KelvinVoigt(k=280e3, c=30.0)
-        angle = np.deg2rad(-30.0 if y < 0 else 30.0)
-        mounts.append(
-            Mount(str(i + 1), [x, y, -0.094], rotation_xyz(np.array([angle, 0, 0])), (shear, shear, w))
-        )
-    body = Body(mass=100.5, inertia=np.diag([1.65, 2.43, 2.54]))
-    return System(body=body, mounts=tuple(mounts), excitation=Excitation(torque=[1.0, 0.0, 0.0]))
+    system = mountlab.load(EXAMPLE)
+    first = system.mounts[0]
+    changed = replace(first, elements=(*first.elements[:2], hydraulic))
+    return replace(system, mounts=(changed, *system.mounts[1:]))
 
 
 def test_an_element_pole_on_the_grid_raises_instead_of_returning_nan() -> None:
