@@ -21,9 +21,9 @@ __all__ = [
     "ElementMap",
     "StiffnessSplit",
     "axis_matrix",
+    "block_matmul",
     "dynamic_stiffness_matrix",
     "element_stiffnesses",
-    "frequency_block",
     "general_stiffnesses",
     "mass_matrix",
     "mount_forces",
@@ -38,17 +38,19 @@ FloatArray = NDArray[np.float64]
 ComplexArray = NDArray[np.complex128]
 
 # Frequencies per block in grid-wide computations: a block's temporaries stay in cache. OpenBLAS runs a
-# matrix product on one thread while m·n·k <= 4 · 65536; the products here are thin, extra threads only
-# cost (a lot, on a shared machine), so a block's products are kept under that by frequency_block.
-FREQUENCY_BLOCK = 4096
+# matrix product on one thread while m·n·k <= 4 · 65536; the products here are thin, and extra threads
+# only cost (a lot, on a shared machine), so block_matmul splits a block's product into row chunks that
+# stay under that.
+FREQUENCY_BLOCK = 2048
 SINGLE_THREAD_PRODUCT = 4 * 65536
-MIN_FREQUENCY_BLOCK = 256
+MIN_PRODUCT_ROWS = 128
 
 
-def frequency_block(inner: int, columns: int) -> int:
-    """Frequencies per block for a (block × inner) @ (inner × columns) product to stay on one thread."""
-    rows = SINGLE_THREAD_PRODUCT // max(inner * columns, 1)
-    return int(min(FREQUENCY_BLOCK, max(MIN_FREQUENCY_BLOCK, rows)))
+def block_matmul(left: FloatArray, right: FloatArray, out: FloatArray) -> None:
+    """out = left @ right in row chunks small enough for OpenBLAS to keep each on one thread."""
+    rows = max(MIN_PRODUCT_ROWS, SINGLE_THREAD_PRODUCT // max(right.shape[0] * right.shape[1], 1))
+    for lo in range(0, left.shape[0], rows):
+        np.matmul(left[lo : lo + rows], right, out=out[lo : lo + rows])
 
 
 @dataclass(frozen=True, eq=False)
@@ -221,7 +223,7 @@ def transmitted_forces(
     omega: FloatArray,
     q: ComplexArray,
     general_k: ComplexArray | None = None,
-    block: int | None = None,
+    block: int = FREQUENCY_BLOCK,
 ) -> ComplexArray:
     """Force each mount transmits to the base, K_j(jω) (t_j q(ω)) mapped to global axes.
 
@@ -246,7 +248,6 @@ def transmitted_forces(
     maps = np.vstack([m for _, m in pieces] + [_interleaved(to_global[split.general])])
     powers = [i for i, _ in pieces]
     w_all = np.asarray(omega, dtype=float)
-    block = frequency_block(*maps.shape) if block is None else block
     kg = general_stiffnesses(system, split, w_all) if general_k is None else general_k
     qf = np.ascontiguousarray(q, dtype=complex).view(float)
     out = np.empty((w_all.size, n_el // 3, 3), dtype=complex)
@@ -267,7 +268,7 @@ def transmitted_forces(
             general = x[:, 12 * len(powers) :]
             np.matmul(qb, to_defl, out=general)
             general.view(complex)[...] *= kg[lo : lo + n]
-        np.matmul(x, maps, out=flat[lo : lo + n])
+        block_matmul(x, maps, flat[lo : lo + n])
     return out
 
 

@@ -16,8 +16,9 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from mountlab.assembly import (
+    FREQUENCY_BLOCK,
     axis_matrix,
-    frequency_block,
+    block_matmul,
     general_stiffnesses,
     mass_matrix,
     point_displacements,
@@ -199,7 +200,7 @@ def _undefined(f_hz: float) -> NumericalError:
 
 
 def direct_response(
-    system: System, f_hz: FloatArray, force: FloatArray, block: int | None = None
+    system: System, f_hz: FloatArray, force: FloatArray, block: int = FREQUENCY_BLOCK
 ) -> tuple[ComplexArray, ComplexArray]:
     """Method I: q(ω) = [−ω²M + K(ω) + jωC(ω)]⁻¹ f, exact, by batched LU solves over blocks of frequency.
 
@@ -227,7 +228,6 @@ def direct_response(
     maps[2 * n_gen + 1, :, 0] = (mass_matrix(system) + split.mass)[ix].ravel()
     maps[2 * n_gen + 2, :, 1] = split.damping[ix].ravel()
     maps_flat = maps.reshape(2 * n_gen + 3, 2 * nk * nk)
-    block = frequency_block(*maps_flat.shape) if block is None else block
     kg_flat = kg.view(float)
     rhs = force[keep].astype(complex)
     q = np.zeros((omega.size, 6), dtype=complex)
@@ -244,7 +244,7 @@ def direct_response(
         np.multiply(w, w, out=x[:, 2 * n_gen + 1])
         np.negative(x[:, 2 * n_gen + 1], out=x[:, 2 * n_gen + 1])
         x[:, 2 * n_gen + 2] = w
-        np.matmul(x, maps_flat, out=d.view(float).reshape(n, 2 * nk * nk))
+        block_matmul(x, maps_flat, d.view(float).reshape(n, 2 * nk * nk))
         try:
             solved = np.linalg.solve(d, np.broadcast_to(rhs[None, :, None], (n, nk, 1)))[..., 0]
         except np.linalg.LinAlgError:

@@ -28,7 +28,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
-from mountlab.assembly import frequency_block
+from mountlab.assembly import FREQUENCY_BLOCK, block_matmul
 
 if TYPE_CHECKING:
     from mountlab.analysis._complex import Eigensolution
@@ -108,14 +108,9 @@ class PoleResidue:
             coefficients=np.ascontiguousarray(coef.reshape(coef.shape[0], 2 * n_out)),
         )
 
-    def evaluate(self, omega: FloatArray, block: int | None = None) -> ComplexArray:
-        """y at angular frequencies ``omega`` [rad/s], shape (n_omega, n_out) complex.
-
-        ``block`` frequencies at a time (default: ``assembly.frequency_block``, in cache and one thread).
-        """
+    def evaluate(self, omega: FloatArray, block: int = FREQUENCY_BLOCK) -> ComplexArray:
+        """y at angular frequencies ``omega`` [rad/s], shape (n_omega, n_out) complex, ``block`` at a time."""
         w_all = np.asarray(omega, dtype=float)
-        if block is None:
-            block = frequency_block(*self.coefficients.shape)
         n_out = self.coefficients.shape[1] // 2
         out = np.empty((w_all.size, n_out), dtype=complex)
         flat = out.view(float)
@@ -160,7 +155,7 @@ class PoleResidue:
                     power = w**i * (1.0 if i % 4 in (0, 1) else -1.0)
                     b[o + 2 * i + (i % 2)] = power
                     b[o + 2 * i + 1 - (i % 2)] = 0.0
-                np.matmul(b.T, self.coefficients, out=flat[lo : lo + n])
+                block_matmul(b.T, self.coefficients, flat[lo : lo + n])
         return out
 
 
