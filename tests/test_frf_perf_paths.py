@@ -13,7 +13,7 @@ import pytest
 import mountlab
 from mountlab.analysis._frf import direct_response
 from mountlab.analysis._modal_frf import PoleResidue
-from mountlab.assembly import element_stiffnesses, mass_matrix
+from mountlab.assembly import element_stiffnesses, mass_matrix, transmitted_forces
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "park_singh_sec52_hydraulic.yaml"
 # Both sides are O(n_poles) sums of terms of similar size in double precision: 1e-13 relative leaves a
@@ -84,3 +84,19 @@ def test_modal_frf_over_many_blocks_equals_method_i(method: str) -> None:
     modal = mountlab.frf(system, f_hz, method).response  # type: ignore[arg-type]
     rel = np.linalg.norm(modal - direct, axis=1) / np.linalg.norm(direct, axis=1)
     assert np.max(rel) < 1e-9  # the agreement bound of Methods I/II/III (issue 3)
+
+
+def test_mount_forces_do_not_depend_on_the_block_size() -> None:
+    """Blocks of 7 frequencies against the default (one block here, 2048 frequencies) and against K_j q."""
+    system = mountlab.load(EXAMPLE)
+    f_hz = np.linspace(0.5, 100.0, 2500)  # more than one default block
+    omega = 2.0 * np.pi * f_hz
+    q = mountlab.frf(system, f_hz, "tf").response
+    default = transmitted_forces(system, omega, q)
+    small = transmitted_forces(system, omega, q, block=7)
+    assert np.max(np.abs(default - small)) <= 1e-13 * np.max(np.abs(default))
+    t = np.vstack([m.axis_vectors for m in system.mounts])
+    element_force = element_stiffnesses(system, omega) * (q @ t.T)
+    directions = np.vstack([m.rotation.T for m in system.mounts])  # row j: element j's global axis
+    eager = (element_force[:, :, None] * directions[None, :, :]).reshape(f_hz.size, len(system.mounts), 3, 3)
+    assert np.max(np.abs(default - eager.sum(axis=2))) <= 1e-12 * np.max(np.abs(default))
