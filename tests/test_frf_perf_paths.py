@@ -87,9 +87,9 @@ def test_modal_frf_over_many_blocks_equals_method_i(method: str) -> None:
 
 
 def test_mount_forces_do_not_depend_on_the_block_size() -> None:
-    """Blocks of 7 frequencies against the default (one block here, 2048 frequencies) and against K_j q."""
+    """Blocks of 7 frequencies against the default block (4096 frequencies) and against K_j t_j q."""
     system = mountlab.load(EXAMPLE)
-    f_hz = np.linspace(0.5, 100.0, 2500)  # more than one default block
+    f_hz = np.linspace(0.5, 100.0, 5000)  # more than one default block
     omega = 2.0 * np.pi * f_hz
     q = mountlab.frf(system, f_hz, "tf").response
     default = transmitted_forces(system, omega, q)

@@ -41,7 +41,7 @@ ComplexArray = NDArray[np.complex128]
 # matrix product on one thread while m·n·k <= 4 · 65536; the products here are thin, and extra threads
 # only cost (a lot, on a shared machine), so block_matmul splits a block's product into row chunks that
 # stay under that.
-FREQUENCY_BLOCK = 2048
+FREQUENCY_BLOCK = 4096
 SINGLE_THREAD_PRODUCT = 4 * 65536
 MIN_PRODUCT_ROWS = 128
 
