@@ -101,8 +101,16 @@ def _error_line(output: str) -> str:
     return lines[0]
 
 
+# Fixture groups with their own tables: test_units_strict.py, test_input_limits.py, test_passivity.py.
+OWN_TABLES = ("units_", "limit_", "active_", "magnitude_")
+
+
 def test_every_bad_fixture_is_in_the_table() -> None:
-    fixtures = {p.name for p in BAD.iterdir() if p.suffix in {".yaml", ".json", ".toml"}}
+    fixtures = {
+        p.name
+        for p in BAD.iterdir()
+        if p.suffix in {".yaml", ".json", ".toml"} and not p.name.startswith(OWN_TABLES)
+    }
     assert fixtures == {row[0] for row in BAD_FILES}
 
 

@@ -64,7 +64,7 @@ mounts:
     axes: {u: [0.6, 0.8, 0], v: [-0.8, 0.6, 0], w: [0, 0, 1]}
     u: {k: 112 N/mm, c: 12 N*s/m}
     v: {k: 112 N/mm, c: 12 N*s/m}
-    w: {table: {f: [0.5 Hz, 10 Hz, 200 Hz], k: [250 N/mm, 300 N/mm, 420 N/mm], c: [40, 25, 10], extrapolate: hold}}
+    w: {table: {f: [0.5 Hz, 10 Hz, 200 Hz], k: [250 N/mm, 300 N/mm, 420 N/mm], c: [40 N*s/m, 25 N*s/m, 10 N*s/m], extrapolate: hold}}
   - name: rear
     position: [-350 mm, 0 mm, -60 mm]
     orientation: [0 deg, 90 deg, 0 deg]

@@ -75,7 +75,7 @@ def test_magnitude_and_loss_angle_in_degrees_and_radians(tmp_path: Path) -> None
     data = read_measured(write(tmp_path, table("f [Hz],|K| [N/mm],loss angle [deg]", rows)))
     assert data.K == pytest.approx(K, rel=RTOL) and data.fields == ("mag", "loss_angle")
     rows = [[f"{f:.10g}", f"{abs(k):.10g}", f"{np.angle(k):.10g}"] for f, k in zip(F, K, strict=True)]
-    data = read_measured(write(tmp_path, table("f,abs_K,phase [rad]", rows)))
+    data = read_measured(write(tmp_path, table("f,abs_K [N/m],phase [rad]", rows)))
     assert data.K == pytest.approx(K, rel=RTOL)
 
 
@@ -84,7 +84,7 @@ def test_loss_angle_without_unit_that_looks_like_degrees_is_refused(tmp_path: Pa
         [f"{f:.10g}", f"{abs(k):.10g}", f"{np.degrees(np.angle(k)):.10g}"] for f, k in zip(F, K, strict=True)
     ]
     with pytest.raises(InputError, match=r"m\.csv:\d+: loss_angle: .*looks like degrees"):
-        read_measured(write(tmp_path, table("f,mag,loss_angle", rows)))
+        read_measured(write(tmp_path, "# units: SI\n" + table("f,mag,loss_angle", rows)))
 
 
 def test_real_and_imaginary_parts_and_loss_factor(tmp_path: Path) -> None:
@@ -145,7 +145,7 @@ def test_foundation_table_format_and_the_example_file() -> None:
         ("f [Hz],k [N/mm],c [N*s/m]\n0,2,3\n", r"m\.csv:2: f: frequency 0 Hz must be positive"),
         ("f,k,k,c\n1,2,3,4\n", r"m\.csv:1: k: column 'k' appears twice"),
         ("f [Hz],k [N/mm],c [N*s/m]\nHz,N/mm,N*s/m\n", r"m\.csv:1: the table has a header but no data rows"),
-        ("# preload: heavy\nf,k,c\n1,2,3\n", r"m\.csv:1: preload: .*force"),
+        ("# preload: heavy\nf,k,c\n1,2,3\n", r"m\.csv:1: preload: .*(force|number)"),
     ],
 )
 def test_csv_errors_name_file_line_and_column(tmp_path: Path, text: str, match: str) -> None:

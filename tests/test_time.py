@@ -247,7 +247,7 @@ def test_load_history_csv_with_units(tmp_path: Path) -> None:
     np.testing.assert_allclose(
         history.load[1], [0.0, 0.0, 5.0, 100.0, -0.5, 0.0]
     )  # r × F = (0.1,0,0) × (0,0,5)
-    path.write_text("t,tx\n0,0\n0,1\n", encoding="utf-8")
+    path.write_text("t [s],tx [N*m]\n0,0\n0,1\n", encoding="utf-8")
     with pytest.raises(InputError, match=r"load.csv:3: t: "):
         read_load_history(path)
 

@@ -2,20 +2,35 @@
 
 One private pint registry, built on first use, so that importing mountlab neither pays for pint nor
 touches pint's global application registry.
+
+Strict by default: a bare number (``30``, ``"112"``) where a dimensional quantity is expected is refused,
+with the fix in the message (``write '30 deg' or '0.5236 rad'``); zero may be bare. ``si=True`` (a file
+that says ``units: SI``) reads bare numbers as SI. The text of a quantity is checked before pint sees it:
+a number first (at most :data:`MAX_DIGITS` digits), then a unit expression of names, ``*``, ``/``,
+parentheses and small integer powers (no powers of powers), at most :data:`MAX_QUANTITY_LENGTH` characters.
 """
 
 from __future__ import annotations
 
 import math
+import re
 from functools import lru_cache
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
     import pint
 
-__all__ = ["DIMENSIONS", "parse_quantity"]
+__all__ = [
+    "DIMENSIONS",
+    "MAX_DIGITS",
+    "MAX_QUANTITY_LENGTH",
+    "QuantityError",
+    "check_number_text",
+    "parse_quantity",
+    "parse_unit",
+]
 
-# Named physical dimensions used in the system file, with an example that is right.
+# Named physical dimensions used in the system file, with an example that is right and the SI unit.
 DIMENSIONS: dict[str, tuple[str, str]] = {
     "mass": ("[mass]", "100.5 kg"),
     "inertia": ("[mass] * [length] ** 2", "1.65 kg*m^2"),
@@ -29,6 +44,47 @@ DIMENSIONS: dict[str, tuple[str, str]] = {
     "time": ("[time]", "0.01 s"),
     "dimensionless": ("", "0.1"),
 }
+# The SI unit of each kind, as written in a fix.
+SI_UNITS: dict[str, str] = {
+    "mass": "kg",
+    "inertia": "kg*m^2",
+    "length": "m",
+    "angle": "rad",
+    "stiffness": "N/m",
+    "damping": "N*s/m",
+    "force": "N",
+    "torque": "N*m",
+    "frequency": "Hz",
+    "time": "s",
+    "dimensionless": "",
+}
+# Most digits in one number of an input file: more is a typo or an attack (pint would evaluate it).
+MAX_DIGITS = 100
+# Longest quantity text read [characters].
+MAX_QUANTITY_LENGTH = 200
+# Largest |power| in a unit expression (m^2, s^-1, kg*m^2 need 2).
+MAX_UNIT_POWER = 12
+# pint units that an angle may be written in (radian is dimensionless in pint, so is percent: an angle
+# must name one of these).
+_ANGLE_UNITS = frozenset(
+    {
+        "radian",
+        "degree",
+        "arcminute",
+        "arcsecond",
+        "turn",
+        "revolution",
+        "grade",
+        "milliradian",
+        "microradian",
+    }
+)
+
+_NUMBER = re.compile(r"^\s*([+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?)\s*(.*?)\s*$", re.DOTALL)
+_UNIT_CHARS = re.compile(r"^[A-Za-zµμΩ°%_ */^().\-0-9]*$")
+_POWER = re.compile(r"(\*\*|\^)\s*\(?\s*([+-]?\d+(?:\.\d+)?)\s*\)?")
+_POWER_OF_POWER = re.compile(r"(\*\*|\^)\s*\(?\s*[+-]?[\d.]+\s*\)?\s*(\*\*|\^)")
+_DIGIT_RUN = re.compile(rf"\d{{{MAX_DIGITS + 1},}}")
 
 
 @lru_cache(maxsize=1)
@@ -50,56 +106,147 @@ class QuantityError(ValueError):
     """Raised by :func:`parse_quantity`; the caller adds the location."""
 
 
-def parse_quantity(value: object, kind: str) -> float:
-    """Parse ``value`` (a number, or a string such as ``"280 N/mm"``) into an SI float of dimension ``kind``.
+def check_number_text(text: str) -> None:
+    """Refuse a text with a run of more than :data:`MAX_DIGITS` digits or more than the length limit."""
+    if len(text) > MAX_QUANTITY_LENGTH:
+        raise QuantityError(
+            f"a quantity of {len(text)} characters is more than the limit of {MAX_QUANTITY_LENGTH}; "
+            "write a number and a unit such as '280 N/mm'"
+        )
+    if _DIGIT_RUN.search(text):
+        raise QuantityError(
+            f"a number with more than {MAX_DIGITS} digits; write it with an exponent, e.g. '1.5e3 N/mm'"
+        )
 
-    A bare number is taken as SI. Angles are returned in radians.
+
+def _bare_fix(value: float, kind: str) -> str:
+    """The fix for a bare number ``value`` of kind ``kind``."""
+    if kind == "angle":
+        return f"write '{value:g} deg' or '{math.radians(value):.4g} rad'"
+    example = DIMENSIONS[kind][1]
+    fix = f"write it with its unit, e.g. '{value:g} {SI_UNITS[kind]}'"
+    if example.split(" ", 1)[1] != SI_UNITS[kind]:
+        fix += f" or '{example}'"
+    return fix
+
+
+def _article(word: str) -> str:
+    return "an" if word[0] in "aeiou" else "a"
+
+
+def _bare(value: float, kind: str, si: bool) -> float:
+    if si or kind == "dimensionless" or value == 0.0:
+        return value
+    raise QuantityError(
+        f"a bare number {value:g} where {_article(kind)} {kind} is needed; {_bare_fix(value, kind)} "
+        "(or put 'units: SI' at the top of the file to read bare numbers as SI)"
+    )
+
+
+def parse_quantity(value: object, kind: str, *, si: bool = False) -> float:
+    """Parse ``value`` (a string such as ``"280 N/mm"``, or a number) into an SI float of dimension ``kind``.
+
+    A bare number is an error for a dimensional ``kind`` unless it is zero or ``si`` is true (then it is
+    SI). Angles are returned in radians and must name an angle unit (``deg``, ``rad``).
 
     Raises
     ------
     QuantityError
-        Unknown unit, wrong dimension, not a number, or NaN/inf.
+        A bare number, no number, unknown unit, wrong dimension, a text over the limits, or NaN/inf.
     """
     example = DIMENSIONS[kind][1]
     if isinstance(value, bool):
         raise QuantityError(f"expected a {kind} such as '{example}', got a boolean")
-    if isinstance(value, int | float):
-        result = float(value)
+    if isinstance(value, int):
+        if abs(value) >= 10**MAX_DIGITS:
+            raise QuantityError(f"a number with more than {MAX_DIGITS} digits; write it with an exponent")
+        result = _bare(float(value), kind, si)
+    elif isinstance(value, float):
+        result = _bare(value, kind, si)
     elif isinstance(value, str):
         text = value.strip()
         if not text:
             raise QuantityError(f"expected a {kind} such as '{example}', got an empty string")
+        check_number_text(text)
         try:
-            result = float(text)
+            number = float(text)
         except ValueError:
             result = _parse_with_units(text, kind, example)
+        else:
+            result = _bare(number, kind, si)
     else:
-        raise QuantityError(f"expected a {kind} such as '{example}', got {type(value).__name__} {value!r}")
+        raise QuantityError(f"expected a {kind} such as '{example}', got {type(value).__name__}")
     if not math.isfinite(result):
-        raise QuantityError(f"expected a finite {kind} such as '{example}', got {value!r}")
+        raise QuantityError(f"expected a finite {kind} such as '{example}', got {_short(value)}")
     return result
+
+
+def parse_unit(unit: str, kind: str) -> float:
+    """SI value of one ``unit`` (e.g. ``"N/mm"`` -> 1000.0) for a column of kind ``kind``."""
+    return parse_quantity(f"1 {unit}", kind)
+
+
+def _short(value: object) -> str:
+    text = repr(value)
+    return text if len(text) <= 40 else text[:37] + "..."
+
+
+def _check_unit_text(unit: str, text: str, kind: str, example: str) -> None:
+    if not unit:
+        return
+    if not _UNIT_CHARS.match(unit) or unit[0] in "*/^)":
+        raise QuantityError(
+            f"cannot read {_short(text)} as a {kind}; write a number and then a unit, such as '{example}'"
+        )
+    if _POWER_OF_POWER.search(unit):
+        raise QuantityError(
+            f"{_short(text)}: a power of a power in a unit; write plain powers such as 'kg*m^2'"
+        )
+    for match in _POWER.finditer(unit):
+        if abs(float(match.group(2))) > MAX_UNIT_POWER:
+            raise QuantityError(
+                f"{_short(text)}: the power {match.group(2)} is beyond +-{MAX_UNIT_POWER}; "
+                f"write a unit such as '{example}'"
+            )
+    if re.search(r"(\*\*|\^)\s*(?![+-]?\(?\s*\d)", unit):
+        raise QuantityError(f"{_short(text)}: a power must be a plain integer, such as 'kg*m^2'")
 
 
 def _parse_with_units(text: str, kind: str, example: str) -> float:
     import pint
 
+    match = _NUMBER.match(text)
+    if match is None:
+        raise QuantityError(
+            f"{_short(text)} has no number; write a number and then a unit, such as '{example}'"
+        )
+    unit = match.group(2)
+    _check_unit_text(unit, text, kind, example)
     ureg = _registry()
     try:
         quantity: Any = ureg.Quantity(text)
     except pint.UndefinedUnitError as exc:
         raise QuantityError(
-            f"unknown unit {exc.unit_names!s} in {text!r}; write a {kind} such as '{example}'"
+            f"unknown unit {exc.unit_names!s} in {_short(text)}; write a {kind} such as '{example}'"
         ) from None
     except Exception:
-        raise QuantityError(f"cannot read {text!r} as a {kind}; write it such as '{example}'") from None
+        raise QuantityError(f"cannot read {_short(text)} as a {kind}; write it such as '{example}'") from None
     if not isinstance(quantity, ureg.Quantity):
-        return float(quantity)
+        return _bare(float(quantity), kind, si=False)
     want = _dimensionality(kind)
     if quantity.dimensionality != want:
         got = str(quantity.dimensionality) if quantity.dimensionality else "dimensionless"
         raise QuantityError(
-            f"{text!r} has dimension {got}, but a {kind} is needed; write it such as '{example}'"
+            f"{_short(text)} has dimension {got}, but a {kind} is needed; write it such as '{example}'"
         )
     if kind == "angle":
+        names = set(quantity.unit_items())
+        if not names or not {name for name, _ in names} <= _ANGLE_UNITS:
+            raise QuantityError(
+                f"{_short(text)} is not an angle; write it in degrees or radians, such as '{example}' "
+                "or '0.5236 rad'"
+            )
         return float(quantity.to("radian").magnitude)
+    if kind == "dimensionless":
+        return float(quantity.to("dimensionless").magnitude)
     return float(quantity.to_base_units().magnitude)

@@ -1,8 +1,10 @@
 """Numeric CSV columns with units (core reader: the csv module, no pandas).
 
 Two layouts are accepted: a header row of names then a row of units (``f,k,c`` / ``Hz,N/mm,N*s/m``), or
-units in the names (``f [Hz],k [N/mm],c [N*s/m]``). A column without a unit is SI. Errors name the
-file, the line and the column.
+units in the names (``f [Hz],k [N/mm],c [N*s/m]``). A dimensional column without a unit is an error,
+unless the file opts in to SI with a comment line ``# units: SI`` (or the caller passes ``si=True``, for
+a table of a system file that says ``units: SI``). Other lines starting with ``#`` are comments. Errors
+name the file, the line and the column.
 """
 
 from __future__ import annotations
@@ -16,13 +18,29 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
-from mountlab._units import QuantityError, parse_quantity
+from mountlab._units import SI_UNITS, QuantityError, parse_unit
 from mountlab.errors import InputError, SourceLocation
 
 __all__ = ["ColumnSpec", "Columns", "read_columns", "read_text"]
 
 FloatArray = NDArray[np.float64]
 _NAME_UNIT = re.compile(r"^\s*([^\[\(]+?)\s*(?:[\[\(]\s*(.*?)\s*[\]\)])?\s*$")
+_SI_COMMENT = re.compile(r"^\s*#\s*units\s*[:=]\s*SI\s*$", re.IGNORECASE)
+
+
+def opts_in_si(line: str) -> bool:
+    """True for the comment line ``# units: SI``."""
+    return _SI_COMMENT.match(line) is not None
+
+
+def missing_unit(key: str, kind: str, example: str, where: SourceLocation) -> InputError:
+    """The error for a dimensional column ``key`` that has no unit."""
+    return InputError(
+        f"column {key!r} has no unit; write it in the header as '{key} [{SI_UNITS[kind]}]' "
+        f"(e.g. {example!r}) or in a unit row, or start the file with '# units: SI' to read bare "
+        "numbers as SI",
+        where,
+    )
 
 
 @dataclass(frozen=True)
@@ -69,12 +87,17 @@ def read_columns(
     required: tuple[str, ...],
     example: str,
     shown: str | None = None,
+    si: bool = False,
 ) -> Columns:
     """Read the columns of ``spec`` (those in ``required`` must be present) from a CSV file."""
     name = shown or str(path)
     text = read_text(path, name)
+    text_lines = text.splitlines()
+    si = si or any(opts_in_si(line) for line in text_lines if line.lstrip().startswith("#"))
     rows = [
-        (i + 1, row) for i, row in enumerate(csv.reader(text.splitlines())) if any(c.strip() for c in row)
+        (i + 1, row)
+        for i, row in enumerate(csv.reader(text_lines))
+        if any(c.strip() for c in row) and not row[0].lstrip().startswith("#")
     ]
     if not rows:
         raise InputError(
@@ -114,10 +137,12 @@ def read_columns(
     for key in columns:
         unit = units.get(key)
         if unit is None:
+            if not si and spec[key].kind != "dimensionless":
+                raise missing_unit(key, spec[key].kind, example, SourceLocation(name, header_line, key))
             factors[key] = 1.0
             continue
         try:
-            factors[key] = parse_quantity(f"1 {unit}", spec[key].kind)
+            factors[key] = parse_unit(unit, spec[key].kind)
         except QuantityError as exc:
             raise InputError(f"unit {unit!r}: {exc}", SourceLocation(name, header_line, key)) from None
     values: dict[str, list[float]] = {key: [] for key in columns}

@@ -1,13 +1,13 @@
 """The system file schema (frozen pydantic models at the file boundary).
 
-Quantities are strings with units (``"280 N/mm"``) or bare SI numbers; each field is converted to an SI
+Quantities are strings with units (``"280 N/mm"``); a bare number is an error except zero, unless the
+file says ``units: SI`` at the top (validation context ``{"si": True}``). Each field is converted to an SI
 float by its validator, so that the JSON Schema documents the units and pydantic's error locations point
 at the offending field. The models are then turned into :mod:`mountlab.model` objects by ``_build``.
 """
 
 from __future__ import annotations
 
-from functools import partial
 from typing import Annotated, Any, Literal
 
 from pydantic import (
@@ -17,6 +17,7 @@ from pydantic import (
     Discriminator,
     Field,
     Tag,
+    ValidationInfo,
     WithJsonSchema,
     model_validator,
 )
@@ -26,24 +27,35 @@ from mountlab._units import DIMENSIONS, QuantityError, parse_quantity
 __all__ = ["SystemSpec"]
 
 
-def _convert(value: object, kind: str) -> float:
-    try:
-        return parse_quantity(value, kind)
-    except QuantityError as exc:
-        raise ValueError(str(exc)) from None
+def si_context(info: ValidationInfo) -> bool:
+    """True when the document opted in to bare SI numbers (``units: SI``)."""
+    context = info.context
+    return bool(context.get("si")) if isinstance(context, dict) else False
+
+
+def _converter(kind: str) -> Any:
+    def convert(value: object, info: ValidationInfo) -> float:
+        try:
+            return parse_quantity(value, kind, si=si_context(info))
+        except QuantityError as exc:
+            raise ValueError(str(exc)) from None
+
+    return convert
 
 
 def _quantity(kind: str, description: str) -> Any:
     example = DIMENSIONS[kind][1]
+    if kind == "dimensionless":
+        text = f"{description}: a bare number, e.g. '{example}' (or a percentage such as '10 %')"
+    else:
+        text = (
+            f"{description}: a {kind} with its unit, e.g. '{example}'; a bare number is an error "
+            "(zero excepted) unless the file says 'units: SI' at the top, then it is SI"
+        )
     return Annotated[
         float,
-        BeforeValidator(partial(_convert, kind=kind)),
-        WithJsonSchema(
-            {
-                "anyOf": [{"type": "string"}, {"type": "number"}],
-                "description": f"{description}: a {kind} with units, e.g. '{example}'; a bare number is SI",
-            }
-        ),
+        BeforeValidator(_converter(kind)),
+        WithJsonSchema({"anyOf": [{"type": "string"}, {"type": "number"}], "description": text}),
     ]
 
 
@@ -252,6 +264,10 @@ class MountSpec(_Frozen):
 class SystemSpec(_Frozen):
     """A rigid body on tri-axial mounts."""
 
+    units: Literal["SI"] | None = Field(
+        default=None,
+        description="'SI': bare numbers are SI values; omitted: every dimensional quantity needs its unit",
+    )
     name: str = ""
     dofs: list[Literal["x", "y", "z", "rx", "ry", "rz"]] | None = Field(
         default=None,

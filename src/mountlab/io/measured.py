@@ -2,7 +2,8 @@
 
 One result type, :class:`MeasuredData` (SI: f in Hz, K in N/m), whatever the file. The complex stiffness
 is given by one of five pairs of columns (names are case-insensitive; a unit in brackets or in a second
-row, otherwise SI):
+row; a dimensional column without a unit is an error unless the file says ``# units: SI`` (CSV) or has
+a row ``units | SI`` above the header (Excel)):
 
 - storage stiffness and damping: ``k`` (``stiffness``) and ``c`` (``damping``), K = k + jω c;
 - storage stiffness and loss factor: ``k`` and ``loss_factor`` (``eta``, ``tan_delta``), K = k (1 + jη);
@@ -12,8 +13,8 @@ row, otherwise SI):
 - real and imaginary part: ``re`` (``re_k``, ``real``) and ``im`` (``im_k``, ``imag``).
 
 The frequency column is ``f`` (``freq``, ``frequency``, ``f_hz``) in Hz unless its unit says otherwise
-(``rad/s`` is understood). A loss angle needs its unit (``deg`` or ``rad``); without one it is taken as
-radians (SI) and refused if it looks like degrees. When a file holds several pairs the first in the list
+(``rad/s`` is understood). A loss angle needs its unit (``deg`` or ``rad``); with ``units: SI`` and none it
+is taken as radians and refused if it looks like degrees. When a file holds several pairs the first in the list
 above is used and the others are noted. ``columns=`` maps these roles to other header names.
 
 Metadata: comment lines ``# preload: 1.5 kN`` and ``# amplitude: 0.1 mm`` (CSV), or rows ``preload | 1.5
@@ -42,7 +43,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from mountlab._units import QuantityError, parse_quantity
 from mountlab.errors import InputError, SourceLocation
-from mountlab.io._csv import _NAME_UNIT, read_text
+from mountlab.io._csv import _NAME_UNIT, missing_unit, read_text
 
 __all__ = ["COLUMN_ROLES", "MeasuredData", "read_measured"]
 
@@ -342,9 +343,13 @@ def _from_rows(
             aliases[role] = (_label(heading)[0],)
     notes: list[str] = []
     meta: dict[str, float] = {}
+    si = [False]
 
     def metadata(key: str, value: Any, line: int) -> bool:
         key = re.sub(r"\s+", "_", key.strip().lower())
+        if key == "units" and str(value).strip().upper() == "SI":
+            si[0] = True
+            return True
         if key not in _METADATA:
             return False
         try:
@@ -431,8 +436,10 @@ def _from_rows(
             factors[role] = _factor(units[role], kind, SourceLocation(name, header_line, role))
         else:
             factors[role] = 1.0
-            if role != "f" and kind in ("stiffness", "damping", "angle"):
-                notes.append(f"column {role!r} has no unit; read as SI")
+            if role != "f" and kind != "dimensionless":
+                if not si[0]:
+                    raise missing_unit(role, kind, _EXAMPLE, SourceLocation(name, header_line, role))
+                notes.append(f"column {role!r} has no unit; read as SI ('units: SI')")
     values: dict[str, list[float]] = {role: [] for role in used}
     lines: list[int] = []
     for line, cells in data_rows:

@@ -17,7 +17,9 @@ The file names the design variables with their bounds, the constraints and the s
     purity: {rx: 0.95}                              # KE fraction (or "95 %")
     static: {max_deflection: 5 mm, drive_torque: 200 N*m, reverse_torque: 100 N*m, mounts: {"3": 6 mm}}
 
-Quantities are strings with units, as in the system file; a bare number is SI (a bare ``rpm`` is in rev/min).
+Quantities are strings with units, as in the system file: a bare number is an error where a dimensional
+quantity is expected (zero excepted) unless the file says ``units: SI`` at the top; a bare ``rpm`` is in
+rev/min, rate factors and purities are bare numbers.
 A rate variable on one axis may give its bounds as stiffnesses: they are divided by the element's reference
 (static) stiffness, so they become factors (for ``part: rubber`` on a hydraulic mount, by its k_r).
 Every problem is an :class:`~mountlab.errors.InputError` naming the file, line and field.
@@ -44,7 +46,16 @@ __all__ = ["load_spec", "loads_spec", "parse_vary", "spec_schema"]
 
 # Quantities are taken as given and converted by the builder, which knows which dimension each needs
 # (a variable's bounds depend on its kind) and reports the exact field.
-Quantity = Annotated[Any, WithJsonSchema({"anyOf": [{"type": "string"}, {"type": "number"}]})]
+Quantity = Annotated[
+    Any,
+    WithJsonSchema(
+        {
+            "anyOf": [{"type": "string"}, {"type": "number"}],
+            "description": "a quantity with its unit, e.g. '30 deg', '120 mm', '8 Hz'; a bare number is an "
+            "error (zero excepted) unless the file says 'units: SI', except rate factors and purities",
+        }
+    ),
+]
 Pair = Annotated[list[Quantity], Field(min_length=2, max_length=2)]
 
 
@@ -77,6 +88,9 @@ class StaticSpec(_Frozen):
 class SpecFile(_Frozen):
     """An optimisation spec for ``mountlab optimize``."""
 
+    units: Literal["SI"] | None = Field(
+        default=None, description="'SI': bare numbers are SI; omitted: every quantity needs its unit"
+    )
     method: Literal["mechanical", "tf", "tf-paper", "real"] = "mechanical"
     backend: Literal["minimize", "differential_evolution"] = "minimize"
     seed: int = 0
@@ -167,6 +181,7 @@ def _message(error: Any, loc: tuple[Any, ...]) -> str:
 
 class _Builder:
     def __init__(self, locator: Locator, system: System | None, file: str | None) -> None:
+        self.si = False
         self.locator = locator
         self.system = system
         self.file = file
@@ -176,7 +191,7 @@ class _Builder:
 
     def quantity(self, value: Any, kind: str, *loc: str | int) -> float:
         try:
-            return parse_quantity(value, kind)
+            return parse_quantity(value, kind, si=self.si)
         except QuantityError as exc:
             raise self.error(str(exc), *loc) from None
 
@@ -233,7 +248,7 @@ class _Builder:
         except QuantityError:
             pass
         try:
-            stiffness = parse_quantity(value, "stiffness")
+            stiffness = parse_quantity(value, "stiffness", si=self.si)
         except QuantityError:
             raise self.error(
                 f"a rate bound is a factor such as 0.5 or a stiffness such as '200 N/mm', got {value!r}", *at
@@ -250,6 +265,7 @@ class _Builder:
         return stiffness / reference
 
     def build(self, spec: SpecFile) -> DesignSpec:
+        self.si = spec.units == "SI"
         variables = tuple(self.variable(v, i) for i, v in enumerate(spec.variables))
         if self.system is not None:
             for i in range(len(variables)):

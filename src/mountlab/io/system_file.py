@@ -114,8 +114,9 @@ def loads(text: str, *, fmt: str = "yaml", file: str | None = None, base_dir: Pa
 def _validate(document: Any, locator: Locator) -> SystemSpec:
     from pydantic import ValidationError
 
+    si = document.get("units") == "SI"
     try:
-        return SystemSpec.model_validate(plain(document))
+        return SystemSpec.model_validate(plain(document), context={"si": si})
     except ValidationError as exc:
         errors = exc.errors(include_url=False)
         # An unknown key explains a "missing" one (a misspelling): report it first.
@@ -135,6 +136,11 @@ def _message(error: Any, loc: tuple[Any, ...]) -> str:
         return f"unknown key {key!r}; {hint}allowed here: {', '.join(allowed)}"
     if kind == "missing":
         return f"missing required key {str(loc[-1])!r}"
+    if loc == ("units",):
+        return (
+            f"{error.get('input')!r} is not understood; write 'units: SI' to read bare numbers as SI, "
+            "or remove the key and write every quantity with its unit ('280 N/mm')"
+        )
     message = str(error["msg"])
     for prefix in ("Value error, ", "Assertion failed, "):
         message = message.removeprefix(prefix)
@@ -175,7 +181,8 @@ def _inner_model(annotation: Any) -> type | None:
 
 
 class _Builder:
-    def __init__(self, locator: Locator, base_dir: Path, file: str | None) -> None:
+    def __init__(self, locator: Locator, base_dir: Path, file: str | None, *, si: bool = False) -> None:
+        self.si = si
         self.locator = locator
         self.base_dir = base_dir
         self.file = file
@@ -349,7 +356,7 @@ class _Builder:
                 raise self.error(
                     f"table file {data.file!r} not found (looked for {path})", *at, "table", "file"
                 )
-            columns = read_table_csv(path, shown=str(path))
+            columns = read_table_csv(path, shown=str(path), si=self.si)
             return Table(
                 columns.f_hz, columns.k, columns.c, extrapolate=data.extrapolate, source=columns.path
             )
@@ -405,7 +412,7 @@ def _fmt(values: np.ndarray) -> str:
 
 
 def _build(spec: SystemSpec, locator: Locator, base_dir: Path, file: str | None) -> System:
-    builder = _Builder(locator, base_dir, file)
+    builder = _Builder(locator, base_dir, file, si=spec.units == "SI")
     body = builder.body(spec.body)
     cg = np.zeros(3) if spec.body.cg is None else np.array(spec.body.cg)
     mounts = builder.mounts(spec.mounts, cg)

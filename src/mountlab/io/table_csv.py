@@ -34,10 +34,14 @@ class TableColumns:
     path: str
 
 
-def read_table_csv(path: Path, shown: str | None = None) -> TableColumns:
-    """Read and check a table CSV; errors name the file, its line and the column."""
+def read_table_csv(path: Path, shown: str | None = None, *, si: bool = False) -> TableColumns:
+    """Read and check a table CSV; errors name the file, its line and the column.
+
+    Every column needs its unit (in the header or a unit row) unless ``si`` (the system file says
+    ``units: SI``) or the CSV starts with the comment line ``# units: SI``.
+    """
     cols = read_columns(
-        path, _SPEC, required=("f", "k", "c"), example="f [Hz],k [N/mm],c [N*s/m]", shown=shown
+        path, _SPEC, required=("f", "k", "c"), example="f [Hz],k [N/mm],c [N*s/m]", shown=shown, si=si
     )
     f, k, c = (cols.values[key] for key in ("f", "k", "c"))
     try:
