@@ -7,6 +7,7 @@ the field, and says what would be right.
 from __future__ import annotations
 
 import difflib
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any, get_args
 
@@ -36,6 +37,7 @@ from mountlab.io._schema import (
 )
 from mountlab.io._yaml import parse_document, plain
 from mountlab.io.table_csv import read_table_csv
+from mountlab.model import limits
 from mountlab.model.body import Body, rotation_xyz
 from mountlab.model.elements import (
     Element,
@@ -193,13 +195,45 @@ class _Builder:
     def body(self, spec: BodySpec) -> Body:
         if not spec.mass > 0:
             raise self.error(f"mass must be positive, got {spec.mass:g} kg", "body", "mass")
+        self.mass(spec.mass, "body", "mass")
+        if spec.cg is not None:
+            self.lengths(spec.cg, "body", "cg")
         return Body(mass=spec.mass, inertia=self.inertia(spec.inertia))
+
+    def within(self, value: float, low: float, high: float, what: str, unit: str, *loc: str | int) -> None:
+        """``low <= |value| <= high`` (``low`` 0: no lower bound), or an error naming the limit."""
+        size = abs(value)
+        if size > high or (0 < size < low):
+            side = f"more than {high:g}" if size > high else f"less than {low:g}"
+            raise self.error(
+                f"{what} {value:g} {unit} is {side} {unit}, outside the physical range "
+                f"[{low:g}, {high:g}] {unit}; check the unit",
+                *loc,
+            )
+
+    def mass(self, value: float, *loc: str | int) -> None:
+        self.within(value, limits.MIN_MASS, limits.MAX_MASS, "mass", "kg", *loc)
+
+    def lengths(self, values: list[float], *loc: str | int) -> None:
+        for j, value in enumerate(values):
+            if value != 0:
+                self.within(value, limits.MIN_POSITION, limits.MAX_POSITION, "coordinate", "m", *loc, j)
+
+    def rate(self, value: float, kind: str, *loc: str | int) -> None:
+        if kind == "stiffness":
+            self.within(value, 0.0, limits.MAX_STIFFNESS, "stiffness", "N/m", *loc)
+        else:
+            self.within(value, 0.0, limits.MAX_DAMPING, "damping", "N*s/m", *loc)
 
     def inertia(self, spec: InertiaSpec) -> np.ndarray:
         tensor = np.array(
             [[spec.xx, spec.xy, spec.xz], [spec.xy, spec.yy, spec.yz], [spec.xz, spec.yz, spec.zz]],
             dtype=float,
         )
+        for key in ("xx", "yy", "zz", "xy", "xz", "yz"):
+            value = getattr(spec, key)
+            low = limits.MIN_INERTIA if key[0] == key[1] else 0.0
+            self.within(value, low, limits.MAX_INERTIA, "moment of inertia", "kg*m^2", "body", "inertia", key)
         principal = np.linalg.eigvalsh(tensor)
         if not principal[0] > 0:
             raise self.error(
@@ -221,6 +255,11 @@ class _Builder:
     def excitation(self, spec: ExcitationSpec | None, cg: np.ndarray) -> Excitation:
         if spec is None:
             return Excitation()
+        for key, bound, unit in (("torque", limits.MAX_TORQUE, "N*m"), ("force", limits.MAX_FORCE, "N")):
+            for j, value in enumerate(getattr(spec, key) or ()):
+                self.within(value, 0.0, bound, key, unit, "excitation", key, j)
+        if spec.point is not None:
+            self.lengths(spec.point, "excitation", "point")
         torque = np.zeros(3) if spec.torque is None else np.array(spec.torque)
         force = np.zeros(3) if spec.force is None else np.array(spec.force)
         point = cg.copy() if spec.point is None else np.array(spec.point)
@@ -242,6 +281,7 @@ class _Builder:
                     "name",
                 )
             seen[spec.name] = i
+            self.lengths(spec.position, "mounts", i, "position")
             rotation = self.rotation(spec, i)
             elements = (
                 self.element(spec.u, i, "u"),
@@ -294,6 +334,22 @@ class _Builder:
     def nonnegative(self, value: float, what: str, unit: str, *loc: str | int) -> None:
         if value < 0:
             raise self.error(f"{what} must not be negative, got {value:g} {unit}".rstrip(), *loc)
+        if what in ("stiffness", "damping"):
+            self.rate(value, what, *loc)
+
+    def table_range(self, k: np.ndarray, c: np.ndarray, where: Callable[[str, int], SourceLocation]) -> None:
+        for key, values, bound, unit in (
+            ("k", k, limits.MAX_STIFFNESS, "N/m"),
+            ("c", c, limits.MAX_DAMPING, "N*s/m"),
+        ):
+            big = np.flatnonzero(np.abs(values) > bound)
+            if big.size:
+                row = int(big[0])
+                raise InputError(
+                    f"row {row}: {values[row]:g} {unit} is more than {bound:g} {unit}, outside the physical "
+                    "range; check the unit",
+                    where(key, row),
+                )
 
     def hydraulic(self, data: HydraulicData, at: tuple[str | int, ...]) -> Hydraulic:
         for key in ("k_r", "m_M", "k_M", "c_M"):
@@ -302,6 +358,11 @@ class _Builder:
                 why = " (an undamped inertia track puts poles on the imaginary axis)" if key == "c_M" else ""
                 raise self.error(f"{key} must be positive, got {value:g} (SI){why}", *at, "hydraulic", key)
         self.nonnegative(data.c_r, "c_r", "N s/m", *at, "hydraulic", "c_r")
+        for key in ("k_r", "k_M"):
+            self.rate(getattr(data, key), "stiffness", *at, "hydraulic", key)
+        for key in ("c_r", "c_M"):
+            self.rate(getattr(data, key), "damping", *at, "hydraulic", key)
+        self.mass(data.m_M, *at, "hydraulic", "m_M")
         return Hydraulic(k_r=data.k_r, c_r=data.c_r, m_M=data.m_M, c_M=data.c_M, k_M=data.k_M)
 
     def fitted(self, data: FitData, at: tuple[str | int, ...]) -> Element:
@@ -321,6 +382,7 @@ class _Builder:
 
     def maxwell(self, data: MaxwellData, at: tuple[str | int, ...]) -> Maxwell:
         self.nonnegative(data.k0, "k0", "N/m", *at, "maxwell", "k0")
+        self.rate(data.k0, "stiffness", *at, "maxwell", "k0")
         for i, branch in enumerate(data.branches):
             for key in ("k", "c"):
                 value = getattr(branch, key)
@@ -333,6 +395,7 @@ class _Builder:
                         i,
                         key,
                     )
+                self.rate(value, "stiffness" if key == "k" else "damping", *at, "maxwell", "branches", i, key)
         return Maxwell(k0=data.k0, branches=tuple((b.k, b.c) for b in data.branches))
 
     def tf(self, data: TfData, at: tuple[str | int, ...]) -> TransferFunction:
@@ -345,7 +408,18 @@ class _Builder:
         except ValueError as exc:
             field = "num" if "numerator" in str(exc) or "static" in str(exc) else "den"
             raise self.error(str(exc), *at, "tf", field) from None
-        return TransferFunction(rational)
+        element = TransferFunction(rational)
+        self.within(
+            element.reference_stiffness(),
+            0.0,
+            limits.MAX_STIFFNESS,
+            "static stiffness",
+            "N/m",
+            *at,
+            "tf",
+            "num",
+        )
+        return element
 
     def table(self, data: TableData, at: tuple[str | int, ...]) -> Table:
         if data.file is not None:
@@ -357,6 +431,9 @@ class _Builder:
                     f"table file {data.file!r} not found (looked for {path})", *at, "table", "file"
                 )
             columns = read_table_csv(path, shown=str(path), si=self.si)
+            self.table_range(
+                columns.k, columns.c, lambda key, row: SourceLocation(columns.path, columns.lines[row], key)
+            )
             return Table(
                 columns.f_hz, columns.k, columns.c, extrapolate=data.extrapolate, source=columns.path
             )
@@ -374,6 +451,7 @@ class _Builder:
             raise self.error(f"row {exc.row}: {exc}", *at, "table", exc.column, exc.row) from None
         except ValueError as exc:
             raise self.error(str(exc), *at, "table") from None
+        self.table_range(k, c, lambda key, row: self.error("", *at, "table", key, row).location)
         where = self.locator.locate((*at, "table"), skip=_SKIP)
         source = f"{where.prefix()}" if where.file else "inline table"
         return Table(f, k, c, extrapolate=data.extrapolate, source=source)
