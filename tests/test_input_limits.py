@@ -10,9 +10,9 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-from _bad_fixtures import check_bad_fixture, fixtures_with_prefixes
 
 import mountlab
+from _bad_fixtures import check_bad_fixture, fixtures_with_prefixes
 from mountlab.errors import InputError
 from mountlab.model import limits
 
