@@ -57,7 +57,7 @@ mounts:
     position: [300 mm, -200 mm, -90 mm]
     orientation: [-27.5 deg, 12.25 deg, 3.1 deg]
     u: {k: 150 N/mm, loss_factor: 0.12}
-    v: {tf: {num: [2.0, 450.0, 300000.0], den: [1.0, 90.0]}}
+    v: {tf: {num: [2.0, 4500.0, 300000.0], den: [1.0, 90.0]}}  # passive: Im K = ω(90·4500 − 3e5 + 2ω²)/|jω + 90|² ≥ 0
     w: {hydraulic: {k_r: 512.95 N/mm, c_r: 198 N*s/m, m_M: 62.8 kg, c_M: 2666 N*s/m, k_M: 436.95 N/mm}}
   - name: engine right
     position: [300 mm, 200 mm, -90 mm]

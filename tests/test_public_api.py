@@ -17,6 +17,7 @@ import mountlab
 
 PUBLIC = [
     "Body",
+    "ActiveElementWarning",
     "ComplexModes",
     "CouplingReport",
     "DOF_NAMES",

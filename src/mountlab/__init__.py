@@ -86,6 +86,7 @@ _EXPORTS: dict[str, str] = {
     "NumericalError": "mountlab.errors",
     "NonCausalWarning": "mountlab.errors",
     "ExtrapolationWarning": "mountlab.errors",
+    "ActiveElementWarning": "mountlab.errors",
 }
 
 __all__ = sorted([*_EXPORTS, "__version__"])
@@ -135,6 +136,7 @@ if TYPE_CHECKING:
     from mountlab.analysis._static import StaticResponse, static
     from mountlab.analysis._time import TimeResponse, impulse, transient
     from mountlab.errors import (
+        ActiveElementWarning,
         ExtrapolationWarning,
         InputError,
         MethodError,

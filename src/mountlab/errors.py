@@ -9,6 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 __all__ = [
+    "ActiveElementWarning",
     "ExtrapolationWarning",
     "InputError",
     "MethodError",
@@ -79,3 +80,8 @@ class NonCausalWarning(UserWarning):
 
 class ExtrapolationWarning(UserWarning):
     """A measured table was evaluated outside its band and its end value was held."""
+
+
+class ActiveElementWarning(UserWarning):
+    """The system has an element that is not passive (allowed with ``allow_active: true``): results that
+    depend on it may show negative damping or growing responses."""

@@ -2,12 +2,29 @@
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 from numpy.typing import NDArray
 
-from mountlab.model.system import DOF_NAMES
+from mountlab.errors import ActiveElementWarning
+from mountlab.model.system import DOF_NAMES, System
 
 FloatArray = NDArray[np.float64]
+
+
+def warn_if_active(system: System) -> None:
+    """Warn (:class:`~mountlab.errors.ActiveElementWarning`) if ``system`` has non-passive elements.
+
+    Called at the top of every public analysis; the warning points at the caller of that analysis.
+    """
+    if system.active_elements:
+        warnings.warn(
+            f"{system.source or 'the system'}: element(s) {', '.join(system.active_elements)} are not "
+            "passive (allow_active: true); modes may have negative damping and responses may grow",
+            ActiveElementWarning,
+            stacklevel=3,
+        )
 
 
 def describe_motion(shape: FloatArray, weights: FloatArray | None = None, threshold: float = 0.3) -> str:

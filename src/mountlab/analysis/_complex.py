@@ -14,7 +14,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.linalg import eig, lu_factor, lu_solve
 
-from mountlab.analysis._common import dof_dict
+from mountlab.analysis._common import dof_dict, warn_if_active
 from mountlab.errors import NumericalError
 from mountlab.extended import ExtendedSystem, extended_system
 from mountlab.model.system import DOF_NAMES, System
@@ -245,6 +245,7 @@ def _participation(sol: Eigensolution, mass: FloatArray) -> FloatArray:
 
 def complex_modes(system: System, method: str = "mechanical") -> ComplexModes:
     """Complex eigensolution of the extended system of ``method`` (Method III or II)."""
+    warn_if_active(system)
     ext = extended_system(system, method)
     sol = eigensolution(ext)
     mass = system.body.mass_matrix  # full 6x6: dropped dofs have zero shape components

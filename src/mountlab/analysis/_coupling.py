@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from mountlab.analysis._common import dof_dict, mass_weighted_cosine
+from mountlab.analysis._common import dof_dict, mass_weighted_cosine, warn_if_active
 from mountlab.analysis._complex import ComplexModes
 from mountlab.analysis._frf import FrequencyResponse, FrfMethod, frf
 from mountlab.analysis._modes import ModesMethod, modes
@@ -819,6 +819,7 @@ def coupling(
     UnrestrainedError
         The mounts leave a kept translation free.
     """
+    warn_if_active(system)
     if not 0.0 <= tolerance < 1.0:
         raise InputError(f"the decoupling tolerance is {tolerance:g}; give an energy fraction in [0, 1)")
     tra = torque_roll_axis(system)

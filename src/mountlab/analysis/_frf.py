@@ -9,6 +9,7 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from mountlab.analysis._common import warn_if_active
 from mountlab.assembly import (
     axis_matrix,
     dynamic_stiffness_matrix,
@@ -162,6 +163,7 @@ def frf(
     points : mapping of name to position, shape (3,) [m] relative to the CG, optional
         Body points whose displacement is reported.
     """
+    warn_if_active(system)
     from mountlab.extended import METHOD_ALIASES
 
     name = METHOD_ALIASES.get(method, method)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from typing import Literal
 
+from mountlab.analysis._common import warn_if_active
 from mountlab.analysis._complex import ComplexModes, complex_modes
 from mountlab.analysis._real import RealModes, real_modes
 from mountlab.errors import MethodError
@@ -41,6 +42,7 @@ def modes(
     reference_frequency_hz : float [Hz]
         Only for ``"real"``.
     """
+    warn_if_active(system)
     name = METHOD_ALIASES.get(method, method)
     if name == "auto":
         name = default_modes_method(system)

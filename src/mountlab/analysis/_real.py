@@ -9,7 +9,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.linalg import eigh
 
-from mountlab.analysis._common import dof_dict, mass_weighted_cosine, tra_direction
+from mountlab.analysis._common import dof_dict, mass_weighted_cosine, tra_direction, warn_if_active
 from mountlab.assembly import mass_matrix, stiffness_matrix
 from mountlab.model.system import DOF_NAMES, System
 
@@ -95,6 +95,7 @@ def real_modes(system: System, reference_frequency_hz: float = 0.0) -> RealModes
     reference_frequency_hz : float [Hz]
         0 (default) takes static stiffness.
     """
+    warn_if_active(system)
     m = mass_matrix(system)
     k = stiffness_matrix(system, 2.0 * np.pi * reference_frequency_hz)
     keep = system.dof_indices

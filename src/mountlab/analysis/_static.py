@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from mountlab.analysis._common import dof_dict
+from mountlab.analysis._common import dof_dict, warn_if_active
 from mountlab.assembly import axis_matrix, element_stiffnesses, mount_forces, stiffness_matrix
 from mountlab.errors import InputError
 from mountlab.model.system import AXES, System
@@ -65,6 +65,7 @@ class StaticResponse:
 
 def static(system: System) -> StaticResponse:
     """Static response K(0) q = f to the system's excitation applied as a constant load."""
+    warn_if_active(system)
     f = system.excitation.generalized
     if not np.any(f):
         raise InputError(

@@ -25,6 +25,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from mountlab.analysis._common import warn_if_active
 from mountlab.analysis._complex import REAL_EIGENVALUE_TOLERANCE, Eigensolution, eigensolution
 from mountlab.assembly import axis_matrix, mount_forces, point_displacements
 from mountlab.errors import InputError, MethodError
@@ -225,6 +226,7 @@ def impulse(
     method : {"auto", "mechanical", "tf", "tf-paper"} or an alias
         ``"auto"``: Method III if every element has a mechanical model, else Method II.
     """
+    warn_if_active(system)
     pattern = system.excitation.generalized
     if not np.any(pattern):
         raise InputError("the system has no excitation; add 'excitation: {torque: [1 N*m, 0 N*m, 0 N*m]}'")
@@ -279,6 +281,7 @@ def transient(
     progress : callable, optional
         Called with the fraction done (0..1) between chunks of a long run; the library never prints.
     """
+    warn_if_active(system)
     name, modal = _modal(system, method)
     sol = modal.sol
     lam = modal.lam

@@ -81,6 +81,14 @@ class _Frozen(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
 
+class _ElementSpec(_Frozen):
+    allow_active: bool = Field(
+        default=False,
+        description="true: accept an element that is not passive (Im K(jw) < 0 somewhere); every analysis "
+        "then warns (ActiveElementWarning). false (default): a non-passive element is an error",
+    )
+
+
 class InertiaSpec(_Frozen):
     """Inertia tensor about the CG in global axes; off-diagonals as they enter M (tensor components)."""
 
@@ -106,14 +114,14 @@ class ExcitationSpec(_Frozen):
     point: Vector3Length | None = Field(default=None, description="where the force acts (default: the CG)")
 
 
-class KelvinVoigtSpec(_Frozen):
+class KelvinVoigtSpec(_ElementSpec):
     """Spring and dashpot in parallel: K(s) = k + c s."""
 
     k: Stiffness
     c: Damping = 0.0
 
 
-class HystereticSpec(_Frozen):
+class HystereticSpec(_ElementSpec):
     """K = k (1 + j loss_factor); frequency domain only, not causal."""
 
     k: Stiffness
@@ -139,7 +147,7 @@ class TableData(_Frozen):
         return self
 
 
-class TableSpec(_Frozen):
+class TableSpec(_ElementSpec):
     table: TableData
 
 
@@ -150,7 +158,7 @@ class TfData(_Frozen):
     den: Annotated[list[Ratio], Field(min_length=1)]
 
 
-class TfSpec(_Frozen):
+class TfSpec(_ElementSpec):
     tf: TfData
 
 
@@ -164,7 +172,7 @@ class HydraulicData(_Frozen):
     k_M: Stiffness
 
 
-class HydraulicSpec(_Frozen):
+class HydraulicSpec(_ElementSpec):
     hydraulic: HydraulicData
 
 
@@ -180,7 +188,7 @@ class MaxwellData(_Frozen):
     branches: Annotated[list[MaxwellBranch], Field(min_length=1)]
 
 
-class MaxwellSpec(_Frozen):
+class MaxwellSpec(_ElementSpec):
     maxwell: MaxwellData
 
 
@@ -198,7 +206,7 @@ class FitData(_Frozen):
     sheet: str | None = None
 
 
-class FitSpec(_Frozen):
+class FitSpec(_ElementSpec):
     fit: FitData
 
 

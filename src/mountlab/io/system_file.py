@@ -34,6 +34,7 @@ from mountlab.io._schema import (
     TableSpec,
     TfData,
     TfSpec,
+    _element_tag,
 )
 from mountlab.io._yaml import parse_document, plain
 from mountlab.io.table_csv import read_table_csv
@@ -52,6 +53,7 @@ from mountlab.model.elements import (
     check_table,
     check_transfer_function,
 )
+from mountlab.model.passivity import passivity_violation
 from mountlab.model.system import DOF_NAMES, Excitation, Mount, System
 
 __all__ = ["load", "loads", "schema"]
@@ -185,6 +187,7 @@ def _inner_model(annotation: Any) -> type | None:
 class _Builder:
     def __init__(self, locator: Locator, base_dir: Path, file: str | None, *, si: bool = False) -> None:
         self.si = si
+        self.active: list[str] = []
         self.locator = locator
         self.base_dir = base_dir
         self.file = file
@@ -283,11 +286,13 @@ class _Builder:
             seen[spec.name] = i
             self.lengths(spec.position, "mounts", i, "position")
             rotation = self.rotation(spec, i)
-            elements = (
-                self.element(spec.u, i, "u"),
-                self.element(spec.v, i, "v"),
-                self.element(spec.w, i, "w"),
+            u, v, w = (
+                self.passive(
+                    getattr(spec, axis), self.element(getattr(spec, axis), i, axis), spec.name, i, axis
+                )
+                for axis in ("u", "v", "w")
             )
+            elements = (u, v, w)
             mounts.append(Mount(spec.name, np.array(spec.position) - cg, rotation, elements))
         return tuple(mounts)
 
@@ -330,6 +335,23 @@ class _Builder:
         if isinstance(spec, TableSpec):
             return self.table(spec.table, at)
         raise AssertionError(f"unhandled element spec {type(spec).__name__}")
+
+    def passive(self, spec: Any, element: Element, name: str, i: int, axis: str) -> Element:
+        """``element``, if passive or allowed to be active (recorded); else an error at the element."""
+        if isinstance(spec, FitSpec):
+            return element  # made passive by the fit, on the fit's own grid
+        violation = passivity_violation(element)
+        if violation is None:
+            return element
+        if spec.allow_active:
+            self.active.append(f"{name}.{axis}")
+            return element
+        tag = _element_tag(spec)
+        loc = ("mounts", i, axis) if tag in ("kelvin-voigt", "hysteretic") else ("mounts", i, axis, tag)
+        raise self.error(
+            f"{violation.describe()}; correct it, or write 'allow_active: true' in the element to accept it",
+            *loc,
+        )
 
     def nonnegative(self, value: float, what: str, unit: str, *loc: str | int) -> None:
         if value < 0:
@@ -502,7 +524,15 @@ def _build(spec: SystemSpec, locator: Locator, base_dir: Path, file: str | None)
                 f"dofs {list(spec.dofs)}: give each kept dof once, e.g. [y, z, rx] for a plane model", "dofs"
             )
         dofs = tuple(spec.dofs)
-    system = System(body=body, mounts=mounts, excitation=excitation, name=spec.name, source=file, dofs=dofs)
+    system = System(
+        body=body,
+        mounts=mounts,
+        excitation=excitation,
+        name=spec.name,
+        source=file,
+        dofs=dofs,
+        active_elements=tuple(builder.active),
+    )
     from mountlab.analysis._checks import free_motions
 
     free = free_motions(system)

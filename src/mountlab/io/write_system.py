@@ -102,7 +102,7 @@ def _element(element: Element) -> Any:
     raise TypeError(f"cannot write an element of kind {getattr(element, 'kind', type(element).__name__)!r}")
 
 
-def _mount(mount: Mount) -> Any:
+def _mount(mount: Mount, active: tuple[str, ...] = ()) -> Any:
     from ruamel.yaml.comments import CommentedMap
 
     node = CommentedMap()
@@ -116,6 +116,8 @@ def _mount(mount: Mount) -> Any:
         node["axes"] = _flow({a: _flow([float(_number(c)) for c in r[:, i]]) for i, a in enumerate("uvw")})
     for axis, element in zip(("u", "v", "w"), mount.elements, strict=True):
         node[axis] = _element(element)
+        if f"{mount.name}.{axis}" in active:
+            node[axis]["allow_active"] = True
     return node
 
 
@@ -145,7 +147,7 @@ def dump_system(system: System) -> str:
             if np.any(exc.point):
                 excitation["point"] = _vector(exc.point, 1e-3, "mm")
         doc["excitation"] = excitation
-    doc["mounts"] = [_mount(m) for m in system.mounts]
+    doc["mounts"] = [_mount(m, system.active_elements) for m in system.mounts]
     source = f" from {system.source}" if system.source else ""
     doc.yaml_set_start_comment(f"System file written by mountlab{source}.\nPositions are relative to the CG.")
     yaml = YAML(typ="rt")

@@ -100,6 +100,11 @@ class System:
     dofs : tuple of str
         The body dofs kept (default all six); a plane model such as the paper's Fig. 10 keeps
         ``("y", "z", "rx")``. The others are held at zero; results keep six columns with zeros there.
+    active_elements : tuple of str
+        Elements that are not passive and were allowed with ``allow_active: true``, as ``"MOUNT.AXIS"``;
+        every analysis warns (:class:`~mountlab.errors.ActiveElementWarning`) while it is not empty.
+    input_files : tuple of str
+        Resolved absolute paths of the system file and of every data file it read (tables, fits).
     """
 
     body: Body
@@ -108,6 +113,8 @@ class System:
     name: str = ""
     source: str | None = None
     dofs: tuple[str, ...] = DOF_NAMES
+    active_elements: tuple[str, ...] = ()
+    input_files: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "mounts", tuple(self.mounts))
