@@ -48,13 +48,13 @@ def test_fit_element_is_cached_by_content(tmp_path: Path) -> None:
     text = (EXAMPLES / "park_singh_sec52_measured.yaml").read_text(encoding="utf-8")
     text = text.replace("file: measured_hydromount.csv", f"file: {data}")
     start = time.perf_counter()
-    first = mountlab.loads(text)
-    again = mountlab.loads(text)
+    first = mountlab.loads(text, base_dir=tmp_path)
+    again = mountlab.loads(text, base_dir=tmp_path)
     assert again.mounts[0].elements[2] is first.mounts[0].elements[2]
     assert time.perf_counter() - start < 30  # generous: a fit is well under a second here
     missing = text.replace(str(data), str(tmp_path / "nope.csv"))
     with pytest.raises(InputError, match=r"mounts\[0\]\.w\.fit\.file"):
-        mountlab.loads(missing)
+        mountlab.loads(missing, base_dir=tmp_path)
 
 
 def test_cli_fit_writes_an_element_that_loads(tmp_path: Path) -> None:

@@ -7,13 +7,21 @@ lines were read off the fixtures by hand.
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import pytest
+from typer.testing import CliRunner
 
 import mountlab
-from _bad_fixtures import check_bad_fixture, fixtures_with_prefixes
+from _bad_fixtures import check_bad_fixture, error_line, fixtures_with_prefixes
+from mountlab.cli import app
 from mountlab.errors import InputError
+from mountlab.io._files import DATA_FILE_LIMIT, SYSTEM_FILE_LIMIT
+from mountlab.io._locate import Locator
+from mountlab.io._yaml import parse_document, plain
+from mountlab.io.load_csv import read_load_history
+from mountlab.io.measured import read_measured
 from mountlab.model import limits
 
 GOOD = Path(__file__).parent / "fixtures" / "good_minimal.yaml"
@@ -87,3 +95,122 @@ def test_values_just_inside_the_ranges_load() -> None:
     assert system.mounts[0].position[0] == pytest.approx(1e-9)
     with pytest.raises(InputError, match=r"mounts\[0\]\.position\[2\]: coordinate -1001 m"):
         mountlab.loads(text.replace("-94 mm]", "-1001 m]", 1))
+
+
+# ---------------------------------------------------------------- resource limits of the file layer
+
+LIMIT_BAD = [
+    ("limit_billion_laughs.yaml", "limit_billion_laughs.yaml", 4, None, r"aliases expand to more than 10000"),
+    ("limit_deep_nesting.yaml", "limit_deep_nesting.yaml", 3, None, r"deeper than 100 levels"),
+    ("limit_very_deep_nesting.yaml", "limit_very_deep_nesting.yaml", None, None, r"deeper than 100 levels"),
+    ("limit_recursive_alias.yaml", "limit_recursive_alias.yaml", 3, None, r"deeper than 100|alias"),
+    ("limit_long_number.yaml", "limit_long_number.yaml", 4, "body.mass", r"more than 100 digits"),
+    ("limit_long_bare_int.yaml", "limit_long_bare_int.yaml", 5, "body.inertia.xy", r"more than 100 digits"),
+    ("limit_power_of_power.yaml", "limit_power_of_power.yaml", 12, "mounts[0].u.k", r"cannot read"),
+    ("limit_unit_power_huge.yaml", "limit_unit_power_huge.yaml", 19, "mounts[1].v.k", r"power 999"),
+    ("limit_unit_power_chain.yaml", "limit_unit_power_chain.yaml", 26, "mounts[2].w.k", r"power of a power"),
+    ("limit_python_tag.yaml", "limit_python_tag.yaml", 4, "body.mass", r"tag .* not supported"),
+    ("limit_merge_key.yaml", "limit_merge_key.yaml", 12, "mounts[0].u", r"merge keys"),
+    ("limit_non_utf8.yaml", "limit_non_utf8.yaml", 7, None, r"not UTF-8 text \(column 15\)"),
+    ("limit_toml_syntax.toml", "limit_toml_syntax.toml", 6, None, r"not valid TOML"),
+    (
+        "limit_toml_validation.toml",
+        "limit_toml_validation.toml",
+        30,
+        "mounts[2].v.k",
+        r"dimension \[length\]",
+    ),
+    ("limit_toml_unknown_key.toml", "limit_toml_unknown_key.toml", 4, "body.mas", r"did you mean 'mass'"),
+    (
+        "limit_table_outside.yaml",
+        "limit_table_outside.yaml",
+        14,
+        "mounts[0].w.table.file",
+        r"outside .*allow",
+    ),
+    ("limit_table_is_directory.yaml", "limit_dir.csv", None, None, r"is a directory"),
+    ("limit_fit_no_units.yaml", "limit_fit_no_units.csv", 1, "k", r"no unit"),
+]
+
+
+def test_every_limit_fixture_is_in_the_table() -> None:
+    assert fixtures_with_prefixes("limit_") == {row[0] for row in LIMIT_BAD}
+
+
+@pytest.mark.parametrize(
+    ("fixture", "reported", "line", "field", "pattern"), LIMIT_BAD, ids=[r[0] for r in LIMIT_BAD]
+)
+def test_bad_limit_fixture(
+    fixture: str, reported: str, line: int | None, field: str | None, pattern: str
+) -> None:
+    what = check_bad_fixture(fixture, reported, line, field, pattern)
+    assert len(what) < 400  # no echo of the offending content
+
+
+def test_fit_errors_name_the_location_once() -> None:
+    what = check_bad_fixture("limit_fit_no_units.yaml", "limit_fit_no_units.csv", 1, "k", r"no unit")
+    assert what.count("mounts[0].w") == 1 and "limit_fit_no_units.csv" not in what
+
+
+def _validate(path: Path) -> tuple[int, str]:
+    result = CliRunner().invoke(app, ["validate", str(path)])
+    return result.exit_code, result.output
+
+
+def test_device_fifo_and_oversized_files_are_refused_before_reading(tmp_path: Path) -> None:
+    code, output = _validate(Path("/dev/zero"))
+    assert code == 2 and "not a regular file" in error_line(output)
+    fifo = tmp_path / "pipe.yaml"
+    os.mkfifo(fifo)
+    code, output = _validate(fifo)  # would block forever if opened
+    assert code == 2 and "not a regular file" in error_line(output)
+    big = tmp_path / "big.yaml"
+    with big.open("wb") as handle:
+        handle.truncate(SYSTEM_FILE_LIMIT + 1)  # sparse: costs no disk
+    code, output = _validate(big)
+    assert code == 2 and "more than the limit of 20 MB" in error_line(output)
+    data = tmp_path / "big.csv"
+    with data.open("wb") as handle:
+        handle.truncate(DATA_FILE_LIMIT + 1)
+    with pytest.raises(InputError, match="200 MB"):
+        read_measured(data)
+    with pytest.raises(InputError, match="not a regular file"):
+        read_load_history(Path("/dev/zero"))
+
+
+def test_data_files_outside_the_folder_need_allow_outside(tmp_path: Path) -> None:
+    (tmp_path / "data").mkdir()
+    (tmp_path / "sys").mkdir()
+    table = tmp_path / "data" / "t.csv"
+    table.write_text("f [Hz],k [N/mm],c [N*s/m]\n1,280,30\n10,290,30\n100,300,30\n", encoding="utf-8")
+    text = GOOD.read_text(encoding="utf-8").replace(
+        "w: {k: 280 N/mm, c: 30 N*s/m}", "w: {table: {file: ../data/t.csv, extrapolate: hold}}", 1
+    )
+    path = tmp_path / "sys" / "s.yaml"
+    path.write_text(text, encoding="utf-8")
+    with pytest.raises(InputError, match=r"s\.yaml:15: mounts\[0\]\.w\.table\.file: .*outside"):
+        mountlab.load(path)
+    system = mountlab.load(path, allow_outside=True)
+    assert system.input_files == (str(path.resolve()), str(table.resolve()))
+    inside = tmp_path / "sys" / "t.csv"
+    inside.write_bytes(table.read_bytes())
+    path.write_text(text.replace("../data/t.csv", "t.csv"), encoding="utf-8")
+    assert mountlab.load(path).input_files == (str(path.resolve()), str(inside.resolve()))
+    with pytest.raises(InputError, match="outside"):
+        mountlab.loads(text, base_dir=tmp_path / "sys")
+    assert mountlab.load(GOOD).input_files == (str(GOOD.resolve()),)
+
+
+def test_yaml_values_and_lines_survive_the_safe_composer() -> None:
+    text = "a: 1\nb: [1.5, x, true, null, 0x1F, .inf, '3']\nc: &A {d: 2}\ne: *A\n"
+    document = parse_document(text, "yaml", "t.yaml")
+    assert plain(document) == {
+        "a": 1,
+        "b": [1.5, "x", True, None, 31, float("inf"), "3"],
+        "c": {"d": 2},
+        "e": {"d": 2},
+    }
+    assert Locator(document, "t.yaml").locate(("b", 4)).line == 2
+    assert Locator(document, "t.yaml").locate(("e", "d")).line == 3  # an alias: where the anchor stands
+    with pytest.raises(InputError, match=r"t\.yaml:4: c\.d: duplicate key 'd'"):
+        parse_document("a: 1\nc:\n  d: 1\n  d: 2\n", "yaml", "t.yaml")

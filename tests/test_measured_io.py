@@ -154,7 +154,7 @@ def test_csv_errors_name_file_line_and_column(tmp_path: Path, text: str, match: 
 
 
 def test_missing_file(tmp_path: Path) -> None:
-    with pytest.raises(InputError, match="cannot read the file"):
+    with pytest.raises(InputError, match="no such file"):
         read_measured(tmp_path / "absent.csv")
 
 
@@ -198,6 +198,7 @@ def test_excel_sheet_by_name_with_metadata_rows(tmp_path: Path) -> None:
 
 def test_excel_without_openpyxl_says_what_to_install(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setitem(sys.modules, "openpyxl", None)
+    (tmp_path / "x.xlsx").write_bytes(b"PK")
     with pytest.raises(InputError, match=r"needs openpyxl.*pip install 'mountlab\[io\]'"):
         read_measured(tmp_path / "x.xlsx")
 
@@ -255,5 +256,6 @@ def test_uff58_of_a_time_signal_is_refused(tmp_path: Path) -> None:
 
 def test_uff_without_pyuff_says_what_to_install(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setitem(sys.modules, "pyuff", None)
+    (tmp_path / "x.uff").write_bytes(b"    -1\n")
     with pytest.raises(InputError, match=r"needs pyuff.*pip install 'mountlab\[io\]'"):
         read_measured(tmp_path / "x.uff")

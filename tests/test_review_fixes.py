@@ -72,7 +72,7 @@ def test_non_utf8_files_are_input_errors(tmp_path: Path) -> None:
     text = GOOD.read_text(encoding="utf-8").replace(
         "w: {k: 280 N/mm, c: 30 N*s/m}", "w: {table: {file: latin.csv, extrapolate: hold}}", 1
     )
-    assert "latin.csv: not UTF-8" in _validate(tmp_path, text)
+    assert "latin.csv:2: not UTF-8" in _validate(tmp_path, text)  # the line, not the byte offset
 
 
 @pytest.mark.parametrize(

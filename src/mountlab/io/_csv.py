@@ -20,6 +20,7 @@ from numpy.typing import NDArray
 
 from mountlab._units import SI_UNITS, QuantityError, parse_unit
 from mountlab.errors import InputError, SourceLocation
+from mountlab.io._files import DATA_FILE_LIMIT, read_input_text
 
 __all__ = ["ColumnSpec", "Columns", "read_columns", "read_text"]
 
@@ -62,15 +63,8 @@ class Columns:
 
 
 def read_text(path: Path, name: str) -> str:
-    """The text of a UTF-8 (optionally BOM-marked) file, or an InputError naming the file."""
-    try:
-        return path.read_text(encoding="utf-8-sig")
-    except OSError as exc:
-        raise InputError(f"cannot read the file: {exc.strerror}", SourceLocation(file=name)) from None
-    except UnicodeDecodeError as exc:
-        raise InputError(
-            f"not UTF-8 text (byte {exc.start}); save it as UTF-8 CSV", SourceLocation(file=name)
-        ) from None
+    """The text of a UTF-8 (optionally BOM-marked) data file, or an InputError naming the file and line."""
+    return read_input_text(path, DATA_FILE_LIMIT, name, what="CSV file")
 
 
 def _float(text: str) -> float | None:

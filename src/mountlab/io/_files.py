@@ -13,7 +13,7 @@ from pathlib import Path
 
 from mountlab.errors import InputError, SourceLocation
 
-__all__ = ["DATA_FILE_LIMIT", "SYSTEM_FILE_LIMIT", "check_input_file"]
+__all__ = ["DATA_FILE_LIMIT", "SYSTEM_FILE_LIMIT", "check_input_file", "read_input_text"]
 
 # Largest system or spec file read [bytes]; a real system file is a few kB.
 SYSTEM_FILE_LIMIT = 20 * 1024 * 1024
@@ -54,3 +54,24 @@ def check_input_file(path: str | Path, limit_bytes: int, shown: str | None = Non
             where,
         )
     return p
+
+
+def read_input_text(
+    path: str | Path, limit_bytes: int, shown: str | None = None, *, what: str = "file"
+) -> str:
+    """The UTF-8 text (a BOM is dropped) of a checked input file; a decoding error names its line."""
+    p = check_input_file(path, limit_bytes, shown)
+    name = str(path) if shown is None else shown
+    try:
+        data = p.read_bytes()
+    except OSError as exc:
+        raise InputError(f"cannot read the file: {exc.strerror}", SourceLocation(file=name)) from None
+    try:
+        return data.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        line = data.count(b"\n", 0, exc.start) + 1
+        column = exc.start - (data.rfind(b"\n", 0, exc.start) + 1) + 1
+        raise InputError(
+            f"not UTF-8 text (column {column}); save the {what} as UTF-8",
+            SourceLocation(file=name, line=line),
+        ) from None

@@ -1,107 +1,202 @@
-"""Parsing of YAML 1.2 (and JSON) and TOML documents with line information, shared by the file readers."""
+"""Parsing of YAML 1.2 (and JSON) and TOML documents with line information, shared by the file readers.
+
+YAML is *composed* by ruamel.yaml's safe parser (its C parser when ruamel.yaml.clib is installed) into
+nodes with marks, and the values are built here, so that
+
+- every mapping and sequence carries the lines of its keys and items (``.lc``, as ruamel's round-trip
+  containers, read by :class:`~mountlab.io._locate.Locator`);
+- a duplicate key is an error at its second occurrence, with the dotted path of its mapping;
+- input that would cost more than it says is refused before it is built: alias expansion beyond
+  :data:`MAX_ALIAS_NODES` nodes (billion laughs), nesting deeper than :data:`MAX_DEPTH` levels, more
+  than :data:`MAX_NODES` values, and numbers with more than :data:`~mountlab._units.MAX_DIGITS` digits.
+"""
 
 from __future__ import annotations
 
+import math
+import re
 from typing import Any
 
+from mountlab._units import MAX_DIGITS
 from mountlab.errors import InputError, SourceLocation
 
-__all__ = ["parse_document", "plain"]
+__all__ = ["MAX_ALIAS_NODES", "MAX_DEPTH", "MAX_NODES", "LinedDict", "LinedList", "parse_document", "plain"]
+
+# Deepest nesting of mappings and sequences in a document.
+MAX_DEPTH = 100
+# Most nodes built a second time through aliases (a few shared mounts are fine; a billion laughs is not).
+MAX_ALIAS_NODES = 10_000
+# Most values in one document (a 20 MB file of short scalars holds a few million).
+MAX_NODES = 5_000_000
+
+_DIGIT_RUN = re.compile(rf"\d{{{MAX_DIGITS + 1},}}")
+_TAG = "tag:yaml.org,2002:"
+# Longest field path shown in a message (deeply nested paths are cut).
+_FIELD_SHOWN = 60
+
+
+class LineCol:
+    """0-based (line, column) of a container, its keys, values and items (ruamel's ``.lc`` interface)."""
+
+    __slots__ = ("col", "items", "keys", "line", "values")
+
+    def __init__(self, line: int, col: int) -> None:
+        self.line = line
+        self.col = col
+        self.keys: dict[Any, tuple[int, int]] = {}
+        self.values: dict[Any, tuple[int, int]] = {}
+        self.items: list[tuple[int, int]] = []
+
+    def key(self, key: Any) -> tuple[int, int]:
+        return self.keys[key]
+
+    def value(self, key: Any) -> tuple[int, int]:
+        return self.values[key]
+
+    def item(self, index: int) -> tuple[int, int]:
+        return self.items[index]
+
+
+class LinedDict(dict[Any, Any]):
+    """A dict with the lines of its keys and values."""
+
+    lc: LineCol
+
+
+class LinedList(list[Any]):
+    """A list with the lines of its items."""
+
+    lc: LineCol
 
 
 def parse_document(text: str, fmt: str, file: str | None) -> Any:
     if fmt == "toml":
-        import tomllib
+        from mountlab.io._toml import parse_toml
 
-        try:
-            return tomllib.loads(text)
-        except tomllib.TOMLDecodeError as exc:
-            line = getattr(exc, "lineno", None)
-            raise InputError(
-                f"not valid TOML: {exc.args[0] if exc.args else exc}", SourceLocation(file, line)
-            ) from None
+        return parse_toml(text, file)
     from ruamel.yaml import YAML
-    from ruamel.yaml.constructor import DuplicateKeyError
     from ruamel.yaml.error import MarkedYAMLError, YAMLError
 
-    yaml = YAML(typ="rt")
-    yaml.allow_duplicate_keys = False
+    yaml = YAML(typ="safe", pure=False)
     try:
-        return yaml.load(text)
-    except DuplicateKeyError as exc:
-        mark = exc.problem_mark
-        key = _duplicate_key_name(exc)
-        parent = _mapping_path(text, exc.context_mark)
-        field = f"{parent}.{key}" if parent else key
-        raise InputError(
-            f"duplicate key {key!r}; each key may appear once in a mapping (remove or rename one)",
-            SourceLocation(file, mark.line + 1 if mark else None, field),
-        ) from None
+        node = yaml.compose(text)
     except MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         problem = exc.problem or "syntax error"
         raise InputError(
             f"not valid YAML: {problem}", SourceLocation(file, mark.line + 1 if mark else None)
         ) from None
+    except RecursionError:
+        raise InputError(
+            f"the document nests deeper than {MAX_DEPTH} levels; flatten it", SourceLocation(file)
+        ) from None
     except YAMLError as exc:
         raise InputError(f"not valid YAML: {exc}", SourceLocation(file)) from None
-
-
-def _mapping_path(text: str, mark: Any) -> str:
-    """Dotted path of the mapping that starts at ``mark`` (re-parsed with duplicates allowed)."""
-    if mark is None:
-        return ""
-    from ruamel.yaml import YAML
-
-    yaml = YAML(typ="rt")
-    yaml.allow_duplicate_keys = True
-    try:
-        import warnings
-
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            document = yaml.load(text)
-    except Exception:
-        return ""
-
-    def walk(node: Any, path: str) -> str | None:
-        lc = getattr(node, "lc", None)
-        if isinstance(node, dict):
-            if lc is not None and (lc.line, lc.col) == (mark.line, mark.column):
-                return path
-            for key, value in node.items():
-                found = walk(value, f"{path}.{key}" if path else str(key))
-                if found is not None:
-                    return found
-        elif isinstance(node, list):
-            for index, value in enumerate(node):
-                found = walk(value, f"{path}[{index}]")
-                if found is not None:
-                    return found
+    if node is None:
         return None
+    return _Builder(file).build(node, "", 0)
 
-    return walk(document, "") or ""
 
+class _Builder:
+    def __init__(self, file: str | None) -> None:
+        self.file = file
+        self.seen: set[int] = set()
+        self.count = 0
+        self.again = 0
 
-def _duplicate_key_name(exc: Exception) -> str:
-    problem = getattr(exc, "problem", "") or ""
-    if '"' in problem:
-        return problem.split('"')[1]
-    return problem.replace("found duplicate key", "").strip() or "?"
+    def fail(self, message: str, node: Any, field: str | None = None) -> InputError:
+        if field and len(field) > _FIELD_SHOWN:
+            field = field[:_FIELD_SHOWN] + "..."
+        return InputError(message, SourceLocation(self.file, node.start_mark.line + 1, field or None))
+
+    def build(self, node: Any, path: str, depth: int) -> Any:
+        from ruamel.yaml.nodes import MappingNode, ScalarNode, SequenceNode
+
+        self.count += 1
+        if self.count > MAX_NODES:
+            raise self.fail(f"the document holds more than {MAX_NODES} values; split it", node)
+        if id(node) in self.seen:
+            self.again += 1
+            if self.again > MAX_ALIAS_NODES:
+                raise self.fail(
+                    f"aliases expand to more than {MAX_ALIAS_NODES} repeated values (an alias bomb?); "
+                    "write the values out or use fewer aliases",
+                    node,
+                    path,
+                )
+        self.seen.add(id(node))
+        if isinstance(node, ScalarNode):
+            return self.scalar(node, path)
+        if depth >= MAX_DEPTH:
+            raise self.fail(f"the document nests deeper than {MAX_DEPTH} levels; flatten it", node, path)
+        lc = LineCol(node.start_mark.line, node.start_mark.column)
+        if isinstance(node, SequenceNode):
+            items = LinedList()
+            items.lc = lc
+            for index, child in enumerate(node.value):
+                lc.items.append((child.start_mark.line, child.start_mark.column))
+                items.append(self.build(child, f"{path}[{index}]", depth + 1))
+            return items
+        if isinstance(node, MappingNode):
+            mapping = LinedDict()
+            mapping.lc = lc
+            for key_node, value_node in node.value:
+                if not isinstance(key_node, ScalarNode):
+                    raise self.fail("a key must be a plain name, not a mapping or a list", key_node, path)
+                if key_node.tag == _TAG + "merge":
+                    raise self.fail("merge keys ('<<') are not supported; write the keys out", key_node, path)
+                key = self.scalar(key_node, path)
+                field = f"{path}.{key}" if path else str(key)
+                if key in mapping:
+                    raise self.fail(
+                        f"duplicate key {key!r}; each key may appear once in a mapping (remove or rename one)",
+                        key_node,
+                        field,
+                    )
+                lc.keys[key] = (key_node.start_mark.line, key_node.start_mark.column)
+                lc.values[key] = (value_node.start_mark.line, value_node.start_mark.column)
+                mapping[key] = self.build(value_node, field, depth + 1)
+            return mapping
+        raise self.fail(f"unsupported YAML node {type(node).__name__}", node, path)
+
+    def scalar(self, node: Any, path: str) -> Any:
+        text = str(node.value)
+        tag = str(node.tag)
+        if tag == _TAG + "str":
+            return text
+        if _DIGIT_RUN.search(text):
+            raise self.fail(
+                f"a number with more than {MAX_DIGITS} digits; write it with an exponent, e.g. 1.5e3",
+                node,
+                path,
+            )
+        plain_text = text.replace("_", "")
+        try:
+            if tag == _TAG + "int":
+                try:
+                    return int(plain_text, 0)
+                except ValueError:
+                    return int(plain_text, 10)
+            if tag == _TAG + "float":
+                lowered = plain_text.lower()
+                if lowered.lstrip("+-") in (".inf", "inf"):
+                    return -math.inf if lowered.startswith("-") else math.inf
+                if lowered.lstrip("+-") in (".nan", "nan"):
+                    return math.nan
+                return float(plain_text)
+        except ValueError:
+            return text
+        if tag == _TAG + "bool":
+            return text.lower() == "true"
+        if tag == _TAG + "null":
+            return None
+        raise self.fail(f"the tag {tag!r} is not supported; write a plain value", node, path)
 
 
 def plain(node: Any) -> Any:
-    """ruamel containers and scalars -> plain Python (keeps pydantic's error messages clean)."""
+    """Lined containers and scalars -> plain Python (keeps pydantic's error messages clean)."""
     if isinstance(node, dict):
         return {str(k): plain(v) for k, v in node.items()}
     if isinstance(node, list):
         return [plain(v) for v in node]
-    if isinstance(node, bool):
-        return bool(node)
-    if isinstance(node, int):
-        return int(node)
-    if isinstance(node, float):
-        return float(node)
-    if isinstance(node, str):
-        return str(node)
     return node

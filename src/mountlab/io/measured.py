@@ -44,6 +44,7 @@ from numpy.typing import ArrayLike, NDArray
 from mountlab._units import QuantityError, parse_quantity
 from mountlab.errors import InputError, SourceLocation
 from mountlab.io._csv import _NAME_UNIT, missing_unit, read_text
+from mountlab.io._files import DATA_FILE_LIMIT, check_input_file
 
 __all__ = ["COLUMN_ROLES", "MeasuredData", "read_measured"]
 
@@ -198,6 +199,7 @@ def read_measured(
                 f"{', '.join(COLUMN_ROLES)}",
                 SourceLocation(str(p)),
             )
+    check_input_file(p, DATA_FILE_LIMIT)
     if suffix in (".xlsx", ".xlsm"):
         rows, shown = _excel_rows(p, sheet)
         return _from_rows(rows, shown, columns, decimal=".")

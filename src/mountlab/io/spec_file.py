@@ -37,6 +37,7 @@ from mountlab._units import QuantityError, parse_quantity
 from mountlab.analysis._design import VARIABLE_AXES, DesignVariable, check_variables
 from mountlab.analysis._optimize import DesignSpec, FrequencyBand, IdleFiring, PurityTarget, StaticLimits
 from mountlab.errors import InputError, SourceLocation
+from mountlab.io._files import SYSTEM_FILE_LIMIT, read_input_text
 from mountlab.io._locate import Locator
 from mountlab.io._yaml import parse_document, plain
 from mountlab.model.elements import Hydraulic
@@ -124,14 +125,7 @@ def load_spec(path: str | Path, system: System | None = None) -> DesignSpec:
         With file, line and field of the first problem found.
     """
     shown = str(path)
-    try:
-        text = Path(path).read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise InputError("no such file", SourceLocation(file=shown)) from None
-    except UnicodeDecodeError as exc:
-        raise InputError(f"not UTF-8 text (byte {exc.start})", SourceLocation(file=shown)) from None
-    except OSError as exc:
-        raise InputError(f"cannot read the file: {exc.strerror}", SourceLocation(file=shown)) from None
+    text = read_input_text(path, SYSTEM_FILE_LIMIT, shown, what="spec file")
     return loads_spec(text, file=shown, system=system)
 
 

@@ -6,6 +6,7 @@ the field, and says what would be right.
 
 from __future__ import annotations
 
+import dataclasses
 import difflib
 from collections.abc import Callable
 from pathlib import Path
@@ -14,6 +15,7 @@ from typing import Any, get_args
 import numpy as np
 
 from mountlab.errors import InputError, NumericalError, SourceLocation, UnrestrainedError
+from mountlab.io._files import DATA_FILE_LIMIT, SYSTEM_FILE_LIMIT, check_input_file, read_input_text
 from mountlab.io._locate import Locator
 from mountlab.io._schema import (
     AxesSpec,
@@ -78,8 +80,12 @@ def schema() -> dict[str, Any]:
     return SystemSpec.model_json_schema()
 
 
-def load(path: str | Path) -> System:
+def load(path: str | Path, *, allow_outside: bool = False) -> System:
     """Read, validate and build a system from a file (``.yaml``/``.yml``, ``.json`` or ``.toml``).
+
+    Data files it names (tables, fits) are read relative to it and must lie inside its folder tree
+    unless ``allow_outside``. The file is refused before reading if it is not a regular file or is
+    larger than :data:`~mountlab.io._files.SYSTEM_FILE_LIMIT`.
 
     Raises
     ------
@@ -88,22 +94,25 @@ def load(path: str | Path) -> System:
     """
     p = Path(path)
     shown = str(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise InputError("no such file", SourceLocation(file=shown)) from None
-    except UnicodeDecodeError as exc:
-        raise InputError(
-            f"not UTF-8 text (byte {exc.start}); save the system file as UTF-8", SourceLocation(file=shown)
-        ) from None
-    except OSError as exc:
-        raise InputError(f"cannot read the file: {exc.strerror}", SourceLocation(file=shown)) from None
+    text = read_input_text(p, SYSTEM_FILE_LIMIT, shown, what="system file")
     fmt = "toml" if p.suffix.lower() == ".toml" else "yaml"
-    return loads(text, fmt=fmt, file=shown, base_dir=p.parent)
+    system = loads(text, fmt=fmt, file=shown, base_dir=p.parent, allow_outside=allow_outside)
+    return dataclasses.replace(system, input_files=(str(p.resolve()), *system.input_files))
 
 
-def loads(text: str, *, fmt: str = "yaml", file: str | None = None, base_dir: Path | None = None) -> System:
-    """Build a system from the text of a system file (``fmt``: ``"yaml"`` (also JSON) or ``"toml"``)."""
+def loads(
+    text: str,
+    *,
+    fmt: str = "yaml",
+    file: str | None = None,
+    base_dir: Path | None = None,
+    allow_outside: bool = False,
+) -> System:
+    """Build a system from the text of a system file (``fmt``: ``"yaml"`` (also JSON) or ``"toml"``).
+
+    Data files are read relative to ``base_dir`` (default: the working folder) and must lie inside it
+    unless ``allow_outside``.
+    """
     document = parse_document(text, fmt, file)
     locator = Locator(document, file)
     if not isinstance(document, dict):
@@ -112,7 +121,7 @@ def loads(text: str, *, fmt: str = "yaml", file: str | None = None, base_dir: Pa
             SourceLocation(file=file, line=1),
         )
     spec = _validate(document, locator)
-    return _build(spec, locator, base_dir or Path.cwd(), file)
+    return _build(spec, locator, base_dir or Path.cwd(), file, allow_outside=allow_outside)
 
 
 def _validate(document: Any, locator: Locator) -> SystemSpec:
@@ -185,8 +194,18 @@ def _inner_model(annotation: Any) -> type | None:
 
 
 class _Builder:
-    def __init__(self, locator: Locator, base_dir: Path, file: str | None, *, si: bool = False) -> None:
+    def __init__(
+        self,
+        locator: Locator,
+        base_dir: Path,
+        file: str | None,
+        *,
+        si: bool = False,
+        allow_outside: bool = False,
+    ) -> None:
         self.si = si
+        self.allow_outside = allow_outside
+        self.inputs: list[str] = []
         self.active: list[str] = []
         self.locator = locator
         self.base_dir = base_dir
@@ -336,6 +355,25 @@ class _Builder:
             return self.table(spec.table, at)
         raise AssertionError(f"unhandled element spec {type(spec).__name__}")
 
+    def data_file(self, name: str, what: str, *loc: str | int) -> Path:
+        """The checked path of a data file named in the system file (relative to its folder)."""
+        path = Path(name)
+        if not path.is_absolute():
+            path = self.base_dir / path
+        if not path.exists():
+            raise self.error(f"{what} {name!r} not found (looked for {path})", *loc)
+        resolved = path.resolve()
+        root = self.base_dir.resolve()
+        if not self.allow_outside and not resolved.is_relative_to(root):
+            raise self.error(
+                f"{what} {name!r} lies outside the system file's folder {root}; move it there, or allow "
+                "it explicitly (mountlab.load(..., allow_outside=True), CLI --allow-outside)",
+                *loc,
+            )
+        check_input_file(path, DATA_FILE_LIMIT, str(path))
+        self.inputs.append(str(resolved))
+        return path
+
     def passive(self, spec: Any, element: Element, name: str, i: int, axis: str) -> Element:
         """``element``, if passive or allowed to be active (recorded); else an error at the element."""
         if isinstance(spec, FitSpec):
@@ -388,17 +426,14 @@ class _Builder:
         return Hydraulic(k_r=data.k_r, c_r=data.c_r, m_M=data.m_M, c_M=data.c_M, k_M=data.k_M)
 
     def fitted(self, data: FitData, at: tuple[str | int, ...]) -> Element:
-        path = Path(data.file)
-        if not path.is_absolute():
-            path = self.base_dir / path
-        if not path.exists():
-            raise self.error(f"data file {data.file!r} not found (looked for {path})", *at, "fit", "file")
+        path = self.data_file(data.file, "data file", *at, "fit", "file")
         band = None if data.band is None else (float(data.band[0]), float(data.band[1]))
         try:
             return fitted_element(path, data.model, data.order, data.branches, data.terms, band, data.sheet)
         except InputError as exc:
             where = self.locator.locate((*at, "fit"), skip=_SKIP)
-            raise InputError(f"{exc} (fitting the element at {where.prefix()})", exc.location) from None
+            field = where.field or "fit"
+            raise InputError(f"{exc.message} (data of {field})", exc.location) from None
         except NumericalError as exc:
             raise self.error(f"the {data.model} fit failed: {exc}", *at, "fit") from None
 
@@ -445,13 +480,7 @@ class _Builder:
 
     def table(self, data: TableData, at: tuple[str | int, ...]) -> Table:
         if data.file is not None:
-            path = Path(data.file)
-            if not path.is_absolute():
-                path = self.base_dir / path
-            if not path.exists():
-                raise self.error(
-                    f"table file {data.file!r} not found (looked for {path})", *at, "table", "file"
-                )
+            path = self.data_file(data.file, "table file", *at, "table", "file")
             columns = read_table_csv(path, shown=str(path), si=self.si)
             self.table_range(
                 columns.k, columns.c, lambda key, row: SourceLocation(columns.path, columns.lines[row], key)
@@ -511,8 +540,10 @@ def _fmt(values: np.ndarray) -> str:
     return "[" + ", ".join(f"{v:.6g}" for v in values) + "]"
 
 
-def _build(spec: SystemSpec, locator: Locator, base_dir: Path, file: str | None) -> System:
-    builder = _Builder(locator, base_dir, file, si=spec.units == "SI")
+def _build(
+    spec: SystemSpec, locator: Locator, base_dir: Path, file: str | None, *, allow_outside: bool = False
+) -> System:
+    builder = _Builder(locator, base_dir, file, si=spec.units == "SI", allow_outside=allow_outside)
     body = builder.body(spec.body)
     cg = np.zeros(3) if spec.body.cg is None else np.array(spec.body.cg)
     mounts = builder.mounts(spec.mounts, cg)
@@ -532,6 +563,7 @@ def _build(spec: SystemSpec, locator: Locator, base_dir: Path, file: str | None)
         source=file,
         dofs=dofs,
         active_elements=tuple(builder.active),
+        input_files=tuple(builder.inputs),
     )
     from mountlab.analysis._checks import free_motions
 
