@@ -8,6 +8,7 @@ fixtures by hand. The opt-in ``units: SI`` must give exactly the system written 
 from __future__ import annotations
 
 import math
+import re
 from pathlib import Path
 
 import numpy as np
@@ -233,3 +234,46 @@ def test_schemas_say_bare_numbers_need_units() -> None:
     assert "bare number is an error" in mass and "units: SI" in mass
     assert "SI" in str(schema["properties"]["units"])
     assert "units: SI" in str(spec_schema())
+
+
+# ---------------------------------------------------------------- start-up (issue 10)
+
+
+def test_validate_imports_no_scipy_linalg() -> None:
+    # pint itself imports the top-level scipy package when it is installed (pint.compat, ~10 ms); what
+    # validate must not import is scipy's linear algebra, optimisation or interpolation.
+    import subprocess
+    import sys
+
+    example = Path(__file__).parents[1] / "examples" / "park_singh_sec52_hydraulic.yaml"
+    run = subprocess.run(
+        [sys.executable, "-X", "importtime", "-m", "mountlab.cli", "validate", str(example)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=False,
+    )
+    assert run.returncode == 0, run.stdout + run.stderr
+    heavy = [
+        line
+        for line in run.stderr.splitlines()
+        if re.search(r"\bscipy\.(linalg|optimize|interpolate|signal)\b", line)
+    ]
+    assert not heavy, heavy[:3]
+
+
+def test_numpy_generalized_eigh_matches_scipy() -> None:
+    from scipy.linalg import eigh
+
+    from mountlab.analysis._checks import _generalized_eigh
+
+    rng = np.random.default_rng(3)
+    a = rng.standard_normal((6, 6))
+    k = a @ a.T
+    b = rng.standard_normal((6, 6))
+    m = b @ b.T + 6 * np.eye(6)
+    values, vectors = _generalized_eigh(k, m)
+    expected = eigh(k, m, eigvals_only=True)
+    np.testing.assert_allclose(values, expected, rtol=1e-10, atol=1e-12)
+    np.testing.assert_allclose(vectors.T @ m @ vectors, np.eye(6), atol=1e-10)  # M-orthonormal
+    np.testing.assert_allclose(k @ vectors, m @ vectors * values, atol=1e-9)

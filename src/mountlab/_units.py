@@ -89,9 +89,15 @@ _DIGIT_RUN = re.compile(rf"\d{{{MAX_DIGITS + 1},}}")
 
 @lru_cache(maxsize=1)
 def _registry() -> pint.UnitRegistry:
+    """The registry, from pint's own cache of the parsed definitions (``~/.cache/pint``) when it can be
+    used: building it from the definition files costs about 0.3 s at every start, the cache about 0.05 s.
+    Without a usable cache folder (read-only home, no permission) the registry is built from scratch."""
     import pint
 
-    return pint.UnitRegistry(autoconvert_offset_to_baseunit=True)
+    try:
+        return pint.UnitRegistry(autoconvert_offset_to_baseunit=True, cache_folder=":auto:")
+    except Exception:  # an unwritable or damaged cache must not stop the program
+        return pint.UnitRegistry(autoconvert_offset_to_baseunit=True)
 
 
 def _dimensionality(kind: str) -> Any:

@@ -1,18 +1,30 @@
-"""Analyses: modes, static response, frequency response."""
+"""Analyses: modes, static response, frequency response.
 
-from mountlab.analysis._checks import UNRESTRAINED_EIGENVALUE_RATIO, free_motions
-from mountlab.analysis._frf import FrequencyResponse, frequency_grid, frf
-from mountlab.analysis._real import RealModes, real_modes
-from mountlab.analysis._static import StaticResponse, static
+The names are imported on first use (PEP 562), so that importing one analysis module (e.g. the
+free-motion check that ``mountlab validate`` runs) does not import scipy through the others.
+"""
 
-__all__ = [
-    "UNRESTRAINED_EIGENVALUE_RATIO",
-    "FrequencyResponse",
-    "RealModes",
-    "StaticResponse",
-    "free_motions",
-    "frequency_grid",
-    "frf",
-    "real_modes",
-    "static",
-]
+from __future__ import annotations
+
+import importlib
+from typing import Any
+
+_EXPORTS = {
+    "UNRESTRAINED_EIGENVALUE_RATIO": "mountlab.analysis._checks",
+    "free_motions": "mountlab.analysis._checks",
+    "FrequencyResponse": "mountlab.analysis._frf",
+    "frequency_grid": "mountlab.analysis._frf",
+    "frf": "mountlab.analysis._frf",
+    "RealModes": "mountlab.analysis._real",
+    "real_modes": "mountlab.analysis._real",
+    "StaticResponse": "mountlab.analysis._static",
+    "static": "mountlab.analysis._static",
+}
+
+__all__ = sorted(_EXPORTS)
+
+
+def __getattr__(name: str) -> Any:
+    if name in _EXPORTS:
+        return getattr(importlib.import_module(_EXPORTS[name]), name)
+    raise AttributeError(f"module 'mountlab.analysis' has no attribute {name!r}")

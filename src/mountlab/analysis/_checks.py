@@ -1,9 +1,8 @@
-"""Checks a system must pass before any analysis."""
+"""Checks a system must pass before any analysis (numpy only: ``mountlab validate`` imports no scipy)."""
 
 from __future__ import annotations
 
 import numpy as np
-from scipy.linalg import eigh
 
 from mountlab.analysis._common import describe_motion
 from mountlab.assembly import mass_matrix, reference_stiffness_matrix
@@ -21,7 +20,7 @@ def free_motions(system: System, ratio: float = UNRESTRAINED_EIGENVALUE_RATIO) -
     keep = system.dof_indices
     m = mass_matrix(system)[np.ix_(keep, keep)]
     k = reference_stiffness_matrix(system)[np.ix_(keep, keep)]
-    values, reduced = eigh(k, m)
+    values, reduced = _generalized_eigh(k, m)
     vectors = system.body_basis @ reduced
     m = mass_matrix(system)
     top = max(float(values.max()), 0.0)
@@ -29,3 +28,14 @@ def free_motions(system: System, ratio: float = UNRESTRAINED_EIGENVALUE_RATIO) -
         return ["every direction (the mounts carry no stiffness)"]
     free = np.flatnonzero(values < ratio * top)
     return [describe_motion(vectors[:, i], np.diag(m)) for i in free]
+
+
+def _generalized_eigh(k: np.ndarray, m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Eigenvalues (ascending) and M-orthonormal vectors of K v = λ M v for symmetric K and SPD M.
+
+    By Cholesky M = L Lᵀ: λ are the eigenvalues of L⁻¹ K L⁻ᵀ, v = L⁻ᵀ w (what scipy's eigh does).
+    """
+    lower = np.linalg.cholesky(m)
+    inv = np.linalg.inv(lower)
+    values, w = np.linalg.eigh(inv @ k @ inv.T)
+    return values, inv.T @ w
