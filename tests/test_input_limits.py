@@ -214,3 +214,78 @@ def test_yaml_values_and_lines_survive_the_safe_composer() -> None:
     assert Locator(document, "t.yaml").locate(("e", "d")).line == 3  # an alias: where the anchor stands
     with pytest.raises(InputError, match=r"t\.yaml:4: c\.d: duplicate key 'd'"):
         parse_document("a: 1\nc:\n  d: 1\n  d: 2\n", "yaml", "t.yaml")
+
+
+# ---------------------------------------------------------------- YAML speed
+
+
+def _many_mounts(n: int) -> str:
+    """good_minimal.yaml with its first mount repeated n times under new names (about 200 bytes each)."""
+    good = GOOD.read_text(encoding="utf-8")
+    head, mounts = good.split("mounts:\n")
+    block = mounts.split('  - name: "2"')[0]
+    return head + "mounts:\n" + "".join(block.replace('name: "1"', f'name: "m{i}"') for i in range(n))
+
+
+def test_a_1_mb_yaml_file_parses_quickly() -> None:
+    import time
+
+    text = _many_mounts(5100)
+    assert len(text) > 1_000_000
+    start = time.perf_counter()
+    document = parse_document(text, "yaml", "big.yaml")
+    elapsed = time.perf_counter() - start
+    assert len(document["mounts"]) == 5100
+    assert (
+        Locator(document, "big.yaml").locate(("mounts", 5099, "w", "k")).line == 15 + 5099 * 6
+    )  # 6-line blocks from line 10; w is the 6th line
+    assert elapsed < 5, f"{elapsed:.2f} s for 1 MB (ruamel's round-trip parser took about 10 s)"
+
+
+def test_fast_composer_agrees_with_ruamel_on_every_bundled_file() -> None:
+    from ruamel.yaml import YAML
+
+    from mountlab.io._fastyaml import Unsupported, compose
+    from mountlab.io._yaml import _Builder
+
+    root = Path(__file__).parents[1]
+    files = sorted(
+        [
+            *root.glob("examples/*.yaml"),
+            *root.glob("tests/fixtures/*.yaml"),
+            *root.glob("tests/fixtures/bad/*.yaml"),
+        ]
+    )
+    compared = 0
+    for path in files:
+        try:
+            text = path.read_text(encoding="utf-8")
+            fast = compose(text)
+        except (UnicodeDecodeError, Unsupported):
+            continue  # read by ruamel itself
+        full = YAML(typ="safe").compose(text)
+        try:
+            a = _Builder(str(path), aliases=False).build(fast, None, 0)
+        except InputError as exc:
+            with pytest.raises(InputError) as again:
+                _Builder(str(path)).build(full, None, 0)
+            assert str(again.value) == str(exc)
+            continue
+        b = _Builder(str(path)).build(full, None, 0)
+        assert plain(a) == plain(b), path
+        assert _lines(a) == _lines(b), path
+        compared += 1
+    assert compared >= 50
+
+
+def _lines(node: object) -> list[object]:
+    out: list[object] = []
+    if isinstance(node, dict):
+        out.append((node.lc.line, node.lc.col, dict(node.lc.keys), dict(node.lc.values)))  # type: ignore[attr-defined]
+        for value in node.values():
+            out.extend(_lines(value))
+    elif isinstance(node, list):
+        out.append((node.lc.line, node.lc.col, list(node.lc.items)))  # type: ignore[attr-defined]
+        for value in node:
+            out.extend(_lines(value))
+    return out

@@ -1,7 +1,8 @@
 """Parsing of YAML 1.2 (and JSON) and TOML documents with line information, shared by the file readers.
 
-YAML is *composed* by ruamel.yaml's safe parser (its C parser when ruamel.yaml.clib is installed) into
-nodes with marks, and the values are built here, so that
+YAML is *composed* into ruamel.yaml nodes with marks, by :mod:`mountlab.io._fastyaml` for the plain
+subset that system files use (about 1 s per 10 MB) and by ruamel.yaml's safe parser for anything else
+(its C parser when ruamel.yaml.clib is installed), and the values are built here, so that
 
 - every mapping and sequence carries the lines of its keys and items (``.lc``, as ruamel's round-trip
   containers, read by :class:`~mountlab.io._locate.Locator`);
@@ -74,12 +75,26 @@ def parse_document(text: str, fmt: str, file: str | None) -> Any:
         from mountlab.io._toml import parse_toml
 
         return parse_toml(text, file)
+    from mountlab.io._fastyaml import Unsupported, compose
+
+    aliases = False
+    try:
+        node = compose(text)
+    except (Unsupported, RecursionError):
+        node = _compose_full(text, file)  # the full YAML parser for anything outside the fast subset
+        aliases = True
+    if node is None:
+        return None
+    return _Builder(file, aliases=aliases).build(node, None, 0)
+
+
+def _compose_full(text: str, file: str | None) -> Any:
     from ruamel.yaml import YAML
     from ruamel.yaml.error import MarkedYAMLError, YAMLError
 
     yaml = YAML(typ="safe", pure=False)
     try:
-        node = yaml.compose(text)
+        return yaml.compose(text)
     except MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         problem = exc.problem or "syntax error"
@@ -92,30 +107,28 @@ def parse_document(text: str, fmt: str, file: str | None) -> Any:
         ) from None
     except YAMLError as exc:
         raise InputError(f"not valid YAML: {exc}", SourceLocation(file)) from None
-    if node is None:
-        return None
-    return _Builder(file).build(node, "", 0)
 
 
 class _Builder:
-    def __init__(self, file: str | None) -> None:
+    def __init__(self, file: str | None, *, aliases: bool = True) -> None:
+        self.aliases = aliases  # False: the fast composer, which shares no nodes
         self.file = file
         self.seen: set[int] = set()
         self.count = 0
         self.again = 0
 
-    def fail(self, message: str, node: Any, field: str | None = None) -> InputError:
+    def fail(self, message: str, node: Any, path: Any = None) -> InputError:
+        field = _dotted(path)
         if field and len(field) > _FIELD_SHOWN:
             field = field[:_FIELD_SHOWN] + "..."
         return InputError(message, SourceLocation(self.file, node.start_mark.line + 1, field or None))
 
-    def build(self, node: Any, path: str, depth: int) -> Any:
-        from ruamel.yaml.nodes import MappingNode, ScalarNode, SequenceNode
-
+    def build(self, node: Any, path: Any, depth: int) -> Any:
+        """Plain value of ``node``; ``path`` is a linked pair (parent path, key or index), or None."""
         self.count += 1
         if self.count > MAX_NODES:
             raise self.fail(f"the document holds more than {MAX_NODES} values; split it", node)
-        if id(node) in self.seen:
+        if self.aliases and id(node) in self.seen:
             self.again += 1
             if self.again > MAX_ALIAS_NODES:
                 raise self.fail(
@@ -124,29 +137,31 @@ class _Builder:
                     node,
                     path,
                 )
-        self.seen.add(id(node))
-        if isinstance(node, ScalarNode):
+        if self.aliases:
+            self.seen.add(id(node))
+        kind = node.id
+        if kind == "scalar":
             return self.scalar(node, path)
         if depth >= MAX_DEPTH:
             raise self.fail(f"the document nests deeper than {MAX_DEPTH} levels; flatten it", node, path)
         lc = LineCol(node.start_mark.line, node.start_mark.column)
-        if isinstance(node, SequenceNode):
+        if kind == "sequence":
             items = LinedList()
             items.lc = lc
             for index, child in enumerate(node.value):
                 lc.items.append((child.start_mark.line, child.start_mark.column))
-                items.append(self.build(child, f"{path}[{index}]", depth + 1))
+                items.append(self.build(child, (path, index), depth + 1))
             return items
-        if isinstance(node, MappingNode):
+        if kind == "mapping":
             mapping = LinedDict()
             mapping.lc = lc
             for key_node, value_node in node.value:
-                if not isinstance(key_node, ScalarNode):
+                if key_node.id != "scalar":
                     raise self.fail("a key must be a plain name, not a mapping or a list", key_node, path)
                 if key_node.tag == _TAG + "merge":
                     raise self.fail("merge keys ('<<') are not supported; write the keys out", key_node, path)
                 key = self.scalar(key_node, path)
-                field = f"{path}.{key}" if path else str(key)
+                field = (path, str(key))
                 if key in mapping:
                     raise self.fail(
                         f"duplicate key {key!r}; each key may appear once in a mapping (remove or rename one)",
@@ -159,7 +174,7 @@ class _Builder:
             return mapping
         raise self.fail(f"unsupported YAML node {type(node).__name__}", node, path)
 
-    def scalar(self, node: Any, path: str) -> Any:
+    def scalar(self, node: Any, path: Any) -> Any:
         text = str(node.value)
         tag = str(node.tag)
         if tag == _TAG + "str":
@@ -191,6 +206,15 @@ class _Builder:
         if tag == _TAG + "null":
             return None
         raise self.fail(f"the tag {tag!r} is not supported; write a plain value", node, path)
+
+
+def _dotted(path: Any) -> str:
+    """``a.b[0].c`` from the linked path of :meth:`_Builder.build`."""
+    parts: list[str] = []
+    while path is not None:
+        path, item = path
+        parts.append(f"[{item}]" if isinstance(item, int) else f".{item}")
+    return "".join(reversed(parts)).lstrip(".")
 
 
 def plain(node: Any) -> Any:

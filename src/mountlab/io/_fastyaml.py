@@ -1,0 +1,315 @@
+"""A fast composer for the plain subset of YAML that system files use, with ruamel's nodes and marks.
+
+ruamel.yaml's pure-Python parser reads about 0.1 MB/s; this one reads the common subset (block
+mappings and sequences, one-line flow collections, plain and quoted one-line scalars, comments) tens
+of times faster and builds the same nodes (tags from ruamel's own YAML 1.2 resolver), so that values,
+lines and every check downstream are the same. Anything outside the subset (anchors, aliases, tags,
+block scalars, multi-line flow collections or scalars, documents, tabs, escapes) raises
+:class:`Unsupported`, and the caller composes the text with ruamel instead.
+"""
+
+from __future__ import annotations
+
+import re
+from typing import Any
+
+__all__ = ["Unsupported", "compose"]
+
+
+class Unsupported(Exception):
+    """The text uses YAML outside the fast subset: compose it with ruamel."""
+
+
+_KEY = re.compile(
+    r"""^(?:"([^"\\]*)"|'((?:[^']|'')*)'|([^\s\-?:,\[\]{}#&*!|>'"%@`][^:#]*?|-[^\s:#][^:#]*?))\s*:(?:\s+|$)"""
+)
+_START_BAD = set("&*!|>%@`")
+_FLOW_END = ",]}"
+
+
+class Node:
+    """A composed node with ruamel's interface: ``id`` (scalar, sequence, mapping), ``tag``, ``value``,
+    and ``start_mark`` (itself: ``line`` and ``column``, 0-based)."""
+
+    __slots__ = ("column", "id", "line", "tag", "value")
+
+    def __init__(self, kind: str, tag: str, value: Any, line: int, column: int) -> None:
+        self.id = kind
+        self.tag = tag
+        self.value = value
+        self.line = line
+        self.column = column
+
+    @property
+    def start_mark(self) -> Node:
+        return self
+
+
+_STR = "tag:yaml.org,2002:str"
+
+
+class _Composer:
+    def __init__(self, text: str) -> None:
+        from ruamel.yaml.resolver import VersionedResolver
+
+        table = VersionedResolver(version=(1, 2)).versioned_resolver
+        self.resolvers: dict[str, list[tuple[str, Any]]] = {
+            key: [(str(tag), rx) for tag, rx in (table.get(key, []) + table.get(None, []))]
+            for key in table
+            if key is not None
+        }
+        self.tags: dict[str, str] = {}
+        self.lines: list[tuple[int, int, str]] = []
+        for number, raw in enumerate(text.splitlines()):
+            if "\t" in raw[: len(raw) - len(raw.lstrip())]:
+                raise Unsupported("tab indentation")
+            stripped = raw.strip()
+            if not stripped or stripped.startswith("#"):
+                continue
+            if (stripped.startswith(("---", "...", "%")) and number == 0) or stripped in ("---", "..."):
+                raise Unsupported("document markers")
+            content = _strip_comment(raw)
+            indent = len(raw) - len(raw.lstrip(" "))
+            self.lines.append((number, indent, content.lstrip(" ")))
+        self.pos = 0
+        self.depth = 0
+
+    def resolve(self, text: str) -> str:
+        """The implicit tag of a plain scalar, by ruamel's YAML 1.2 resolver table (cached)."""
+        tag = self.tags.get(text)
+        if tag is None:
+            tag = _STR
+            for candidate, regexp in self.resolvers.get(text[:1], []):
+                if regexp.match(text):
+                    tag = candidate
+                    break
+            self.tags[text] = tag
+        return tag
+
+    # -- nodes
+    def scalar(self, text: str, line: int, column: int, quoted: bool) -> Any:
+        if quoted:
+            tag = _STR
+        else:
+            if text and (text[0] in _START_BAD or text.startswith(("? ", "- ")) or text in ("?", "-")):
+                raise Unsupported("special scalar")
+            tag = self.resolve(text)
+        return Node("scalar", tag, text, line, column)
+
+    def compose(self) -> Any:
+        if not self.lines:
+            return None
+        node = self.block(self.lines[0][1])
+        if self.pos != len(self.lines):
+            raise Unsupported("trailing content")
+        return node
+
+    def block(self, indent: int) -> Any:
+        line, col, content = self.lines[self.pos]
+        if col != indent:
+            raise Unsupported("indentation")
+        if content == "-" or content.startswith("- "):
+            return self.sequence(indent)
+        if _KEY.match(content):
+            return self.mapping(indent)
+        self.pos += 1
+        return self.inline(content, line, col)
+
+    def sequence(self, indent: int) -> Any:
+        first_line, _, _ = self.lines[self.pos]
+        items = []
+        while self.pos < len(self.lines):
+            line, col, content = self.lines[self.pos]
+            if col != indent or not (content == "-" or content.startswith("- ")):
+                break
+            rest = content[1:].lstrip(" ")
+            if not rest:
+                self.pos += 1
+                items.append(self.child(indent, line, col + 1))
+                continue
+            offset = col + len(content) - len(rest)
+            self.lines[self.pos] = (line, offset, rest)
+            items.append(self.block(offset))
+        return Node("sequence", "tag:yaml.org,2002:seq", items, first_line, indent)
+
+    def child(self, indent: int, line: int, column: int) -> Any:
+        """The value that follows a key or dash with nothing after it on its line."""
+        if self.pos < len(self.lines):
+            col = self.lines[self.pos][1]
+            if col > indent:
+                return self.block(col)
+        return Node("scalar", "tag:yaml.org,2002:null", "", line, column)
+
+    def mapping(self, indent: int) -> Any:
+        first_line = self.lines[self.pos][0]
+        pairs = []
+        while self.pos < len(self.lines):
+            line, col, content = self.lines[self.pos]
+            if col != indent:
+                if col > indent:
+                    raise Unsupported("indentation")
+                break
+            match = _KEY.match(content)
+            if match is None:
+                break
+            key_text = match.group(1) if match.group(1) is not None else match.group(2)
+            quoted = key_text is not None
+            if match.group(2) is not None:
+                key_text = match.group(2).replace("''", "'")
+            if key_text is None:
+                key_text = match.group(3).rstrip()
+            key = self.scalar(key_text, line, col, quoted)
+            rest = content[match.end() :]
+            self.pos += 1
+            if rest:
+                value = self.inline(rest, line, col + match.end())
+            elif (
+                self.pos < len(self.lines)
+                and self.lines[self.pos][1] == indent
+                and (self.lines[self.pos][2] == "-" or self.lines[self.pos][2].startswith("- "))
+            ):
+                value = self.sequence(indent)
+            else:
+                value = self.child(indent, line, col + match.end())
+            pairs.append((key, value))
+        return Node("mapping", "tag:yaml.org,2002:map", pairs, first_line, indent)
+
+    # -- one line: a flow collection or a scalar
+    def inline(self, text: str, line: int, column: int) -> Any:
+        node, end = self.flow(text, 0, line, column, block=True)
+        if text[end:].strip():
+            raise Unsupported("content after a value")
+        return node
+
+    def flow(self, text: str, i: int, line: int, column: int, *, block: bool = False) -> tuple[Any, int]:
+        n = len(text)
+        while i < n and text[i] == " ":
+            i += 1
+        if i >= n:
+            raise Unsupported("missing value")
+        char = text[i]
+        if char in "[{" and self.depth > 200:
+            raise Unsupported("deep nesting")
+        if char == "[":
+            return self.flow_sequence(text, i, line, column)
+        if char == "{":
+            return self.flow_mapping(text, i, line, column)
+        if char in "'\"":
+            value, end = _quoted(text, i)
+            return self.scalar(value, line, column + i, True), end
+        if block:
+            value = text[i:].rstrip()
+            if ": " in value or value.endswith(":") or " #" in value:
+                raise Unsupported("mapping in a scalar")
+            return self.scalar(value, line, column + i, False), n
+        end = i
+        while (
+            end < n
+            and text[end] not in _FLOW_END
+            and not (text[end] == ":" and (end + 1 == n or text[end + 1] in " ,]}"))
+        ):
+            if text[end] in "[{":
+                raise Unsupported("bracket in a flow scalar")
+            end += 1
+        return self.scalar(text[i:end].rstrip(), line, column + i, False), end
+
+    def flow_sequence(self, text: str, i: int, line: int, column: int) -> tuple[Any, int]:
+        self.depth += 1
+        start = i
+        i += 1
+        items = []
+        while True:
+            i = _skip(text, i)
+            if i >= len(text):
+                raise Unsupported("multi-line flow sequence")
+            if text[i] == "]":
+                i += 1
+                break
+            node, i = self.flow(text, i, line, column)
+            items.append(node)
+            i = _skip(text, i)
+            if i < len(text) and text[i] == ",":
+                i += 1
+            elif i < len(text) and text[i] == "]":
+                continue
+            else:
+                raise Unsupported("flow sequence")
+        self.depth -= 1
+        return Node("sequence", "tag:yaml.org,2002:seq", items, line, column + start), i
+
+    def flow_mapping(self, text: str, i: int, line: int, column: int) -> tuple[Any, int]:
+        self.depth += 1
+        start = i
+        i += 1
+        pairs = []
+        while True:
+            i = _skip(text, i)
+            if i >= len(text):
+                raise Unsupported("multi-line flow mapping")
+            if text[i] == "}":
+                i += 1
+                break
+            key, i = self.flow(text, i, line, column)
+            i = _skip(text, i)
+            if i >= len(text) or text[i] != ":":
+                raise Unsupported("flow mapping key without value")
+            value, i = self.flow(text, i + 1, line, column)
+            pairs.append((key, value))
+            i = _skip(text, i)
+            if i < len(text) and text[i] == ",":
+                i += 1
+            elif i < len(text) and text[i] == "}":
+                continue
+            else:
+                raise Unsupported("flow mapping")
+        self.depth -= 1
+        return Node("mapping", "tag:yaml.org,2002:map", pairs, line, column + start), i
+
+
+def _skip(text: str, i: int) -> int:
+    while i < len(text) and text[i] == " ":
+        i += 1
+    return i
+
+
+def _quoted(text: str, i: int) -> tuple[str, int]:
+    quote = text[i]
+    j = i + 1
+    out = []
+    while j < len(text):
+        char = text[j]
+        if quote == '"' and char == "\\":
+            raise Unsupported("escape")
+        if char == quote:
+            if quote == "'" and j + 1 < len(text) and text[j + 1] == "'":
+                out.append("'")
+                j += 2
+                continue
+            return "".join(out), j + 1
+        out.append(char)
+        j += 1
+    raise Unsupported("multi-line quoted scalar")
+
+
+def _strip_comment(raw: str) -> str:
+    """The line without its comment; quotes are followed where a quoted scalar can start."""
+    quote = ""
+    for index, char in enumerate(raw):
+        previous = raw[index - 1] if index else " "
+        if quote:
+            if char == quote:
+                quote = ""
+            elif quote == '"' and char == "\\":
+                raise Unsupported("escape")
+        elif char in "'\"" and previous in " [{,:":
+            quote = char
+        elif char == "#" and previous == " ":
+            return raw[:index].rstrip()
+    if quote:
+        raise Unsupported("unclosed quote")
+    return raw.rstrip()
+
+
+def compose(text: str) -> Any:
+    """Root node of ``text`` as ruamel would compose it, or :class:`Unsupported`."""
+    return _Composer(text).compose()
