@@ -130,6 +130,8 @@ LIMIT_BAD = [
     ),
     ("limit_table_is_directory.yaml", "limit_dir.csv", None, None, r"is a directory"),
     ("limit_fit_no_units.yaml", "limit_fit_no_units.csv", 1, "k", r"no unit"),
+    ("limit_long_key.yaml", "limit_long_key.yaml", 5, None, r"not valid YAML"),
+    ("limit_long_cell.yaml", "limit_long_cell.csv", 3, "k", r"'(9x){10,20}.*\.\.\. is not a number"),
 ]
 
 

@@ -28,6 +28,7 @@ __all__ = [
     "check_number_text",
     "parse_quantity",
     "parse_unit",
+    "short_repr",
 ]
 
 # Named physical dimensions used in the system file, with an example that is right and the SI unit.
@@ -192,9 +193,17 @@ def parse_unit(unit: str, kind: str) -> float:
     return parse_quantity(f"1 {unit}", kind)
 
 
-def _short(value: object) -> str:
+# Longest repr of an input value quoted in a message: the content of a bad file is not echoed beyond it.
+SHOWN_LENGTH = 40
+
+
+def short_repr(value: object) -> str:
+    """``repr(value)``, cut to :data:`SHOWN_LENGTH` characters."""
     text = repr(value)
-    return text if len(text) <= 40 else text[:37] + "..."
+    return text if len(text) <= SHOWN_LENGTH else text[: SHOWN_LENGTH - 3] + "..."
+
+
+_short = short_repr
 
 
 def _check_unit_text(unit: str, text: str, kind: str, example: str) -> None:

@@ -21,6 +21,10 @@ __all__ = [
 ]
 
 
+# Longest field path shown in a message (a path of a bad file's own long keys is cut).
+FIELD_SHOWN = 80
+
+
 @dataclass(frozen=True)
 class SourceLocation:
     """Where a value came from: file, 1-based line (``None`` when unknown) and dotted field path."""
@@ -36,7 +40,8 @@ class SourceLocation:
         elif self.line is not None:
             parts.append(f"line {self.line}")
         if self.field:
-            parts.append(self.field)
+            field = self.field
+            parts.append(field if len(field) <= FIELD_SHOWN else field[: FIELD_SHOWN - 3] + "...")
         return ": ".join(parts)
 
 

@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
-from mountlab._units import SI_UNITS, QuantityError, parse_unit
+from mountlab._units import SI_UNITS, QuantityError, parse_unit, short_repr
 from mountlab.errors import InputError, SourceLocation
 from mountlab.io._files import DATA_FILE_LIMIT, read_input_text
 
@@ -138,7 +138,9 @@ def read_columns(
         try:
             factors[key] = parse_unit(unit, spec[key].kind)
         except QuantityError as exc:
-            raise InputError(f"unit {unit!r}: {exc}", SourceLocation(name, header_line, key)) from None
+            raise InputError(
+                f"unit {short_repr(unit)}: {exc}", SourceLocation(name, header_line, key)
+            ) from None
     values: dict[str, list[float]] = {key: [] for key in columns}
     lines: list[int] = []
     for line, row in data:
@@ -147,7 +149,7 @@ def read_columns(
             number = _float(cell)
             if number is None:
                 raise InputError(
-                    f"{cell!r} is not a number; write a plain number in the column's unit",
+                    f"{short_repr(cell)} is not a number; write a plain number in the column's unit",
                     SourceLocation(name, line, key),
                 )
             values[key].append(number * factors[key])

@@ -46,6 +46,8 @@ class Node:
 
 
 _STR = "tag:yaml.org,2002:str"
+# YAML limits an implicit (simple) key to 1024 characters; ruamel reports the error.
+_MAX_SIMPLE_KEY = 1024
 
 
 class _Composer:
@@ -158,6 +160,8 @@ class _Composer:
                 key_text = match.group(2).replace("''", "'")
             if key_text is None:
                 key_text = match.group(3).rstrip()
+            if len(key_text) > _MAX_SIMPLE_KEY:
+                raise Unsupported("a key longer than YAML allows")
             key = self.scalar(key_text, line, col, quoted)
             rest = content[match.end() :]
             self.pos += 1

@@ -18,7 +18,7 @@ import math
 import re
 from typing import Any
 
-from mountlab._units import MAX_DIGITS
+from mountlab._units import MAX_DIGITS, short_repr
 from mountlab.errors import InputError, SourceLocation
 
 __all__ = ["MAX_ALIAS_NODES", "MAX_DEPTH", "MAX_NODES", "LinedDict", "LinedList", "parse_document", "plain"]
@@ -164,7 +164,7 @@ class _Builder:
                 field = (path, str(key))
                 if key in mapping:
                     raise self.fail(
-                        f"duplicate key {key!r}; each key may appear once in a mapping (remove or rename one)",
+                        f"duplicate key {short_repr(key)}; each key may appear once in a mapping (remove or rename one)",
                         key_node,
                         field,
                     )
@@ -205,7 +205,7 @@ class _Builder:
             return text.lower() == "true"
         if tag == _TAG + "null":
             return None
-        raise self.fail(f"the tag {tag!r} is not supported; write a plain value", node, path)
+        raise self.fail(f"the tag {short_repr(tag)} is not supported; write a plain value", node, path)
 
 
 def _dotted(path: Any) -> str:

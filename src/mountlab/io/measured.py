@@ -41,7 +41,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from mountlab._units import QuantityError, parse_quantity
+from mountlab._units import QuantityError, parse_quantity, short_repr
 from mountlab.errors import InputError, SourceLocation
 from mountlab.io._csv import _NAME_UNIT, missing_unit, read_text
 from mountlab.io._files import DATA_FILE_LIMIT, check_input_file
@@ -329,7 +329,7 @@ def _factor(unit: str, kind: str, where: SourceLocation) -> float:
     try:
         return parse_quantity(f"1 {text}", kind)
     except QuantityError as exc:
-        raise InputError(f"unit {unit!r}: {exc}", where) from None
+        raise InputError(f"unit {short_repr(unit)}: {exc}", where) from None
 
 
 def _from_rows(
@@ -450,7 +450,7 @@ def _from_rows(
             cell = cells[i] if i < len(cells) else None
             number = _number(cell, decimal)
             if number is None or not math.isfinite(number):
-                shown = "an empty cell" if cell is None or not str(cell).strip() else repr(cell)
+                shown = "an empty cell" if cell is None or not str(cell).strip() else short_repr(cell)
                 raise InputError(
                     f"{shown} is not a finite number; write a plain number in the column's unit"
                     + (" (decimal mark ',')" if decimal == "," else ""),

@@ -33,7 +33,7 @@ from typing import Annotated, Any, Literal, get_args
 
 from pydantic import BaseModel, ConfigDict, Field, WithJsonSchema
 
-from mountlab._units import QuantityError, parse_quantity
+from mountlab._units import QuantityError, parse_quantity, short_repr
 from mountlab.analysis._design import VARIABLE_AXES, DesignVariable, check_variables
 from mountlab.analysis._optimize import DesignSpec, FrequencyBand, IdleFiring, PurityTarget, StaticLimits
 from mountlab.errors import InputError, SourceLocation
@@ -164,7 +164,7 @@ def _message(error: Any, loc: tuple[Any, ...]) -> str:
         allowed = sorted(model.model_fields)
         close = difflib.get_close_matches(key, allowed, n=1)
         hint = f"did you mean {close[0]!r}? " if close else ""
-        return f"unknown key {key!r}; {hint}allowed here: {', '.join(allowed)}"
+        return f"unknown key {short_repr(key)}; {hint}allowed here: {', '.join(allowed)}"
     if kind == "missing":
         return f"missing required key {str(loc[-1])!r}"
     message = str(error["msg"]).removeprefix("Value error, ")
@@ -197,7 +197,7 @@ class _Builder:
             close = difflib.get_close_matches(name, names, n=1)
             hint = f"did you mean {close[0]!r}? " if close else ""
             shown = ", ".join(repr(n) for n in names)
-            raise self.error(f"no mount named {name!r}; {hint}the mounts are {shown}", *loc)
+            raise self.error(f"no mount named {short_repr(name)}; {hint}the mounts are {shown}", *loc)
 
     def dof(self, key: str, *loc: str | int) -> str:
         if key not in DOF_NAMES:
@@ -245,7 +245,8 @@ class _Builder:
             stiffness = parse_quantity(value, "stiffness", si=self.si)
         except QuantityError:
             raise self.error(
-                f"a rate bound is a factor such as 0.5 or a stiffness such as '200 N/mm', got {value!r}", *at
+                f"a rate bound is a factor such as 0.5 or a stiffness such as '200 N/mm', got {short_repr(value)}",
+                *at,
             ) from None
         if spec.axis == "all":
             raise self.error("stiffness bounds need one axis (u, v or w); for 'all' give factors", *at)
@@ -321,7 +322,7 @@ class _Builder:
             except ValueError:
                 number = self.quantity(value, "frequency", *at) * 60.0
         if number is None:
-            raise self.error(f"expected an idle speed such as 800 or '800 rpm', got {value!r}", *at)
+            raise self.error(f"expected an idle speed such as 800 or '800 rpm', got {short_repr(value)}", *at)
         if not number > 0:
             raise self.error(f"the idle speed must be positive, got {number:g} rpm", *at)
         return number

@@ -14,6 +14,7 @@ from typing import Any, get_args
 
 import numpy as np
 
+from mountlab._units import short_repr
 from mountlab.errors import InputError, NumericalError, SourceLocation, UnrestrainedError
 from mountlab.io._files import DATA_FILE_LIMIT, SYSTEM_FILE_LIMIT, check_input_file, read_input_text
 from mountlab.io._locate import Locator
@@ -146,12 +147,12 @@ def _message(error: Any, loc: tuple[Any, ...]) -> str:
         allowed = sorted(getattr(_model_at(loc[:-1]), "model_fields", {}))
         close = difflib.get_close_matches(key, allowed, n=1)
         hint = f"did you mean {close[0]!r}? " if close else ""
-        return f"unknown key {key!r}; {hint}allowed here: {', '.join(allowed)}"
+        return f"unknown key {short_repr(key)}; {hint}allowed here: {', '.join(allowed)}"
     if kind == "missing":
         return f"missing required key {str(loc[-1])!r}"
     if loc == ("units",):
         return (
-            f"{error.get('input')!r} is not understood; write 'units: SI' to read bare numbers as SI, "
+            f"{short_repr(error.get('input'))} is not understood; write 'units: SI' to read bare numbers as SI, "
             "or remove the key and write every quantity with its unit ('280 N/mm')"
         )
     message = str(error["msg"])
@@ -297,7 +298,7 @@ class _Builder:
         for i, spec in enumerate(specs):
             if spec.name in seen:
                 raise self.error(
-                    f"mount name {spec.name!r} is already used by mounts[{seen[spec.name]}]; names must be unique",
+                    f"mount name {short_repr(spec.name)} is already used by mounts[{seen[spec.name]}]; names must be unique",
                     "mounts",
                     i,
                     "name",
