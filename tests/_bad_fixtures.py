@@ -8,7 +8,9 @@ from __future__ import annotations
 
 import re
 from pathlib import Path
+from typing import Any
 
+import pytest
 from typer.testing import CliRunner
 
 from mountlab.cli import app
@@ -47,3 +49,22 @@ def fixtures_with_prefixes(*prefixes: str) -> set[str]:
         for p in BAD.iterdir()
         if p.suffix in {".yaml", ".json", ".toml"} and p.name.startswith(prefixes)
     }
+
+
+def fixture_tests(prefix: str, table: list[tuple[str, str, int | None, str | None, str]]) -> tuple[Any, Any]:
+    """The two tests of a fixture group: every ``prefix`` fixture is in ``table``, and each fails right.
+
+    Assign them to module-level ``test_`` names so that pytest collects them.
+    """
+
+    def test_table_is_complete() -> None:
+        assert fixtures_with_prefixes(prefix) == {row[0] for row in table}
+
+    @pytest.mark.parametrize(
+        ("fixture", "reported", "line", "field", "pattern"), table, ids=[r[0] for r in table]
+    )
+    def test_fixture(fixture: str, reported: str, line: int | None, field: str | None, pattern: str) -> None:
+        what = check_bad_fixture(fixture, reported, line, field, pattern)
+        assert len(what) < 400  # no echo of the offending content
+
+    return test_table_is_complete, test_fixture

@@ -14,7 +14,7 @@ import pytest
 from typer.testing import CliRunner
 
 import mountlab
-from _bad_fixtures import check_bad_fixture, error_line, fixtures_with_prefixes
+from _bad_fixtures import check_bad_fixture, error_line, fixture_tests
 from mountlab.cli import app
 from mountlab.errors import InputError
 from mountlab.io._files import DATA_FILE_LIMIT, SYSTEM_FILE_LIMIT
@@ -68,16 +68,9 @@ MAGNITUDE_BAD = [
     ("magnitude_table_csv_huge.yaml", "magnitude_huge.csv", 3, "c", r"1e\+20 N\*s/m"),
 ]
 
-
-def test_every_magnitude_fixture_is_in_the_table() -> None:
-    assert fixtures_with_prefixes("magnitude_") == {row[0] for row in MAGNITUDE_BAD}
-
-
-@pytest.mark.parametrize(
-    ("fixture", "reported", "line", "field", "pattern"), MAGNITUDE_BAD, ids=[r[0] for r in MAGNITUDE_BAD]
+test_every_magnitude_fixture_is_in_the_table, test_bad_magnitude_fixture = fixture_tests(
+    "magnitude_", MAGNITUDE_BAD
 )
-def test_bad_magnitude_fixture(fixture: str, reported: str, line: int, field: str, pattern: str) -> None:
-    check_bad_fixture(fixture, reported, line, field, pattern)
 
 
 def test_limits_keep_the_state_matrix_representable() -> None:
@@ -134,19 +127,7 @@ LIMIT_BAD = [
     ("limit_long_cell.yaml", "limit_long_cell.csv", 3, "k", r"'(9x){10,20}.*\.\.\. is not a number"),
 ]
 
-
-def test_every_limit_fixture_is_in_the_table() -> None:
-    assert fixtures_with_prefixes("limit_") == {row[0] for row in LIMIT_BAD}
-
-
-@pytest.mark.parametrize(
-    ("fixture", "reported", "line", "field", "pattern"), LIMIT_BAD, ids=[r[0] for r in LIMIT_BAD]
-)
-def test_bad_limit_fixture(
-    fixture: str, reported: str, line: int | None, field: str | None, pattern: str
-) -> None:
-    what = check_bad_fixture(fixture, reported, line, field, pattern)
-    assert len(what) < 400  # no echo of the offending content
+test_every_limit_fixture_is_in_the_table, test_bad_limit_fixture = fixture_tests("limit_", LIMIT_BAD)
 
 
 def test_fit_errors_name_the_location_once() -> None:

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 import mountlab
-from _bad_fixtures import check_bad_fixture, fixtures_with_prefixes
+from _bad_fixtures import fixture_tests
 from mountlab import signals
 from mountlab.errors import ActiveElementWarning, InputError
 from mountlab.io.write_system import dump_system
@@ -35,16 +35,7 @@ ACTIVE_BAD = [
     ("active_tf_lag.yaml", "active_tf_lag.yaml", 31, "mounts[3].v.tf", r"not passive"),
 ]
 
-
-def test_every_active_fixture_is_in_the_table() -> None:
-    assert fixtures_with_prefixes("active_") == {row[0] for row in ACTIVE_BAD}
-
-
-@pytest.mark.parametrize(
-    ("fixture", "reported", "line", "field", "pattern"), ACTIVE_BAD, ids=[r[0] for r in ACTIVE_BAD]
-)
-def test_bad_active_fixture(fixture: str, reported: str, line: int, field: str, pattern: str) -> None:
-    check_bad_fixture(fixture, reported, line, field, pattern)
+test_every_active_fixture_is_in_the_table, test_bad_active_fixture = fixture_tests("active_", ACTIVE_BAD)
 
 
 def test_band_violation_matches_the_closed_form() -> None:

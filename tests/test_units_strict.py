@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 import mountlab
-from _bad_fixtures import check_bad_fixture, fixtures_with_prefixes
+from _bad_fixtures import check_bad_fixture, fixture_tests
 from mountlab._units import QuantityError, parse_quantity
 from mountlab.errors import InputError
 from mountlab.io.load_csv import read_load_history
@@ -75,18 +75,13 @@ UNITS_BAD = [
     ("units_bare_point.yaml", "units_bare_point.yaml", 9, "excitation.point[2]", r"length"),
 ]
 
-
-def test_every_units_fixture_is_in_the_table() -> None:
-    assert fixtures_with_prefixes("units_") == {row[0] for row in UNITS_BAD}
+test_every_units_fixture_is_in_the_table, test_bad_units_fixture = fixture_tests("units_", UNITS_BAD)
 
 
-@pytest.mark.parametrize(
-    ("fixture", "reported", "line", "field", "pattern"), UNITS_BAD, ids=[r[0] for r in UNITS_BAD]
-)
-def test_bad_units_fixture(fixture: str, reported: str, line: int, field: str, pattern: str) -> None:
-    what = check_bad_fixture(fixture, reported, line, field, pattern)
-    if "bare" in what:
-        assert "units: SI" in what  # the opt-in is shown with the fix
+def test_bare_number_messages_show_the_opt_in() -> None:
+    for fixture, reported, line, field, pattern in UNITS_BAD:
+        if fixture.startswith("units_bare_"):
+            assert "units: SI" in check_bad_fixture(fixture, reported, line, field, pattern)
 
 
 SI_TEXT = GOOD.read_text(encoding="utf-8")
