@@ -24,7 +24,9 @@ _KEY = re.compile(
     r"""^(?:"([^"\\]*)"|'((?:[^']|'')*)'|([^\s\-?:,\[\]{}#&*!|>'"%@`][^:#]*?|-[^\s:#][^:#]*?))\s*:(?:\s+|$)"""
 )
 _START_BAD = set("&*!|>%@`")
-_FLOW_END = ",]}"
+# A plain scalar in a flow collection: up to , ] } or a ':' that ends a key (followed by space, , ] } or
+# the end of the line).
+_FLOW_PLAIN = re.compile(r"[^,\]}\[{:]*(?::(?![ ,\]}]|$)[^,\]}\[{:]*)*")
 
 
 class Node:
@@ -206,15 +208,10 @@ class _Composer:
             if ": " in value or value.endswith(":") or " #" in value:
                 raise Unsupported("mapping in a scalar")
             return self.scalar(value, line, column + i, False), n
-        end = i
-        while (
-            end < n
-            and text[end] not in _FLOW_END
-            and not (text[end] == ":" and (end + 1 == n or text[end + 1] in " ,]}"))
-        ):
-            if text[end] in "[{":
-                raise Unsupported("bracket in a flow scalar")
-            end += 1
+        match = _FLOW_PLAIN.match(text, i)
+        end = match.end() if match else i
+        if end < n and text[end] in "[{":
+            raise Unsupported("bracket in a flow scalar")
         return self.scalar(text[i:end].rstrip(), line, column + i, False), end
 
     def flow_sequence(self, text: str, i: int, line: int, column: int) -> tuple[Any, int]:
@@ -297,6 +294,10 @@ def _quoted(text: str, i: int) -> tuple[str, int]:
 
 def _strip_comment(raw: str) -> str:
     """The line without its comment; quotes are followed where a quoted scalar can start."""
+    if "#" not in raw:
+        if "\\" in raw and '"' in raw:
+            raise Unsupported("escape")
+        return raw.rstrip()
     quote = ""
     for index, char in enumerate(raw):
         previous = raw[index - 1] if index else " "
