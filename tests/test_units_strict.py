@@ -16,7 +16,7 @@ import pytest
 
 import mountlab
 from _bad_fixtures import check_bad_fixture, fixture_tests
-from mountlab._units import QuantityError, parse_quantity
+from mountlab._units import FILE_OPT_IN_HINT, QuantityError, parse_quantity
 from mountlab.errors import InputError
 from mountlab.io.load_csv import read_load_history
 from mountlab.io.measured import read_measured
@@ -154,6 +154,14 @@ def test_zero_dimensionless_and_tf_coefficients_stay_bare() -> None:
 def test_parse_quantity_refuses(value: object, kind: str, pattern: str) -> None:
     with pytest.raises(QuantityError, match=pattern):
         parse_quantity(value, kind)
+
+
+def test_bare_number_hint_is_for_files_only() -> None:
+    with pytest.raises(QuantityError) as plain_error:
+        parse_quantity(0.3, "length")  # e.g. a command-line option
+    assert "units: SI" not in str(plain_error.value)
+    with pytest.raises(QuantityError, match="units: SI"):
+        parse_quantity(0.3, "length", hint=FILE_OPT_IN_HINT)
 
 
 def test_parse_quantity_accepts() -> None:

@@ -22,6 +22,7 @@ if TYPE_CHECKING:
 
 __all__ = [
     "DIMENSIONS",
+    "FILE_OPT_IN_HINT",
     "MAX_DIGITS",
     "MAX_QUANTITY_LENGTH",
     "QuantityError",
@@ -141,20 +142,23 @@ def _article(word: str) -> str:
     return "an" if word[0] in "aeiou" else "a"
 
 
-def _bare(value: float, kind: str, si: bool) -> float:
+# Added to the message of a bare number in a file (not for command-line options).
+FILE_OPT_IN_HINT = "(or put 'units: SI' at the top of the file to read bare numbers as SI)"
+
+
+def _bare(value: float, kind: str, si: bool, hint: str = "") -> float:
     if si or kind == "dimensionless" or value == 0.0:
         return value
-    raise QuantityError(
-        f"a bare number {value:g} where {_article(kind)} {kind} is needed; {_bare_fix(value, kind)} "
-        "(or put 'units: SI' at the top of the file to read bare numbers as SI)"
-    )
+    message = f"a bare number {value:g} where {_article(kind)} {kind} is needed; {_bare_fix(value, kind)}"
+    raise QuantityError(f"{message} {hint}".rstrip())
 
 
-def parse_quantity(value: object, kind: str, *, si: bool = False) -> float:
+def parse_quantity(value: object, kind: str, *, si: bool = False, hint: str = "") -> float:
     """Parse ``value`` (a string such as ``"280 N/mm"``, or a number) into an SI float of dimension ``kind``.
 
     A bare number is an error for a dimensional ``kind`` unless it is zero or ``si`` is true (then it is
-    SI). Angles are returned in radians and must name an angle unit (``deg``, ``rad``).
+    SI); ``hint`` is added to that error (files pass :data:`FILE_OPT_IN_HINT`). Angles are returned in
+    radians and must name an angle unit (``deg``, ``rad``).
 
     Raises
     ------
@@ -167,9 +171,9 @@ def parse_quantity(value: object, kind: str, *, si: bool = False) -> float:
     if isinstance(value, int):
         if abs(value) >= 10**MAX_DIGITS:
             raise QuantityError(f"a number with more than {MAX_DIGITS} digits; write it with an exponent")
-        result = _bare(float(value), kind, si)
+        result = _bare(float(value), kind, si, hint)
     elif isinstance(value, float):
-        result = _bare(value, kind, si)
+        result = _bare(value, kind, si, hint)
     elif isinstance(value, str):
         text = value.strip()
         if not text:
@@ -180,7 +184,7 @@ def parse_quantity(value: object, kind: str, *, si: bool = False) -> float:
         except ValueError:
             result = _parse_with_units(text, kind, example)
         else:
-            result = _bare(number, kind, si)
+            result = _bare(number, kind, si, hint)
     else:
         raise QuantityError(f"expected a {kind} such as '{example}', got {type(value).__name__}")
     if not math.isfinite(result):

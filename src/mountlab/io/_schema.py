@@ -22,7 +22,7 @@ from pydantic import (
     model_validator,
 )
 
-from mountlab._units import DIMENSIONS, QuantityError, parse_quantity
+from mountlab._units import DIMENSIONS, FILE_OPT_IN_HINT, QuantityError, parse_quantity
 
 __all__ = ["SystemSpec"]
 
@@ -36,7 +36,7 @@ def si_context(info: ValidationInfo) -> bool:
 def _converter(kind: str) -> Any:
     def convert(value: object, info: ValidationInfo) -> float:
         try:
-            return parse_quantity(value, kind, si=si_context(info))
+            return parse_quantity(value, kind, si=si_context(info), hint=FILE_OPT_IN_HINT)
         except QuantityError as exc:
             raise ValueError(str(exc)) from None
 

@@ -33,7 +33,7 @@ from typing import Annotated, Any, Literal, get_args
 
 from pydantic import BaseModel, ConfigDict, Field, WithJsonSchema
 
-from mountlab._units import QuantityError, parse_quantity, short_repr
+from mountlab._units import FILE_OPT_IN_HINT, QuantityError, parse_quantity, short_repr
 from mountlab.analysis._design import VARIABLE_AXES, DesignVariable, check_variables
 from mountlab.analysis._optimize import DesignSpec, FrequencyBand, IdleFiring, PurityTarget, StaticLimits
 from mountlab.errors import InputError, SourceLocation
@@ -185,7 +185,7 @@ class _Builder:
 
     def quantity(self, value: Any, kind: str, *loc: str | int) -> float:
         try:
-            return parse_quantity(value, kind, si=self.si)
+            return parse_quantity(value, kind, si=self.si, hint=FILE_OPT_IN_HINT)
         except QuantityError as exc:
             raise self.error(str(exc), *loc) from None
 
@@ -242,7 +242,7 @@ class _Builder:
         except QuantityError:
             pass
         try:
-            stiffness = parse_quantity(value, "stiffness", si=self.si)
+            stiffness = parse_quantity(value, "stiffness", si=self.si, hint=FILE_OPT_IN_HINT)
         except QuantityError:
             raise self.error(
                 f"a rate bound is a factor such as 0.5 or a stiffness such as '200 N/mm', got {short_repr(value)}",
