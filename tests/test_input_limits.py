@@ -225,6 +225,22 @@ def test_a_1_mb_yaml_file_parses_quickly() -> None:
     assert elapsed < 5, f"{elapsed:.2f} s for 1 MB (ruamel's round-trip parser took about 10 s)"
 
 
+def test_a_1_mb_json_file_parses_quickly() -> None:
+    import json
+    import time
+
+    system = plain(parse_document(_many_mounts(5100), "yaml", "big.yaml"))
+    text = json.dumps(system, indent=2)
+    assert len(text) > 1_000_000
+    start = time.perf_counter()
+    document = parse_document(text, "yaml", "big.json")
+    elapsed = time.perf_counter() - start
+    assert plain(document) == system
+    line = next(i for i, row in enumerate(text.splitlines(), 1) if '"m5099"' in row)
+    assert Locator(document, "big.json").locate(("mounts", 5099, "name")).line == line
+    assert elapsed < 5, f"{elapsed:.2f} s for 1 MB of JSON"
+
+
 def test_fast_composer_agrees_with_ruamel_on_every_bundled_file() -> None:
     from ruamel.yaml import YAML
 
@@ -237,6 +253,7 @@ def test_fast_composer_agrees_with_ruamel_on_every_bundled_file() -> None:
             *root.glob("examples/*.yaml"),
             *root.glob("tests/fixtures/*.yaml"),
             *root.glob("tests/fixtures/bad/*.yaml"),
+            *root.glob("tests/fixtures/bad/*.json"),
         ]
     )
     compared = 0

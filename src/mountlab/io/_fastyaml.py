@@ -1,15 +1,17 @@
 """A fast composer for the plain subset of YAML that system files use, with ruamel's nodes and marks.
 
 ruamel.yaml's pure-Python parser reads about 0.1 MB/s; this one reads the common subset (block
-mappings and sequences, one-line flow collections, plain and quoted one-line scalars, comments) tens
+mappings and sequences, flow collections (also over several lines, so JSON), plain and quoted one-line
+scalars, comments) tens
 of times faster and builds the same nodes (tags from ruamel's own YAML 1.2 resolver), so that values,
 lines and every check downstream are the same. Anything outside the subset (anchors, aliases, tags,
-block scalars, multi-line flow collections or scalars, documents, tabs, escapes) raises
+block scalars, multi-line quoted scalars, documents, tabs, escapes) raises
 :class:`Unsupported`, and the caller composes the text with ruamel instead.
 """
 
 from __future__ import annotations
 
+import bisect
 import re
 from typing import Any
 
@@ -180,91 +182,123 @@ class _Composer:
             pairs.append((key, value))
         return Node("mapping", "tag:yaml.org,2002:map", pairs, first_line, indent)
 
-    # -- one line: a flow collection or a scalar
+    # -- a value on one line, or a flow collection over several: a flow collection or a scalar
     def inline(self, text: str, line: int, column: int) -> Any:
-        node, end = self.flow(text, 0, line, column, block=True)
+        where = _Where(line, column)
+        if text[:1] in "[{" and _open_brackets(text) > 0:
+            depth = _open_brackets(text)
+            parts = [text]
+            length = len(text)
+            while depth > 0:  # a flow collection continued on the next lines (e.g. JSON)
+                if self.pos >= len(self.lines):
+                    raise Unsupported("unclosed flow collection")
+                next_line, next_col, content = self.lines[self.pos]
+                self.pos += 1
+                where.add(length + 1, next_line, next_col)
+                parts.append(content)
+                length += len(content) + 1
+                depth += _open_brackets(content)
+            text = " ".join(parts)
+        node, end = self.flow(text, 0, where, block=True)
         if text[end:].strip():
             raise Unsupported("content after a value")
         return node
 
-    def flow(self, text: str, i: int, line: int, column: int, *, block: bool = False) -> tuple[Any, int]:
+    def flow(self, text: str, i: int, where: _Where, *, block: bool = False) -> tuple[Any, int]:
         n = len(text)
-        while i < n and text[i] == " ":
-            i += 1
+        i = _skip(text, i)
         if i >= n:
             raise Unsupported("missing value")
         char = text[i]
-        if char in "[{" and self.depth > 200:
-            raise Unsupported("deep nesting")
-        if char == "[":
-            return self.flow_sequence(text, i, line, column)
-        if char == "{":
-            return self.flow_mapping(text, i, line, column)
+        if char in "[{":
+            if self.depth > 200:
+                raise Unsupported("deep nesting")
+            return self.collection(text, i, where)
         if char in "'\"":
             value, end = _quoted(text, i)
-            return self.scalar(value, line, column + i, True), end
+            return self.scalar(value, *where.at(i), True), end
         if block:
             value = text[i:].rstrip()
             if ": " in value or value.endswith(":") or " #" in value:
                 raise Unsupported("mapping in a scalar")
-            return self.scalar(value, line, column + i, False), n
+            return self.scalar(value, *where.at(i), False), n
         match = _FLOW_PLAIN.match(text, i)
         end = match.end() if match else i
         if end < n and text[end] in "[{":
             raise Unsupported("bracket in a flow scalar")
-        return self.scalar(text[i:end].rstrip(), line, column + i, False), end
+        return self.scalar(text[i:end].rstrip(), *where.at(i), False), end
 
-    def flow_sequence(self, text: str, i: int, line: int, column: int) -> tuple[Any, int]:
+    def collection(self, text: str, i: int, where: _Where) -> tuple[Any, int]:
+        """A flow sequence ``[...]`` or mapping ``{...}`` starting at ``text[i]``."""
+        mapping = text[i] == "{"
+        close = "}" if mapping else "]"
         self.depth += 1
         start = i
         i += 1
-        items = []
+        items: list[Any] = []
         while True:
             i = _skip(text, i)
             if i >= len(text):
-                raise Unsupported("multi-line flow sequence")
-            if text[i] == "]":
+                raise Unsupported("unclosed flow collection")
+            if text[i] == close:
                 i += 1
                 break
-            node, i = self.flow(text, i, line, column)
-            items.append(node)
+            node, i = self.flow(text, i, where)
+            if mapping:
+                i = _skip(text, i)
+                if i >= len(text) or text[i] != ":":
+                    raise Unsupported("flow mapping key without value")
+                value, i = self.flow(text, i + 1, where)
+                items.append((node, value))
+            else:
+                items.append(node)
             i = _skip(text, i)
             if i < len(text) and text[i] == ",":
                 i += 1
-            elif i < len(text) and text[i] == "]":
-                continue
-            else:
-                raise Unsupported("flow sequence")
+            elif not (i < len(text) and text[i] == close):
+                raise Unsupported("flow collection")
         self.depth -= 1
-        return Node("sequence", "tag:yaml.org,2002:seq", items, line, column + start), i
+        kind, tag = ("mapping", "tag:yaml.org,2002:map") if mapping else ("sequence", "tag:yaml.org,2002:seq")
+        return Node(kind, tag, items, *where.at(start)), i
 
-    def flow_mapping(self, text: str, i: int, line: int, column: int) -> tuple[Any, int]:
-        self.depth += 1
-        start = i
-        i += 1
-        pairs = []
-        while True:
-            i = _skip(text, i)
-            if i >= len(text):
-                raise Unsupported("multi-line flow mapping")
-            if text[i] == "}":
-                i += 1
-                break
-            key, i = self.flow(text, i, line, column)
-            i = _skip(text, i)
-            if i >= len(text) or text[i] != ":":
-                raise Unsupported("flow mapping key without value")
-            value, i = self.flow(text, i + 1, line, column)
-            pairs.append((key, value))
-            i = _skip(text, i)
-            if i < len(text) and text[i] == ",":
-                i += 1
-            elif i < len(text) and text[i] == "}":
-                continue
-            else:
-                raise Unsupported("flow mapping")
-        self.depth -= 1
-        return Node("mapping", "tag:yaml.org,2002:map", pairs, line, column + start), i
+
+class _Where:
+    """Line and column of an offset in a value joined from one or more lines."""
+
+    __slots__ = ("columns", "lines", "starts")
+
+    def __init__(self, line: int, column: int) -> None:
+        self.starts = [0]
+        self.lines = [line]
+        self.columns = [column]
+
+    def add(self, start: int, line: int, column: int) -> None:
+        self.starts.append(start)
+        self.lines.append(line)
+        self.columns.append(column)
+
+    def at(self, offset: int) -> tuple[int, int]:
+        k = bisect.bisect_right(self.starts, offset) - 1 if len(self.starts) > 1 else 0
+        return self.lines[k], self.columns[k] + offset - self.starts[k]
+
+
+def _open_brackets(text: str) -> int:
+    """Opening minus closing flow brackets outside quotes on one line."""
+    depth = 0
+    quote = ""
+    for index, char in enumerate(text):
+        if quote:
+            if char == quote:
+                quote = ""
+        elif char in "'\"" and (index == 0 or text[index - 1] in " [{,:"):
+            quote = char
+        elif char in "[{":
+            depth += 1
+        elif char in "]}":
+            depth -= 1
+    if quote:
+        raise Unsupported("a quoted scalar over several lines")
+    return depth
 
 
 def _skip(text: str, i: int) -> int:
