@@ -106,3 +106,14 @@ def test_passive_system_does_not_warn() -> None:
     with warnings.catch_warnings():
         warnings.simplefilter("error", ActiveElementWarning)
         mountlab.modes(system)
+
+
+def test_one_warning_per_call_pointing_at_the_caller() -> None:
+    system = mountlab.loads(_active_text())
+    for call in (lambda: mountlab.modes(system), lambda: mountlab.coupling(system)):
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            call()
+        active = [w for w in caught if issubclass(w.category, ActiveElementWarning)]
+        assert len(active) == 1, [str(w.message) for w in active]
+        assert active[0].filename == __file__

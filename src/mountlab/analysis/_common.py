@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import sys
 import warnings
+from types import FrameType
 
 import numpy as np
 from numpy.typing import NDArray
@@ -13,18 +15,34 @@ from mountlab.model.system import DOF_NAMES, System
 FloatArray = NDArray[np.float64]
 
 
+# The public analyses that call warn_if_active (a call from one to another warns once).
+_ENTRIES = frozenset(
+    {"modes", "real_modes", "complex_modes", "frf", "static", "impulse", "transient", "coupling"}
+)
+
+
 def warn_if_active(system: System) -> None:
     """Warn (:class:`~mountlab.errors.ActiveElementWarning`) if ``system`` has non-passive elements.
 
-    Called at the top of every public analysis; the warning points at the caller of that analysis.
+    Called at the top of every public analysis; the warning points at the caller of that analysis, and
+    is given once when one analysis calls another (``modes`` calls ``complex_modes``).
     """
-    if system.active_elements:
-        warnings.warn(
-            f"{system.source or 'the system'}: element(s) {', '.join(system.active_elements)} are not "
-            "passive (allow_active: true); modes may have negative damping and responses may grow",
-            ActiveElementWarning,
-            stacklevel=3,
-        )
+    if not system.active_elements:
+        return
+    frame: FrameType | None = sys._getframe(
+        2
+    )  # the caller of the analysis that called us, and on up the stack
+    while frame is not None:
+        name = frame.f_globals.get("__name__", "")
+        if frame.f_code.co_name in _ENTRIES and name.startswith("mountlab.analysis."):
+            return  # inside an analysis entry (modes, coupling) that has warned already
+        frame = frame.f_back
+    warnings.warn(
+        f"{system.source or 'the system'}: element(s) {', '.join(system.active_elements)} are not "
+        "passive (allow_active: true); modes may have negative damping and responses may grow",
+        ActiveElementWarning,
+        stacklevel=3,
+    )
 
 
 def describe_motion(shape: FloatArray, weights: FloatArray | None = None, threshold: float = 0.3) -> str:
