@@ -11,7 +11,7 @@ __all__ = ["Locator"]
 
 
 class Locator:
-    """Finds lines of values in a ruamel.yaml round-trip document (None lines for TOML)."""
+    """Finds lines of values in a parsed document (containers with `.lc` line maps: io._yaml, io._toml)."""
 
     def __init__(self, document: Any, file: str | None) -> None:
         self.document = document
