@@ -101,13 +101,15 @@ def _error_line(output: str) -> str:
     return lines[0]
 
 
+# Fixture groups with their own tables: test_units_strict.py, test_input_limits.py, test_passivity.py.
+OWN_TABLES = ("units_", "limit_", "active_", "magnitude_")
+
+
 def test_every_bad_fixture_is_in_the_table() -> None:
-    # numeric_* files load and fail in the analyses (finite but extreme magnitudes): they are checked, per
-    # command, in tests/test_numerics_hardening.py.
     fixtures = {
         p.name
         for p in BAD.iterdir()
-        if p.suffix in {".yaml", ".json", ".toml"} and not p.name.startswith("numeric_")
+        if p.suffix in {".yaml", ".json", ".toml"} and not p.name.startswith((*OWN_TABLES, "numeric_"))
     }
     assert fixtures == {row[0] for row in BAD_FILES}
 

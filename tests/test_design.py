@@ -57,14 +57,14 @@ mounts:
     position: [300 mm, -200 mm, -90 mm]
     orientation: [-27.5 deg, 12.25 deg, 3.1 deg]
     u: {k: 150 N/mm, loss_factor: 0.12}
-    v: {tf: {num: [2.0, 450.0, 300000.0], den: [1.0, 90.0]}}
+    v: {tf: {num: [2.0, 4500.0, 300000.0], den: [1.0, 90.0]}}  # passive: Im K = ω(90·4500 − 3e5 + 2ω²)/|jω + 90|² ≥ 0
     w: {hydraulic: {k_r: 512.95 N/mm, c_r: 198 N*s/m, m_M: 62.8 kg, c_M: 2666 N*s/m, k_M: 436.95 N/mm}}
   - name: engine right
     position: [300 mm, 200 mm, -90 mm]
     axes: {u: [0.6, 0.8, 0], v: [-0.8, 0.6, 0], w: [0, 0, 1]}
     u: {k: 112 N/mm, c: 12 N*s/m}
     v: {k: 112 N/mm, c: 12 N*s/m}
-    w: {table: {f: [0.5 Hz, 10 Hz, 200 Hz], k: [250 N/mm, 300 N/mm, 420 N/mm], c: [40, 25, 10], extrapolate: hold}}
+    w: {table: {f: [0.5 Hz, 10 Hz, 200 Hz], k: [250 N/mm, 300 N/mm, 420 N/mm], c: [40 N*s/m, 25 N*s/m, 10 N*s/m], extrapolate: hold}}
   - name: rear
     position: [-350 mm, 0 mm, -60 mm]
     orientation: [0 deg, 90 deg, 0 deg]

@@ -9,6 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 __all__ = [
+    "ActiveElementWarning",
     "ExtrapolationWarning",
     "InputError",
     "MethodError",
@@ -18,6 +19,10 @@ __all__ = [
     "SourceLocation",
     "UnrestrainedError",
 ]
+
+
+# Longest field path shown in a message (a path of a bad file's own long keys is cut).
+FIELD_SHOWN = 80
 
 
 @dataclass(frozen=True)
@@ -35,7 +40,8 @@ class SourceLocation:
         elif self.line is not None:
             parts.append(f"line {self.line}")
         if self.field:
-            parts.append(self.field)
+            field = self.field
+            parts.append(field if len(field) <= FIELD_SHOWN else field[: FIELD_SHOWN - 3] + "...")
         return ": ".join(parts)
 
 
@@ -79,3 +85,8 @@ class NonCausalWarning(UserWarning):
 
 class ExtrapolationWarning(UserWarning):
     """A measured table was evaluated outside its band and its end value was held."""
+
+
+class ActiveElementWarning(UserWarning):
+    """The system has an element that is not passive (allowed with ``allow_active: true``): results that
+    depend on it may show negative damping or growing responses."""

@@ -14,7 +14,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.linalg import eig, lu_factor, lu_solve
 
-from mountlab.analysis._common import dof_dict
+from mountlab.analysis._common import dof_dict, warn_if_active
 from mountlab.analysis._finite import MAGNITUDE_HINT, checked
 from mountlab.analysis._modal_frf import modal_response as modal_response  # moved: modal FRF kernel
 from mountlab.errors import NumericalError
@@ -279,6 +279,7 @@ def mode_kind(real: bool, participation: float) -> str:
 @checked("complex modes")
 def complex_modes(system: System, method: str = "mechanical") -> ComplexModes:
     """Complex eigensolution of the extended system of ``method`` (Method III or II)."""
+    warn_if_active(system)
     ext = extended_system(system, method)
     sol = eigensolution(ext)
     mass = system.body.mass_matrix  # full 6x6: dropped dofs have zero shape components

@@ -15,6 +15,7 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from mountlab.analysis._common import warn_if_active
 from mountlab.assembly import (
     FREQUENCY_BLOCK,
     axis_matrix,
@@ -294,6 +295,7 @@ def frf(
         The response is not finite somewhere on the grid (undamped resonance, element pole, singular
         dynamic stiffness), or the eigensolution of a modal method failed.
     """
+    warn_if_active(system)
     from mountlab.extended import METHOD_ALIASES
 
     name = METHOD_ALIASES.get(method, method)

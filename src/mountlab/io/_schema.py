@@ -1,13 +1,13 @@
 """The system file schema (frozen pydantic models at the file boundary).
 
-Quantities are strings with units (``"280 N/mm"``) or bare SI numbers; each field is converted to an SI
+Quantities are strings with units (``"280 N/mm"``); a bare number is an error except zero, unless the
+file says ``units: SI`` at the top (validation context ``{"si": True}``). Each field is converted to an SI
 float by its validator, so that the JSON Schema documents the units and pydantic's error locations point
 at the offending field. The models are then turned into :mod:`mountlab.model` objects by ``_build``.
 """
 
 from __future__ import annotations
 
-from functools import partial
 from typing import Annotated, Any, Literal
 
 from pydantic import (
@@ -17,33 +17,45 @@ from pydantic import (
     Discriminator,
     Field,
     Tag,
+    ValidationInfo,
     WithJsonSchema,
     model_validator,
 )
 
-from mountlab._units import DIMENSIONS, QuantityError, parse_quantity
+from mountlab._units import DIMENSIONS, FILE_OPT_IN_HINT, QuantityError, parse_quantity
 
 __all__ = ["SystemSpec"]
 
 
-def _convert(value: object, kind: str) -> float:
-    try:
-        return parse_quantity(value, kind)
-    except QuantityError as exc:
-        raise ValueError(str(exc)) from None
+def si_context(info: ValidationInfo) -> bool:
+    """True when the document opted in to bare SI numbers (``units: SI``)."""
+    context = info.context
+    return bool(context.get("si")) if isinstance(context, dict) else False
+
+
+def _converter(kind: str) -> Any:
+    def convert(value: object, info: ValidationInfo) -> float:
+        try:
+            return parse_quantity(value, kind, si=si_context(info), hint=FILE_OPT_IN_HINT)
+        except QuantityError as exc:
+            raise ValueError(str(exc)) from None
+
+    return convert
 
 
 def _quantity(kind: str, description: str) -> Any:
     example = DIMENSIONS[kind][1]
+    if kind == "dimensionless":
+        text = f"{description}: a bare number, e.g. '{example}' (or a percentage such as '10 %')"
+    else:
+        text = (
+            f"{description}: a {kind} with its unit, e.g. '{example}'; a bare number is an error "
+            "(zero excepted) unless the file says 'units: SI' at the top, then it is SI"
+        )
     return Annotated[
         float,
-        BeforeValidator(partial(_convert, kind=kind)),
-        WithJsonSchema(
-            {
-                "anyOf": [{"type": "string"}, {"type": "number"}],
-                "description": f"{description}: a {kind} with units, e.g. '{example}'; a bare number is SI",
-            }
-        ),
+        BeforeValidator(_converter(kind)),
+        WithJsonSchema({"anyOf": [{"type": "string"}, {"type": "number"}], "description": text}),
     ]
 
 
@@ -67,6 +79,14 @@ UnitVector = Annotated[list[Ratio], Field(min_length=3, max_length=3)]
 
 class _Frozen(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class _ElementSpec(_Frozen):
+    allow_active: bool = Field(
+        default=False,
+        description="true: accept an element that is not passive (Im K(jw) < 0 somewhere); every analysis "
+        "then warns (ActiveElementWarning). false (default): a non-passive element is an error",
+    )
 
 
 class InertiaSpec(_Frozen):
@@ -94,14 +114,14 @@ class ExcitationSpec(_Frozen):
     point: Vector3Length | None = Field(default=None, description="where the force acts (default: the CG)")
 
 
-class KelvinVoigtSpec(_Frozen):
+class KelvinVoigtSpec(_ElementSpec):
     """Spring and dashpot in parallel: K(s) = k + c s."""
 
     k: Stiffness
     c: Damping = 0.0
 
 
-class HystereticSpec(_Frozen):
+class HystereticSpec(_ElementSpec):
     """K = k (1 + j loss_factor); frequency domain only, not causal."""
 
     k: Stiffness
@@ -127,7 +147,7 @@ class TableData(_Frozen):
         return self
 
 
-class TableSpec(_Frozen):
+class TableSpec(_ElementSpec):
     table: TableData
 
 
@@ -138,7 +158,7 @@ class TfData(_Frozen):
     den: Annotated[list[Ratio], Field(min_length=1)]
 
 
-class TfSpec(_Frozen):
+class TfSpec(_ElementSpec):
     tf: TfData
 
 
@@ -152,7 +172,7 @@ class HydraulicData(_Frozen):
     k_M: Stiffness
 
 
-class HydraulicSpec(_Frozen):
+class HydraulicSpec(_ElementSpec):
     hydraulic: HydraulicData
 
 
@@ -168,7 +188,7 @@ class MaxwellData(_Frozen):
     branches: Annotated[list[MaxwellBranch], Field(min_length=1)]
 
 
-class MaxwellSpec(_Frozen):
+class MaxwellSpec(_ElementSpec):
     maxwell: MaxwellData
 
 
@@ -186,7 +206,7 @@ class FitData(_Frozen):
     sheet: str | None = None
 
 
-class FitSpec(_Frozen):
+class FitSpec(_ElementSpec):
     fit: FitData
 
 
@@ -252,6 +272,10 @@ class MountSpec(_Frozen):
 class SystemSpec(_Frozen):
     """A rigid body on tri-axial mounts."""
 
+    units: Literal["SI"] | None = Field(
+        default=None,
+        description="'SI': bare numbers are SI values; omitted: every dimensional quantity needs its unit",
+    )
     name: str = ""
     dofs: list[Literal["x", "y", "z", "rx", "ry", "rz"]] | None = Field(
         default=None,

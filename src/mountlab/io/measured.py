@@ -2,7 +2,8 @@
 
 One result type, :class:`MeasuredData` (SI: f in Hz, K in N/m), whatever the file. The complex stiffness
 is given by one of five pairs of columns (names are case-insensitive; a unit in brackets or in a second
-row, otherwise SI):
+row; a dimensional column without a unit is an error unless the file says ``# units: SI`` (CSV) or has
+a row ``units | SI`` above the header (Excel)):
 
 - storage stiffness and damping: ``k`` (``stiffness``) and ``c`` (``damping``), K = k + jω c;
 - storage stiffness and loss factor: ``k`` and ``loss_factor`` (``eta``, ``tan_delta``), K = k (1 + jη);
@@ -12,8 +13,8 @@ row, otherwise SI):
 - real and imaginary part: ``re`` (``re_k``, ``real``) and ``im`` (``im_k``, ``imag``).
 
 The frequency column is ``f`` (``freq``, ``frequency``, ``f_hz``) in Hz unless its unit says otherwise
-(``rad/s`` is understood). A loss angle needs its unit (``deg`` or ``rad``); without one it is taken as
-radians (SI) and refused if it looks like degrees. When a file holds several pairs the first in the list
+(``rad/s`` is understood). A loss angle needs its unit (``deg`` or ``rad``); with ``units: SI`` and none it
+is taken as radians and refused if it looks like degrees. When a file holds several pairs the first in the list
 above is used and the others are noted. ``columns=`` maps these roles to other header names.
 
 Metadata: comment lines ``# preload: 1.5 kN`` and ``# amplitude: 0.1 mm`` (CSV), or rows ``preload | 1.5
@@ -42,9 +43,9 @@ from xml.etree.ElementTree import ParseError
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from mountlab._units import QuantityError, parse_quantity
+from mountlab._units import QuantityError, parse_quantity, short_repr
 from mountlab.errors import InputError, SourceLocation
-from mountlab.io._csv import _NAME_UNIT, read_text
+from mountlab.io._csv import _NAME_UNIT, missing_unit, read_text
 from mountlab.io._files import DATA_FILE_LIMIT, check_input_file
 
 __all__ = ["COLUMN_ROLES", "MeasuredData", "read_measured"]
@@ -200,6 +201,7 @@ def read_measured(
                 f"{', '.join(COLUMN_ROLES)}",
                 SourceLocation(str(p)),
             )
+    check_input_file(p, DATA_FILE_LIMIT)
     if suffix in (".xlsx", ".xlsm"):
         rows, shown = _excel_rows(p, sheet)
         return _from_rows(rows, shown, columns, decimal=".")
@@ -349,7 +351,7 @@ def _factor(unit: str, kind: str, where: SourceLocation) -> float:
     try:
         return parse_quantity(f"1 {text}", kind)
     except QuantityError as exc:
-        raise InputError(f"unit {unit!r}: {exc}", where) from None
+        raise InputError(f"unit {short_repr(unit)}: {exc}", where) from None
 
 
 def _from_rows(
@@ -365,9 +367,13 @@ def _from_rows(
             aliases[role] = (_label(heading)[0],)
     notes: list[str] = []
     meta: dict[str, float] = {}
+    si = [False]
 
     def metadata(key: str, value: Any, line: int) -> bool:
         key = re.sub(r"\s+", "_", key.strip().lower())
+        if key == "units" and str(value).strip().upper() == "SI":
+            si[0] = True
+            return True
         if key not in _METADATA:
             return False
         try:
@@ -454,8 +460,10 @@ def _from_rows(
             factors[role] = _factor(units[role], kind, SourceLocation(name, header_line, role))
         else:
             factors[role] = 1.0
-            if role != "f" and kind in ("stiffness", "damping", "angle"):
-                notes.append(f"column {role!r} has no unit; read as SI")
+            if role != "f" and kind != "dimensionless":
+                if not si[0]:
+                    raise missing_unit(role, kind, _EXAMPLE, SourceLocation(name, header_line, role))
+                notes.append(f"column {role!r} has no unit; read as SI ('units: SI')")
     values: dict[str, list[float]] = {role: [] for role in used}
     lines: list[int] = []
     for line, cells in data_rows:
@@ -464,7 +472,7 @@ def _from_rows(
             cell = cells[i] if i < len(cells) else None
             number = _number(cell, decimal)
             if number is None or not math.isfinite(number):
-                shown = "an empty cell" if cell is None or not str(cell).strip() else repr(cell)
+                shown = "an empty cell" if cell is None or not str(cell).strip() else short_repr(cell)
                 raise InputError(
                     f"{shown} is not a finite number; write a plain number in the column's unit"
                     + (" (decimal mark ',')" if decimal == "," else ""),

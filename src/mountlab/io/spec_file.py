@@ -17,7 +17,9 @@ The file names the design variables with their bounds, the constraints and the s
     purity: {rx: 0.95}                              # KE fraction (or "95 %")
     static: {max_deflection: 5 mm, drive_torque: 200 N*m, reverse_torque: 100 N*m, mounts: {"3": 6 mm}}
 
-Quantities are strings with units, as in the system file; a bare number is SI (a bare ``rpm`` is in rev/min).
+Quantities are strings with units, as in the system file: a bare number is an error where a dimensional
+quantity is expected (zero excepted) unless the file says ``units: SI`` at the top; a bare ``rpm`` is in
+rev/min, rate factors and purities are bare numbers.
 A rate variable on one axis may give its bounds as stiffnesses: they are divided by the element's reference
 (static) stiffness, so they become factors (for ``part: rubber`` on a hydraulic mount, by its k_r).
 Every problem is an :class:`~mountlab.errors.InputError` naming the file, line and field.
@@ -31,10 +33,11 @@ from typing import Annotated, Any, Literal, get_args
 
 from pydantic import BaseModel, ConfigDict, Field, WithJsonSchema
 
-from mountlab._units import QuantityError, parse_quantity
+from mountlab._units import FILE_OPT_IN_HINT, QuantityError, parse_quantity, short_repr
 from mountlab.analysis._design import VARIABLE_AXES, DesignVariable, check_variables
 from mountlab.analysis._optimize import DesignSpec, FrequencyBand, IdleFiring, PurityTarget, StaticLimits
 from mountlab.errors import InputError, SourceLocation
+from mountlab.io._files import SYSTEM_FILE_LIMIT, read_input_text
 from mountlab.io._locate import Locator
 from mountlab.io._yaml import parse_document, plain
 from mountlab.model.elements import Hydraulic
@@ -44,7 +47,16 @@ __all__ = ["load_spec", "loads_spec", "parse_vary", "spec_schema"]
 
 # Quantities are taken as given and converted by the builder, which knows which dimension each needs
 # (a variable's bounds depend on its kind) and reports the exact field.
-Quantity = Annotated[Any, WithJsonSchema({"anyOf": [{"type": "string"}, {"type": "number"}]})]
+Quantity = Annotated[
+    Any,
+    WithJsonSchema(
+        {
+            "anyOf": [{"type": "string"}, {"type": "number"}],
+            "description": "a quantity with its unit, e.g. '30 deg', '120 mm', '8 Hz'; a bare number is an "
+            "error (zero excepted) unless the file says 'units: SI', except rate factors and purities",
+        }
+    ),
+]
 Pair = Annotated[list[Quantity], Field(min_length=2, max_length=2)]
 
 
@@ -77,6 +89,9 @@ class StaticSpec(_Frozen):
 class SpecFile(_Frozen):
     """An optimisation spec for ``mountlab optimize``."""
 
+    units: Literal["SI"] | None = Field(
+        default=None, description="'SI': bare numbers are SI; omitted: every quantity needs its unit"
+    )
     method: Literal["mechanical", "tf", "tf-paper", "real"] = "mechanical"
     backend: Literal["minimize", "differential_evolution"] = "minimize"
     seed: int = 0
@@ -110,14 +125,7 @@ def load_spec(path: str | Path, system: System | None = None) -> DesignSpec:
         With file, line and field of the first problem found.
     """
     shown = str(path)
-    try:
-        text = Path(path).read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise InputError("no such file", SourceLocation(file=shown)) from None
-    except UnicodeDecodeError as exc:
-        raise InputError(f"not UTF-8 text (byte {exc.start})", SourceLocation(file=shown)) from None
-    except OSError as exc:
-        raise InputError(f"cannot read the file: {exc.strerror}", SourceLocation(file=shown)) from None
+    text = read_input_text(path, SYSTEM_FILE_LIMIT, shown, what="spec file")
     return loads_spec(text, file=shown, system=system)
 
 
@@ -156,7 +164,7 @@ def _message(error: Any, loc: tuple[Any, ...]) -> str:
         allowed = sorted(model.model_fields)
         close = difflib.get_close_matches(key, allowed, n=1)
         hint = f"did you mean {close[0]!r}? " if close else ""
-        return f"unknown key {key!r}; {hint}allowed here: {', '.join(allowed)}"
+        return f"unknown key {short_repr(key)}; {hint}allowed here: {', '.join(allowed)}"
     if kind == "missing":
         return f"missing required key {str(loc[-1])!r}"
     message = str(error["msg"]).removeprefix("Value error, ")
@@ -167,6 +175,7 @@ def _message(error: Any, loc: tuple[Any, ...]) -> str:
 
 class _Builder:
     def __init__(self, locator: Locator, system: System | None, file: str | None) -> None:
+        self.si = False
         self.locator = locator
         self.system = system
         self.file = file
@@ -176,7 +185,7 @@ class _Builder:
 
     def quantity(self, value: Any, kind: str, *loc: str | int) -> float:
         try:
-            return parse_quantity(value, kind)
+            return parse_quantity(value, kind, si=self.si, hint=FILE_OPT_IN_HINT)
         except QuantityError as exc:
             raise self.error(str(exc), *loc) from None
 
@@ -188,7 +197,7 @@ class _Builder:
             close = difflib.get_close_matches(name, names, n=1)
             hint = f"did you mean {close[0]!r}? " if close else ""
             shown = ", ".join(repr(n) for n in names)
-            raise self.error(f"no mount named {name!r}; {hint}the mounts are {shown}", *loc)
+            raise self.error(f"no mount named {short_repr(name)}; {hint}the mounts are {shown}", *loc)
 
     def dof(self, key: str, *loc: str | int) -> str:
         if key not in DOF_NAMES:
@@ -233,10 +242,11 @@ class _Builder:
         except QuantityError:
             pass
         try:
-            stiffness = parse_quantity(value, "stiffness")
+            stiffness = parse_quantity(value, "stiffness", si=self.si, hint=FILE_OPT_IN_HINT)
         except QuantityError:
             raise self.error(
-                f"a rate bound is a factor such as 0.5 or a stiffness such as '200 N/mm', got {value!r}", *at
+                f"a rate bound is a factor such as 0.5 or a stiffness such as '200 N/mm', got {short_repr(value)}",
+                *at,
             ) from None
         if spec.axis == "all":
             raise self.error("stiffness bounds need one axis (u, v or w); for 'all' give factors", *at)
@@ -250,6 +260,7 @@ class _Builder:
         return stiffness / reference
 
     def build(self, spec: SpecFile) -> DesignSpec:
+        self.si = spec.units == "SI"
         variables = tuple(self.variable(v, i) for i, v in enumerate(spec.variables))
         if self.system is not None:
             for i in range(len(variables)):
@@ -311,7 +322,7 @@ class _Builder:
             except ValueError:
                 number = self.quantity(value, "frequency", *at) * 60.0
         if number is None:
-            raise self.error(f"expected an idle speed such as 800 or '800 rpm', got {value!r}", *at)
+            raise self.error(f"expected an idle speed such as 800 or '800 rpm', got {short_repr(value)}", *at)
         if not number > 0:
             raise self.error(f"the idle speed must be positive, got {number:g} rpm", *at)
         return number

@@ -6,13 +6,17 @@ the field, and says what would be right.
 
 from __future__ import annotations
 
+import dataclasses
 import difflib
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any, get_args
 
 import numpy as np
 
+from mountlab._units import short_repr
 from mountlab.errors import InputError, NumericalError, SourceLocation, UnrestrainedError
+from mountlab.io._files import DATA_FILE_LIMIT, SYSTEM_FILE_LIMIT, check_input_file, read_input_text
 from mountlab.io._locate import Locator
 from mountlab.io._schema import (
     AxesSpec,
@@ -33,9 +37,11 @@ from mountlab.io._schema import (
     TableSpec,
     TfData,
     TfSpec,
+    _element_tag,
 )
 from mountlab.io._yaml import parse_document, plain
 from mountlab.io.table_csv import read_table_csv
+from mountlab.model import limits
 from mountlab.model.body import Body, rotation_xyz
 from mountlab.model.elements import (
     Element,
@@ -50,6 +56,7 @@ from mountlab.model.elements import (
     check_table,
     check_transfer_function,
 )
+from mountlab.model.passivity import passivity_violation
 from mountlab.model.system import DOF_NAMES, Excitation, Mount, System
 
 __all__ = ["load", "loads", "schema"]
@@ -74,8 +81,12 @@ def schema() -> dict[str, Any]:
     return SystemSpec.model_json_schema()
 
 
-def load(path: str | Path) -> System:
+def load(path: str | Path, *, allow_outside: bool = False) -> System:
     """Read, validate and build a system from a file (``.yaml``/``.yml``, ``.json`` or ``.toml``).
+
+    Data files it names (tables, fits) are read relative to it and must lie inside its folder tree
+    unless ``allow_outside``. The file is refused before reading if it is not a regular file or is
+    larger than :data:`~mountlab.io._files.SYSTEM_FILE_LIMIT`.
 
     Raises
     ------
@@ -84,22 +95,25 @@ def load(path: str | Path) -> System:
     """
     p = Path(path)
     shown = str(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise InputError("no such file", SourceLocation(file=shown)) from None
-    except UnicodeDecodeError as exc:
-        raise InputError(
-            f"not UTF-8 text (byte {exc.start}); save the system file as UTF-8", SourceLocation(file=shown)
-        ) from None
-    except OSError as exc:
-        raise InputError(f"cannot read the file: {exc.strerror}", SourceLocation(file=shown)) from None
+    text = read_input_text(p, SYSTEM_FILE_LIMIT, shown, what="system file")
     fmt = "toml" if p.suffix.lower() == ".toml" else "yaml"
-    return loads(text, fmt=fmt, file=shown, base_dir=p.parent)
+    system = loads(text, fmt=fmt, file=shown, base_dir=p.parent, allow_outside=allow_outside)
+    return dataclasses.replace(system, input_files=(str(p.resolve()), *system.input_files))
 
 
-def loads(text: str, *, fmt: str = "yaml", file: str | None = None, base_dir: Path | None = None) -> System:
-    """Build a system from the text of a system file (``fmt``: ``"yaml"`` (also JSON) or ``"toml"``)."""
+def loads(
+    text: str,
+    *,
+    fmt: str = "yaml",
+    file: str | None = None,
+    base_dir: Path | None = None,
+    allow_outside: bool = False,
+) -> System:
+    """Build a system from the text of a system file (``fmt``: ``"yaml"`` (also JSON) or ``"toml"``).
+
+    Data files are read relative to ``base_dir`` (default: the working folder) and must lie inside it
+    unless ``allow_outside``.
+    """
     document = parse_document(text, fmt, file)
     locator = Locator(document, file)
     if not isinstance(document, dict):
@@ -108,14 +122,15 @@ def loads(text: str, *, fmt: str = "yaml", file: str | None = None, base_dir: Pa
             SourceLocation(file=file, line=1),
         )
     spec = _validate(document, locator)
-    return _build(spec, locator, base_dir or Path.cwd(), file)
+    return _build(spec, locator, base_dir or Path.cwd(), file, allow_outside=allow_outside)
 
 
 def _validate(document: Any, locator: Locator) -> SystemSpec:
     from pydantic import ValidationError
 
+    si = document.get("units") == "SI"
     try:
-        return SystemSpec.model_validate(plain(document))
+        return SystemSpec.model_validate(plain(document), context={"si": si})
     except ValidationError as exc:
         errors = exc.errors(include_url=False)
         # An unknown key explains a "missing" one (a misspelling): report it first.
@@ -132,9 +147,14 @@ def _message(error: Any, loc: tuple[Any, ...]) -> str:
         allowed = sorted(getattr(_model_at(loc[:-1]), "model_fields", {}))
         close = difflib.get_close_matches(key, allowed, n=1)
         hint = f"did you mean {close[0]!r}? " if close else ""
-        return f"unknown key {key!r}; {hint}allowed here: {', '.join(allowed)}"
+        return f"unknown key {short_repr(key)}; {hint}allowed here: {', '.join(allowed)}"
     if kind == "missing":
         return f"missing required key {str(loc[-1])!r}"
+    if loc == ("units",):
+        return (
+            f"{short_repr(error.get('input'))} is not understood; write 'units: SI' to read bare numbers as SI, "
+            "or remove the key and write every quantity with its unit ('280 N/mm')"
+        )
     message = str(error["msg"])
     for prefix in ("Value error, ", "Assertion failed, "):
         message = message.removeprefix(prefix)
@@ -175,7 +195,19 @@ def _inner_model(annotation: Any) -> type | None:
 
 
 class _Builder:
-    def __init__(self, locator: Locator, base_dir: Path, file: str | None) -> None:
+    def __init__(
+        self,
+        locator: Locator,
+        base_dir: Path,
+        file: str | None,
+        *,
+        si: bool = False,
+        allow_outside: bool = False,
+    ) -> None:
+        self.si = si
+        self.allow_outside = allow_outside
+        self.inputs: list[str] = []
+        self.active: list[str] = []
         self.locator = locator
         self.base_dir = base_dir
         self.file = file
@@ -186,13 +218,45 @@ class _Builder:
     def body(self, spec: BodySpec) -> Body:
         if not spec.mass > 0:
             raise self.error(f"mass must be positive, got {spec.mass:g} kg", "body", "mass")
+        self.mass(spec.mass, "body", "mass")
+        if spec.cg is not None:
+            self.lengths(spec.cg, "body", "cg")
         return Body(mass=spec.mass, inertia=self.inertia(spec.inertia))
+
+    def within(self, value: float, low: float, high: float, what: str, unit: str, *loc: str | int) -> None:
+        """``low <= |value| <= high`` (``low`` 0: no lower bound), or an error naming the limit."""
+        size = abs(value)
+        if size > high or (0 < size < low):
+            side = f"more than {high:g}" if size > high else f"less than {low:g}"
+            raise self.error(
+                f"{what} {value:g} {unit} is {side} {unit}, outside the physical range "
+                f"[{low:g}, {high:g}] {unit}; check the unit",
+                *loc,
+            )
+
+    def mass(self, value: float, *loc: str | int) -> None:
+        self.within(value, limits.MIN_MASS, limits.MAX_MASS, "mass", "kg", *loc)
+
+    def lengths(self, values: list[float], *loc: str | int) -> None:
+        for j, value in enumerate(values):
+            if value != 0:
+                self.within(value, limits.MIN_POSITION, limits.MAX_POSITION, "coordinate", "m", *loc, j)
+
+    def rate(self, value: float, kind: str, *loc: str | int) -> None:
+        if kind == "stiffness":
+            self.within(value, 0.0, limits.MAX_STIFFNESS, "stiffness", "N/m", *loc)
+        else:
+            self.within(value, 0.0, limits.MAX_DAMPING, "damping", "N*s/m", *loc)
 
     def inertia(self, spec: InertiaSpec) -> np.ndarray:
         tensor = np.array(
             [[spec.xx, spec.xy, spec.xz], [spec.xy, spec.yy, spec.yz], [spec.xz, spec.yz, spec.zz]],
             dtype=float,
         )
+        for key in ("xx", "yy", "zz", "xy", "xz", "yz"):
+            value = getattr(spec, key)
+            low = limits.MIN_INERTIA if key[0] == key[1] else 0.0
+            self.within(value, low, limits.MAX_INERTIA, "moment of inertia", "kg*m^2", "body", "inertia", key)
         principal = np.linalg.eigvalsh(tensor)
         if not principal[0] > 0:
             raise self.error(
@@ -214,6 +278,11 @@ class _Builder:
     def excitation(self, spec: ExcitationSpec | None, cg: np.ndarray) -> Excitation:
         if spec is None:
             return Excitation()
+        for key, bound, unit in (("torque", limits.MAX_TORQUE, "N*m"), ("force", limits.MAX_FORCE, "N")):
+            for j, value in enumerate(getattr(spec, key) or ()):
+                self.within(value, 0.0, bound, key, unit, "excitation", key, j)
+        if spec.point is not None:
+            self.lengths(spec.point, "excitation", "point")
         torque = np.zeros(3) if spec.torque is None else np.array(spec.torque)
         force = np.zeros(3) if spec.force is None else np.array(spec.force)
         point = cg.copy() if spec.point is None else np.array(spec.point)
@@ -229,18 +298,21 @@ class _Builder:
         for i, spec in enumerate(specs):
             if spec.name in seen:
                 raise self.error(
-                    f"mount name {spec.name!r} is already used by mounts[{seen[spec.name]}]; names must be unique",
+                    f"mount name {short_repr(spec.name)} is already used by mounts[{seen[spec.name]}]; names must be unique",
                     "mounts",
                     i,
                     "name",
                 )
             seen[spec.name] = i
+            self.lengths(spec.position, "mounts", i, "position")
             rotation = self.rotation(spec, i)
-            elements = (
-                self.element(spec.u, i, "u"),
-                self.element(spec.v, i, "v"),
-                self.element(spec.w, i, "w"),
+            u, v, w = (
+                self.passive(
+                    getattr(spec, axis), self.element(getattr(spec, axis), i, axis), spec.name, i, axis
+                )
+                for axis in ("u", "v", "w")
             )
+            elements = (u, v, w)
             mounts.append(Mount(spec.name, np.array(spec.position) - cg, rotation, elements))
         return tuple(mounts)
 
@@ -284,9 +356,61 @@ class _Builder:
             return self.table(spec.table, at)
         raise AssertionError(f"unhandled element spec {type(spec).__name__}")
 
+    def data_file(self, name: str, what: str, *loc: str | int) -> Path:
+        """The checked path of a data file named in the system file (relative to its folder)."""
+        path = Path(name)
+        if not path.is_absolute():
+            path = self.base_dir / path
+        if not path.exists():
+            raise self.error(f"{what} {name!r} not found (looked for {path})", *loc)
+        resolved = path.resolve()
+        root = self.base_dir.resolve()
+        if not self.allow_outside and not resolved.is_relative_to(root):
+            raise self.error(
+                f"{what} {name!r} lies outside the system file's folder {root}; move it there, or allow "
+                "it explicitly (mountlab.load(..., allow_outside=True), CLI --allow-outside)",
+                *loc,
+            )
+        check_input_file(path, DATA_FILE_LIMIT, str(path))
+        self.inputs.append(str(resolved))
+        return path
+
+    def passive(self, spec: Any, element: Element, name: str, i: int, axis: str) -> Element:
+        """``element``, if passive or allowed to be active (recorded); else an error at the element."""
+        if isinstance(spec, FitSpec):
+            return element  # made passive by the fit, on the fit's own grid
+        violation = passivity_violation(element)
+        if violation is None:
+            return element
+        if spec.allow_active:
+            self.active.append(f"{name}.{axis}")
+            return element
+        tag = _element_tag(spec)
+        loc = ("mounts", i, axis) if tag in ("kelvin-voigt", "hysteretic") else ("mounts", i, axis, tag)
+        raise self.error(
+            f"{violation.describe()}; correct it, or write 'allow_active: true' in the element to accept it",
+            *loc,
+        )
+
     def nonnegative(self, value: float, what: str, unit: str, *loc: str | int) -> None:
         if value < 0:
             raise self.error(f"{what} must not be negative, got {value:g} {unit}".rstrip(), *loc)
+        if what in ("stiffness", "damping"):
+            self.rate(value, what, *loc)
+
+    def table_range(self, k: np.ndarray, c: np.ndarray, where: Callable[[str, int], SourceLocation]) -> None:
+        for key, values, bound, unit in (
+            ("k", k, limits.MAX_STIFFNESS, "N/m"),
+            ("c", c, limits.MAX_DAMPING, "N*s/m"),
+        ):
+            big = np.flatnonzero(np.abs(values) > bound)
+            if big.size:
+                row = int(big[0])
+                raise InputError(
+                    f"row {row}: {values[row]:g} {unit} is more than {bound:g} {unit}, outside the physical "
+                    "range; check the unit",
+                    where(key, row),
+                )
 
     def hydraulic(self, data: HydraulicData, at: tuple[str | int, ...]) -> Hydraulic:
         for key in ("k_r", "m_M", "k_M", "c_M"):
@@ -295,25 +419,28 @@ class _Builder:
                 why = " (an undamped inertia track puts poles on the imaginary axis)" if key == "c_M" else ""
                 raise self.error(f"{key} must be positive, got {value:g} (SI){why}", *at, "hydraulic", key)
         self.nonnegative(data.c_r, "c_r", "N s/m", *at, "hydraulic", "c_r")
+        for key in ("k_r", "k_M"):
+            self.rate(getattr(data, key), "stiffness", *at, "hydraulic", key)
+        for key in ("c_r", "c_M"):
+            self.rate(getattr(data, key), "damping", *at, "hydraulic", key)
+        self.mass(data.m_M, *at, "hydraulic", "m_M")
         return Hydraulic(k_r=data.k_r, c_r=data.c_r, m_M=data.m_M, c_M=data.c_M, k_M=data.k_M)
 
     def fitted(self, data: FitData, at: tuple[str | int, ...]) -> Element:
-        path = Path(data.file)
-        if not path.is_absolute():
-            path = self.base_dir / path
-        if not path.exists():
-            raise self.error(f"data file {data.file!r} not found (looked for {path})", *at, "fit", "file")
+        path = self.data_file(data.file, "data file", *at, "fit", "file")
         band = None if data.band is None else (float(data.band[0]), float(data.band[1]))
         try:
             return fitted_element(path, data.model, data.order, data.branches, data.terms, band, data.sheet)
         except InputError as exc:
             where = self.locator.locate((*at, "fit"), skip=_SKIP)
-            raise InputError(f"{exc} (fitting the element at {where.prefix()})", exc.location) from None
+            field = where.field or "fit"
+            raise InputError(f"{exc.message} (data of {field})", exc.location) from None
         except NumericalError as exc:
             raise self.error(f"the {data.model} fit failed: {exc}", *at, "fit") from None
 
     def maxwell(self, data: MaxwellData, at: tuple[str | int, ...]) -> Maxwell:
         self.nonnegative(data.k0, "k0", "N/m", *at, "maxwell", "k0")
+        self.rate(data.k0, "stiffness", *at, "maxwell", "k0")
         for i, branch in enumerate(data.branches):
             for key in ("k", "c"):
                 value = getattr(branch, key)
@@ -326,6 +453,7 @@ class _Builder:
                         i,
                         key,
                     )
+                self.rate(value, "stiffness" if key == "k" else "damping", *at, "maxwell", "branches", i, key)
         return Maxwell(k0=data.k0, branches=tuple((b.k, b.c) for b in data.branches))
 
     def tf(self, data: TfData, at: tuple[str | int, ...]) -> TransferFunction:
@@ -338,18 +466,26 @@ class _Builder:
         except ValueError as exc:
             field = "num" if "numerator" in str(exc) or "static" in str(exc) else "den"
             raise self.error(str(exc), *at, "tf", field) from None
-        return TransferFunction(rational)
+        element = TransferFunction(rational)
+        self.within(
+            element.reference_stiffness(),
+            0.0,
+            limits.MAX_STIFFNESS,
+            "static stiffness",
+            "N/m",
+            *at,
+            "tf",
+            "num",
+        )
+        return element
 
     def table(self, data: TableData, at: tuple[str | int, ...]) -> Table:
         if data.file is not None:
-            path = Path(data.file)
-            if not path.is_absolute():
-                path = self.base_dir / path
-            if not path.exists():
-                raise self.error(
-                    f"table file {data.file!r} not found (looked for {path})", *at, "table", "file"
-                )
-            columns = read_table_csv(path, shown=str(path))
+            path = self.data_file(data.file, "table file", *at, "table", "file")
+            columns = read_table_csv(path, shown=str(path), si=self.si)
+            self.table_range(
+                columns.k, columns.c, lambda key, row: SourceLocation(columns.path, columns.lines[row], key)
+            )
             return Table(
                 columns.f_hz, columns.k, columns.c, extrapolate=data.extrapolate, source=columns.path
             )
@@ -367,6 +503,7 @@ class _Builder:
             raise self.error(f"row {exc.row}: {exc}", *at, "table", exc.column, exc.row) from None
         except ValueError as exc:
             raise self.error(str(exc), *at, "table") from None
+        self.table_range(k, c, lambda key, row: self.error("", *at, "table", key, row).location)
         where = self.locator.locate((*at, "table"), skip=_SKIP)
         source = f"{where.prefix()}" if where.file else "inline table"
         return Table(f, k, c, extrapolate=data.extrapolate, source=source)
@@ -404,8 +541,10 @@ def _fmt(values: np.ndarray) -> str:
     return "[" + ", ".join(f"{v:.6g}" for v in values) + "]"
 
 
-def _build(spec: SystemSpec, locator: Locator, base_dir: Path, file: str | None) -> System:
-    builder = _Builder(locator, base_dir, file)
+def _build(
+    spec: SystemSpec, locator: Locator, base_dir: Path, file: str | None, *, allow_outside: bool = False
+) -> System:
+    builder = _Builder(locator, base_dir, file, si=spec.units == "SI", allow_outside=allow_outside)
     body = builder.body(spec.body)
     cg = np.zeros(3) if spec.body.cg is None else np.array(spec.body.cg)
     mounts = builder.mounts(spec.mounts, cg)
@@ -417,7 +556,16 @@ def _build(spec: SystemSpec, locator: Locator, base_dir: Path, file: str | None)
                 f"dofs {list(spec.dofs)}: give each kept dof once, e.g. [y, z, rx] for a plane model", "dofs"
             )
         dofs = tuple(spec.dofs)
-    system = System(body=body, mounts=mounts, excitation=excitation, name=spec.name, source=file, dofs=dofs)
+    system = System(
+        body=body,
+        mounts=mounts,
+        excitation=excitation,
+        name=spec.name,
+        source=file,
+        dofs=dofs,
+        active_elements=tuple(builder.active),
+        input_files=tuple(builder.inputs),
+    )
     from mountlab.analysis._checks import free_motions
 
     free = free_motions(system)
