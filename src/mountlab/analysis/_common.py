@@ -29,19 +29,21 @@ def warn_if_active(system: System) -> None:
     """
     if not system.active_elements:
         return
-    frame: FrameType | None = sys._getframe(
-        2
-    )  # the caller of the analysis that called us, and on up the stack
-    while frame is not None:
-        name = frame.f_globals.get("__name__", "")
-        if frame.f_code.co_name in _ENTRIES and name.startswith("mountlab.analysis."):
-            return  # inside an analysis entry (modes, coupling) that has warned already
+    # Walk out of mountlab's own frames (the analysis, decorators such as ``checked``), so that the
+    # warning points at the user's line; an outer analysis entry on the way has warned already.
+    frame: FrameType | None = sys._getframe(1)  # the analysis that called us
+    level = 2  # warnings' stacklevel of that frame
+    while frame is not None and frame.f_globals.get("__name__", "").startswith("mountlab."):
+        outer = level > 2 and frame.f_code.co_name in _ENTRIES
+        if outer and frame.f_globals["__name__"].startswith("mountlab.analysis."):
+            return
         frame = frame.f_back
+        level += 1
     warnings.warn(
         f"{system.source or 'the system'}: element(s) {', '.join(system.active_elements)} are not "
         "passive (allow_active: true); modes may have negative damping and responses may grow",
         ActiveElementWarning,
-        stacklevel=3,
+        stacklevel=level,
     )
 
 
