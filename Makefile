@@ -40,10 +40,9 @@ lint: $(VENV)/.test-installed
 test: lint
 	$(BIN)/python -m pytest -q
 
-# 10^4 mutated examples (the normal run has 2,000); --runxfail shows the failing classes while the fuzz
-# test is still marked xfail for known bugs.
+# 10^4 mutated examples (the normal run has 2,000); the assertion lists every failing class.
 fuzz: $(VENV)/.test-installed
-	MOUNTLAB_FUZZ_CASES=10000 $(BIN)/python -m pytest -q --runxfail tests/test_fuzz.py
+	MOUNTLAB_FUZZ_CASES=10000 $(BIN)/python -m pytest -q tests/test_fuzz.py
 
 bench: $(VENV)/.test-installed
 	$(BIN)/python -m pip install --quiet -e ".[test,bench]"

@@ -513,24 +513,9 @@ def test_the_contract_check_sees_a_failure(tmp_path: Path, monkeypatch: pytest.M
     assert failure is not None and failure.kind == "hang"
 
 
-# Failing classes on the code of 2026-12-16 (2,000 cases, seed SEED; reproducers in the report of the
-# "props" branch). Remove the xfail once they are fixed: strict, so the test fails when it starts passing.
-# `make fuzz` (10^4 cases, run with --runxfail so that it lists them) finds three more: LinAlgError
-# "ggev did not converge" from modes for 'u: {k: 112 N/mm, c: 1e300 N*s/m}'; OverflowError from
-# Hydraulic._rational (k_M**2) for 'k_M: 1e300 N/mm'; OverflowError in _units.parse_quantity for a bare
-# 400-digit number ('xy: 1999...9').
-KNOWN_FAILURES = (
-    "RecursionError from ruamel (scanner/reader) for nesting deeper than ~500 levels "
-    "('mass: [[[...1...]]]', 600 deep), in system and spec files; OverflowError 'int too large to convert "
-    "to float' in _units._parse_with_units for a 400-digit number ('xx: 1999...9 kg*m^2', "
-    "'position: [..., 1999...9 mm]'); ValueError 'array must not contain infs or NaNs' from "
-    "_checks.free_motions for 'position: [-318 mm, 198 mm, -1e300 mm]'; NaN damping ratios, mode shapes "
-    "and KE fractions from modes for 'c: 1e300 N*s/m'; inf coefficients in the hydraulic element's K(s) "
-    "accepted for 'm_M: 1e-300 kg'; spec file accepts 'idle: {rpm: .inf}'"
-)
-
-
-@pytest.mark.xfail(strict=True, reason=KNOWN_FAILURES)
+# The classes this test found on 2026-12-16 (nesting deeper than ruamel's recursion, 400-digit numbers,
+# 1e300 positions and damping, 1e-300 kg inertia-track masses, an infinite idle speed) are fixed; each has
+# a fixture or a test of its own (tests/test_input_limits.py, tests/test_numerics_hardening.py).
 def test_fuzz_file_layer(tmp_path: Path) -> None:
     """Every mutated example gives a result or a MountlabError, within the time budget, with no NaN."""
     start = time.perf_counter()

@@ -28,6 +28,7 @@ Every problem is an :class:`~mountlab.errors.InputError` naming the file, line a
 from __future__ import annotations
 
 import difflib
+import math
 from pathlib import Path
 from typing import Annotated, Any, Literal, get_args
 
@@ -42,6 +43,9 @@ from mountlab.io._locate import Locator
 from mountlab.io._yaml import parse_document, plain
 from mountlab.model.elements import Hydraulic
 from mountlab.model.system import AXES, DOF_NAMES, System
+
+# Highest idle speed accepted [rev/min]: far above any engine's idle, low enough to be a real speed.
+MAX_IDLE_RPM = 20_000.0
 
 __all__ = ["load_spec", "loads_spec", "parse_vary", "spec_schema"]
 
@@ -323,8 +327,10 @@ class _Builder:
                 number = self.quantity(value, "frequency", *at) * 60.0
         if number is None:
             raise self.error(f"expected an idle speed such as 800 or '800 rpm', got {short_repr(value)}", *at)
-        if not number > 0:
-            raise self.error(f"the idle speed must be positive, got {number:g} rpm", *at)
+        if not math.isfinite(number) or not 0 < number <= MAX_IDLE_RPM:
+            raise self.error(
+                f"the idle speed must be positive and at most {MAX_IDLE_RPM:g} rpm, got {number:g} rpm", *at
+            )
         return number
 
     def static(self, spec: StaticSpec) -> StaticLimits:
