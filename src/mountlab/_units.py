@@ -88,6 +88,47 @@ _POWER = re.compile(r"(\*\*|\^)\s*\(?\s*([+-]?\d+(?:\.\d+)?)\s*\)?")
 _POWER_OF_POWER = re.compile(r"(\*\*|\^)\s*\(?\s*[+-]?[\d.]+\s*\)?\s*(\*\*|\^)")
 _DIGIT_RUN = re.compile(rf"\d{{{MAX_DIGITS + 1},}}")
 
+# The units that system files use most, with their SI factor: a quantity in one of them is converted
+# without pint, so that a typical run does not pay for importing pint and building its registry (about
+# 0.3 s at every start). Every entry is checked against pint in tests/test_units_fast.py; any other unit
+# goes to pint. Keys are normalised by :func:`_unit_key` ('N s / m' -> 'N*s/m', 'kg*m**2' -> 'kg*m^2').
+_DEG = math.pi / 180.0
+_KNOWN_UNITS: dict[str, tuple[str, float]] = {
+    **{u: ("length", f) for u, f in (("m", 1.0), ("mm", 1e-3), ("cm", 1e-2), ("km", 1e3), ("um", 1e-6))},
+    **{u: ("mass", f) for u, f in (("kg", 1.0), ("g", 1e-3), ("t", 1e3))},
+    **{
+        u: ("inertia", f)
+        for u, f in (
+            ("kg*m^2", 1.0),
+            ("kg*mm^2", 1e-6),
+            ("kg*cm^2", 1e-4),
+            ("g*mm^2", 1e-9),
+            ("t*mm^2", 1e-3),
+            ("g*cm^2", 1e-7),
+        )
+    },
+    **{u: ("angle", f) for u, f in (("deg", _DEG), ("degree", _DEG), ("rad", 1.0), ("radian", 1.0))},
+    **{
+        u: ("stiffness", f)
+        for u, f in (("N/m", 1.0), ("N/mm", 1e3), ("N/cm", 1e2), ("kN/m", 1e3), ("kN/mm", 1e6), ("MN/m", 1e6))
+    },
+    **{
+        u: ("damping", f)
+        for u, f in (("N*s/m", 1.0), ("N*s/mm", 1e3), ("kN*s/m", 1e3), ("N*ms/mm", 1.0), ("kg/s", 1.0))
+    },
+    **{u: ("force", f) for u, f in (("N", 1.0), ("kN", 1e3))},
+    **{u: ("torque", f) for u, f in (("N*m", 1.0), ("kN*m", 1e3), ("N*mm", 1e-3))},
+    **{u: ("frequency", f) for u, f in (("Hz", 1.0), ("kHz", 1e3), ("1/s", 1.0))},
+    **{u: ("time", f) for u, f in (("s", 1.0), ("ms", 1e-3), ("us", 1e-6), ("min", 60.0))},
+}
+_UNIT_SPACING = re.compile(r"\s*(\*\*|[*/^])\s*")
+
+
+def _unit_key(unit: str) -> str:
+    """A unit expression in one spelling: no spaces around operators, '**' as '^', a space as '*'."""
+    key = _UNIT_SPACING.sub(lambda m: "^" if m.group(1) == "**" else m.group(1), unit.strip())
+    return re.sub(r"\s+", "*", key)
+
 
 @lru_cache(maxsize=1)
 def _registry() -> pint.UnitRegistry:
@@ -232,8 +273,6 @@ def _check_unit_text(unit: str, text: str, kind: str, example: str) -> None:
 
 
 def _parse_with_units(text: str, kind: str, example: str) -> float:
-    import pint
-
     match = _NUMBER.match(text)
     if match is None:
         raise QuantityError(
@@ -241,6 +280,15 @@ def _parse_with_units(text: str, kind: str, example: str) -> float:
         )
     unit = match.group(2)
     _check_unit_text(unit, text, kind, example)
+    known = _KNOWN_UNITS.get(_unit_key(unit))
+    if known is not None and known[0] == kind:
+        return float(match.group(1)) * known[1]
+    return _parse_with_pint(text, kind, example)
+
+
+def _parse_with_pint(text: str, kind: str, example: str) -> float:
+    import pint
+
     ureg = _registry()
     try:
         quantity: Any = ureg.Quantity(text)
