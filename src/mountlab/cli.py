@@ -48,6 +48,13 @@ def _emit_json(data: Any) -> None:
 
 FileArg = Annotated[Path, typer.Argument(help="System file (.yaml, .json or .toml).", show_default=False)]
 JsonOpt = Annotated[bool, typer.Option("--json", help="Print only JSON (SI units, fractions 0..1).")]
+AllowOutsideOpt = Annotated[
+    bool,
+    typer.Option(
+        "--allow-outside",
+        help="Let the system file name data files (tables, fits) outside its own folder tree.",
+    ),
+]
 
 
 class Spacing(str, Enum):
@@ -84,11 +91,11 @@ class FrfMethodChoice(str, Enum):
 
 @app.command()
 @_guard
-def validate(file: FileArg, json_out: JsonOpt = False) -> None:
+def validate(file: FileArg, json_out: JsonOpt = False, allow_outside: AllowOutsideOpt = False) -> None:
     """Check a system file: units, ranges, restraint. Exit code 2 on the first problem."""
     from mountlab.io.system_file import load
 
-    system = load(file)
+    system = load(file, allow_outside=allow_outside)
     noncausal = [f"{m.name}.{a}" for m, a, e in system.elements() if not e.causal]
     if json_out:
         _emit_json(
@@ -123,6 +130,7 @@ def schema_command() -> None:
 @_guard
 def modes(
     file: FileArg,
+    allow_outside: AllowOutsideOpt = False,
     method: Annotated[
         ModesMethodChoice,
         typer.Option(
@@ -146,7 +154,7 @@ def modes(
 
     if reference_frequency < 0:
         raise InputError(f"--reference-frequency is {reference_frequency:g} Hz; give a frequency >= 0 Hz")
-    system = load(file)
+    system = load(file, allow_outside=allow_outside)
     result = modes_fn(system, method.value, reference_frequency_hz=reference_frequency)
     if json_out:
         _emit_json(result.to_dict())
@@ -213,6 +221,7 @@ def with_gravity(system: Any) -> Any:
 @_guard
 def static(
     file: FileArg,
+    allow_outside: AllowOutsideOpt = False,
     gravity: Annotated[
         bool,
         typer.Option(
@@ -227,7 +236,7 @@ def static(
     from mountlab.analysis._static import static as static_fn
     from mountlab.io.system_file import load
 
-    system = load(file)
+    system = load(file, allow_outside=allow_outside)
     result = static_fn(with_gravity(system) if gravity else system)
     if json_out:
         _emit_json(result.to_dict())
@@ -324,6 +333,7 @@ def _wrote(*targets: Path | None) -> None:
 @_guard
 def frf(
     file: FileArg,
+    allow_outside: AllowOutsideOpt = False,
     fmin: Annotated[float, typer.Option("--fmin", help="Lowest frequency [Hz].")] = 0.5,
     fmax: Annotated[float, typer.Option("--fmax", help="Highest frequency [Hz].")] = 100.0,
     points: Annotated[
@@ -347,7 +357,7 @@ def frf(
     check_frequency_count(points)
     f_hz = frequency_grid(fmin, fmax, points, spacing.value)
     body_points = parse_points(point)
-    system = load(file)
+    system = load(file, allow_outside=allow_outside)
     note_inputs(system)
     result = frf_fn(system, f_hz, method.value, points=body_points)
     if csv is not None:
@@ -475,6 +485,7 @@ def _check_targets(csv: Path | None, plot: Path | None) -> None:
 @_guard
 def impulse(
     file: FileArg,
+    allow_outside: AllowOutsideOpt = False,
     duration: Annotated[float, typer.Option("--duration", help="Length of the response [s].")] = 1.0,
     dt: Annotated[
         float, typer.Option("--dt", help=f"Time step [s] (at most {MAX_TIME_SAMPLES} samples in all).")
@@ -494,7 +505,7 @@ def impulse(
 
     check_sample_count(duration, dt)
     body_points = parse_points(point)
-    system = load(file)
+    system = load(file, allow_outside=allow_outside)
     note_inputs(system)
     result = impulse_fn(system, duration, dt, method.value, points=body_points)
     _time_outputs(result, system, file, (csv, plot), (forces, body_points is not None), plot_units, json_out)
@@ -529,6 +540,7 @@ def _input_history(input_csv: Path, system: Any, duration: float | None, dt: flo
 @_guard
 def transient(
     file: FileArg,
+    allow_outside: AllowOutsideOpt = False,
     input_csv: Annotated[
         Path | None, typer.Option("--input", help="CSV of t and any of fx, fy, fz [N], tx, ty, tz [N*m].")
     ] = None,
@@ -588,7 +600,7 @@ def transient(
         check_sample_count(duration, dt)
     amplitudes = parse_numbers(harmonics, "--harmonics", "150,40,10")
     body_points = parse_points(point)
-    system = load(file)
+    system = load(file, allow_outside=allow_outside)
     note_inputs(system)
     if input_csv is not None:
         history = _input_history(input_csv, system, duration, dt)
@@ -643,6 +655,7 @@ RESPONSE_INDEX_OMITTED = (
 @_guard
 def coupling_command(
     file: FileArg,
+    allow_outside: AllowOutsideOpt = False,
     method: Annotated[
         ModesMethodChoice, typer.Option(help="Modes method for the complex indices and the decoupling check.")
     ] = ModesMethodChoice.auto,
@@ -669,7 +682,7 @@ def coupling_command(
 
     check_frequency_count(points)
     f_hz = None if fmin is None else frequency_grid(fmin, fmax, points, "lin")
-    system = load(file)
+    system = load(file, allow_outside=allow_outside)
     report = coupling(system, method.value, f_hz=f_hz)
     if json_out:
         data = report.to_dict()
@@ -824,6 +837,7 @@ def decouple(
     output: OutputOpt = None,
     force: ForceOpt = False,
     json_out: JsonOpt = False,
+    allow_outside: AllowOutsideOpt = False,
 ) -> None:
     """Find mount positions, orientations or rates that decouple the roll mode of the complex system."""
     from mountlab.analysis._design import decouple as decouple_fn
@@ -835,7 +849,7 @@ def decouple(
         raise InputError(
             f"--goal is {goal:g}; give a kinetic-energy fraction above 0 and at most 1, e.g. 0.999"
         )
-    system = load(file)
+    system = load(file, allow_outside=allow_outside)
     note_inputs(system)
     variables = [parse_vary(text, system) for text in vary]
     result = decouple_fn(system, variables, method.value, target, starts=starts, seed=seed, purity_goal=goal)
@@ -882,6 +896,7 @@ def optimize(
     output: OutputOpt = None,
     force: ForceOpt = False,
     json_out: JsonOpt = False,
+    allow_outside: AllowOutsideOpt = False,
 ) -> None:
     """Optimise mount positions, orientations and rates against a spec; prints a before/after table."""
     import dataclasses
@@ -890,7 +905,7 @@ def optimize(
     from mountlab.io.spec_file import load_spec
     from mountlab.io.system_file import load
 
-    system = load(file)
+    system = load(file, allow_outside=allow_outside)
     note_inputs(system)
     design = load_spec(spec, system)
     overrides: dict[str, Any] = {}
