@@ -219,14 +219,29 @@ def test_files_the_system_read_are_never_outputs(cli_system: Path, monkeypatch: 
     table.write_text(SENTINEL, encoding="utf-8")
     real_load = mountlab.io.system_file.load
 
-    def load(path: object) -> object:
-        system = real_load(path)
+    def load(path: object, *, allow_outside: bool = False) -> object:
+        system = real_load(path, allow_outside=allow_outside)
         object.__setattr__(system, "input_files", (str(cli_system.resolve()), str(table.resolve())))
         return system
 
     monkeypatch.setattr(mountlab.io.system_file, "load", load)
     refused(invoke("frf", cli_system, "--points", "5", "--csv", table), "inputs")
     assert table.read_text(encoding="utf-8") == SENTINEL
+
+
+def test_a_data_file_of_a_real_system_is_never_an_output(tmp_path: Path) -> None:
+    """No stub: a system with a ``fit:`` element read its CSV, so ``--csv`` onto that CSV is refused."""
+    import shutil
+
+    examples = Path(__file__).resolve().parents[1] / "examples"
+    for name in ("park_singh_sec52_measured.yaml", "measured_hydromount.csv"):
+        shutil.copy(examples / name, tmp_path)
+    data = tmp_path / "measured_hydromount.csv"
+    before = data.read_bytes()
+    refused(
+        invoke("frf", tmp_path / "park_singh_sec52_measured.yaml", "--points", "5", "--csv", data), "inputs"
+    )
+    assert data.read_bytes() == before
 
 
 def test_same_file_for_two_outputs_is_refused(cli_system: Path) -> None:
