@@ -15,8 +15,8 @@ from typer.main import get_command
 from typer.testing import CliRunner, Result
 
 from conftest import cli_refused_check
-from mountlab._cliutil import MAX_FREQUENCIES, MAX_OPTION_MAGNITUDE, MAX_TIME_SAMPLES, _option_names
 from mountlab.cli import app
+from mountlab.cli._util import MAX_FREQUENCIES, MAX_OPTION_MAGNITUDE, MAX_TIME_SAMPLES, _option_names
 
 runner = CliRunner()
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"

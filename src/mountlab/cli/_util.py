@@ -1,6 +1,6 @@
 """Machinery shared by the CLI commands: errors, option checks, outputs, limits, help rendering.
 
-Kept apart from :mod:`mountlab.cli` (the commands) and free of heavy imports, so that
+Kept apart from the command modules of :mod:`mountlab.cli` and free of heavy imports, so that
 ``mountlab --help`` imports neither numpy nor scipy nor pint.
 
 Every command is wrapped by :func:`guard`, which

@@ -1,0 +1,24 @@
+"""Command-line interface: a thin layer over the Python API.
+
+Heavy imports (numpy, scipy, pint, matplotlib) happen inside the commands, so ``mountlab --help`` is
+fast. Every :class:`~mountlab.errors.MountlabError` becomes one ``error: ...`` line and exit code 2.
+"""
+
+from __future__ import annotations
+
+from importlib import import_module
+
+from mountlab.cli._app import app
+from mountlab.cli._util import EXIT_INPUT
+
+# The command modules register their commands on ``app`` when imported, in this order (the order of
+# ``mountlab --help``). Each imports only typer at the top; heavy imports happen inside the commands.
+for _module in ("system", "responses", "design", "fit"):
+    import_module(f"mountlab.cli.{_module}")
+
+__all__ = ["EXIT_INPUT", "app", "main"]
+
+
+def main() -> None:
+    """Console-script entry point."""
+    app()

@@ -1,0 +1,5 @@
+"""``python -m mountlab.cli``."""
+
+from mountlab.cli import main
+
+main()
