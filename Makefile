@@ -48,6 +48,8 @@ bench: $(VENV)/.test-installed
 	$(BIN)/python -m pip install --quiet -e ".[test,bench]"
 	$(BIN)/python benchmarks/frf.py
 	$(BIN)/python benchmarks/time.py
+	$(BIN)/python benchmarks/startup.py
+	$(BIN)/python benchmarks/load.py
 
 clean:
 	rm -rf $(VENV) out .pytest_cache .mypy_cache .ruff_cache
