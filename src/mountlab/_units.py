@@ -66,26 +66,8 @@ MAX_DIGITS = 100
 MAX_QUANTITY_LENGTH = 200
 # Largest |power| in a unit expression (m^2, s^-1, kg*m^2 need 2).
 MAX_UNIT_POWER = 12
-# pint units that an angle may be written in (radian is dimensionless in pint, so is percent: an angle
-# must name one of these).
-_ANGLE_UNITS = frozenset(
-    {
-        "radian",
-        "degree",
-        "arcminute",
-        "arcsecond",
-        "turn",
-        "revolution",
-        "grade",
-        "milliradian",
-        "microradian",
-    }
-)
-
 _NUMBER = re.compile(r"^\s*([+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?)\s*(.*?)\s*$", re.DOTALL)
 _UNIT_CHARS = re.compile(r"^[A-Za-zµμΩ°%_ */^().\-0-9]*$")
-_POWER = re.compile(r"(\*\*|\^)\s*\(?\s*([+-]?\d+(?:\.\d+)?)\s*\)?")
-_POWER_OF_POWER = re.compile(r"(\*\*|\^)\s*\(?\s*[+-]?[\d.]+\s*\)?\s*(\*\*|\^)")
 _DIGIT_RUN = re.compile(rf"\d{{{MAX_DIGITS + 1},}}")
 
 # The units that system files use most, with their SI factor: a quantity in one of them is converted
@@ -251,29 +233,59 @@ def short_repr(value: object) -> str:
 _short = short_repr
 
 
+_POWER_SIGN = re.compile(r"\*\*|\^")
+# The argument of a power: a plain number, or one in parentheses (``m^2``, ``s**-1``, ``m^(2)``).
+_POWER_ARG = re.compile(r"\s*(?:\(\s*([+-]?\d+(?:\.\d+)?)\s*\)|([+-]?\d+(?:\.\d+)?))")
+
+
 def _check_unit_text(unit: str, text: str, kind: str, example: str) -> None:
+    """Refuse a unit text pint would evaluate expensively or read as something else than written.
+
+    After the number comes one unit expression: names, ``*``, ``/``, spaces, parentheses and powers that
+    are plain integers up to :data:`MAX_UNIT_POWER`, never a power of a power and never a second number
+    (pint would multiply ``'1 120 N/mm'`` into 120 N/mm and ``'280 N/mm 2'`` into 560 N/mm).
+    """
     if not unit:
         return
     if not _UNIT_CHARS.match(unit) or unit[0] in "*/^)":
         raise QuantityError(
             f"cannot read {_short(text)} as a {kind}; write a number and then a unit, such as '{example}'"
         )
-    if _POWER_OF_POWER.search(unit):
-        raise QuantityError(
-            f"{_short(text)}: a power of a power in a unit; write plain powers such as 'kg*m^2'"
-        )
-    for match in _POWER.finditer(unit):
-        if abs(float(match.group(2))) > MAX_UNIT_POWER:
+    rest = []
+    position = 0
+    for sign in _POWER_SIGN.finditer(unit):
+        if sign.start() < position:
+            continue  # the second '*' of '**'
+        rest.append(unit[position : sign.start()])
+        argument = _POWER_ARG.match(unit, sign.end())
+        if argument is None:
+            raise QuantityError(f"{_short(text)}: a power must be a plain integer, such as 'kg*m^2'")
+        power = argument.group(1) or argument.group(2)
+        if abs(float(power)) > MAX_UNIT_POWER:
             raise QuantityError(
-                f"{_short(text)}: the power {match.group(2)} is beyond +-{MAX_UNIT_POWER}; "
+                f"{_short(text)}: the power {power} is beyond +-{MAX_UNIT_POWER}; "
                 f"write a unit such as '{example}'"
             )
-    if re.search(r"(\*\*|\^)\s*(?![+-]?\(?\s*\d)", unit):
-        raise QuantityError(f"{_short(text)}: a power must be a plain integer, such as 'kg*m^2'")
+        position = argument.end()
+        if _POWER_SIGN.match(unit[position:].lstrip()):
+            raise QuantityError(
+                f"{_short(text)}: a power of a power in a unit; write plain powers such as 'kg*m^2'"
+            )
+    rest.append(unit[position:])
+    names = "".join(rest).strip()
+    if names.startswith("1/"):
+        names = names[2:]  # '1/s'
+    if re.search(r"\d", names):
+        raise QuantityError(
+            f"{_short(text)}: a second number after the first; write one number and then a unit, such as "
+            f"'{example}' (no spaces inside a number: '1120 N/mm', not '1 120 N/mm')"
+        )
 
 
 def _parse_with_units(text: str, kind: str, example: str) -> float:
     match = _NUMBER.match(text)
+    if match is None and "\u2212" in text:
+        raise QuantityError(f"{_short(text)}: write the minus sign as the ASCII '-', not '\u2212'")
     if match is None:
         raise QuantityError(
             f"{_short(text)} has no number; write a number and then a unit, such as '{example}'"
@@ -294,26 +306,37 @@ def _parse_with_pint(text: str, kind: str, example: str) -> float:
         quantity: Any = ureg.Quantity(text)
     except pint.UndefinedUnitError as exc:
         raise QuantityError(
-            f"unknown unit {exc.unit_names!s} in {_short(text)}; write a {kind} such as '{example}'"
+            f"unknown unit {exc.unit_names!s} in {_short(text)}; write {_article(kind)} {kind} such as '{example}'"
         ) from None
     except Exception:
-        raise QuantityError(f"cannot read {_short(text)} as a {kind}; write it such as '{example}'") from None
+        raise QuantityError(
+            f"cannot read {_short(text)} as {_article(kind)} {kind}; write it such as '{example}'"
+        ) from None
     if not isinstance(quantity, ureg.Quantity):
         return _bare(float(quantity), kind, si=False)
     want = _dimensionality(kind)
     if quantity.dimensionality != want:
         got = str(quantity.dimensionality) if quantity.dimensionality else "dimensionless"
         raise QuantityError(
-            f"{_short(text)} has dimension {got}, but a {kind} is needed; write it such as '{example}'"
+            f"{_short(text)} has dimension {got}, but {_article(kind)} {kind} is needed; "
+            f"write it such as '{example}'"
         )
+    angular = dict(quantity.to_base_units().unit_items()).get("radian", 0)
     if kind == "angle":
-        names = set(quantity.unit_items())
-        if not names or not {name for name, _ in names} <= _ANGLE_UNITS:
+        if angular != 1 or len(quantity.to_base_units().unit_items()) != 1:
             raise QuantityError(
                 f"{_short(text)} is not an angle; write it in degrees or radians, such as '{example}' "
                 "or '0.5236 rad'"
             )
         return float(quantity.to("radian").magnitude)
+    if angular:
+        if kind == "frequency" and angular == 1:
+            # rpm, cycle/s, turn/s, rad/s, deg/s: Hz are turns per second (pint's 1/s is rad/s).
+            return float(quantity.to("turn / second").magnitude)
+        needed = "a plain number" if kind == "dimensionless" else f"{_article(kind)} {kind}"
+        raise QuantityError(
+            f"{_short(text)} carries an angle unit, but {needed} is needed; write it such as '{example}'"
+        )
     if kind == "dimensionless":
         return float(quantity.to("dimensionless").magnitude)
     return float(quantity.to_base_units().magnitude)
