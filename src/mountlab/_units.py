@@ -321,9 +321,10 @@ def _parse_with_pint(text: str, kind: str, example: str) -> float:
             f"{_short(text)} has dimension {got}, but {_article(kind)} {kind} is needed; "
             f"write it such as '{example}'"
         )
-    angular = dict(quantity.to_base_units().unit_items()).get("radian", 0)
+    base_units = dict(quantity.to_base_units().unit_items())
+    angular = base_units.get("radian", 0)
     if kind == "angle":
-        if angular != 1 or len(quantity.to_base_units().unit_items()) != 1:
+        if angular != 1 or len(base_units) != 1:
             raise QuantityError(
                 f"{_short(text)} is not an angle; write it in degrees or radians, such as '{example}' "
                 "or '0.5236 rad'"
