@@ -12,7 +12,6 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.linalg import eig, lu_factor, lu_solve
 
 from mountlab.analysis._common import dof_dict, warn_if_active
 from mountlab.analysis._finite import MAGNITUDE_HINT, checked
@@ -123,21 +122,24 @@ def eigensolution(ext: ExtendedSystem, cluster_tolerance: float = CLUSTER_TOLERA
             "the extended system's A matrix is singular (massless internal coordinate or singular "
             f"stiffness): the pencil has infinite eigenvalues and modal analysis is not possible; {MAGNITUDE_HINT}"
         )
-    values, vl, vr = eig(-b, a, left=True, right=True)
+    # A is non-singular (checked above), so λ A U + B U = 0 is the standard problem C U = U Λ with
+    # C = −A⁻¹B (numpy's LAPACK geev: no scipy import on the modes path). The rows of W = U⁻¹ are the left
+    # eigenvectors of C (W C = Λ W), and Vᵀ (λA + B) = Vᵀ A (λI − C) = 0 for Vᵀ = W A⁻¹, so V = A⁻ᵀ Wᵀ
+    # is the adjoint solution with Vᵀ A U = W U = I, also within clusters of repeated eigenvalues.
+    values, vr = np.linalg.eig(-np.linalg.solve(a, b))
     if not np.all(np.isfinite(values)):
         raise NumericalError(
             f"the pencil (A, B) is singular: some eigenvalues are infinite or undefined; {MAGNITUDE_HINT}"
         )
     u = vr / np.linalg.norm(vr, axis=0)
-    v = np.conj(vl)  # λ Aᵀ V + Bᵀ V = 0 for V = conj(vl)
     for group in _clusters(values, cluster_tolerance):
-        s = v[:, group].T @ a @ u[:, group]
-        if np.linalg.cond(s) > DEFECTIVE_CONDITION:
+        # A defective cluster has (nearly) parallel right eigenvectors: no basis of its invariant subspace.
+        if group.size > 1 and np.linalg.cond(u[:, group]) > DEFECTIVE_CONDITION:
             raise NumericalError(
-                f"eigenvalue {values[group[0]]:.6g} rad/s is defective (or nearly so): its right and left "
-                "eigenvectors are nearly orthogonal with respect to A, so no modal expansion exists"
+                f"eigenvalue {values[group[0]]:.6g} rad/s is defective (or nearly so): its eigenvectors "
+                "are nearly parallel, so no modal expansion exists"
             )
-        v[:, group] = v[:, group] @ np.linalg.inv(s).T
+    v = np.linalg.solve(a.T, np.linalg.inv(u).T)
     norm_a = np.linalg.norm(a, 2)
     norm_b = np.linalg.norm(b, 2)
     nu = np.linalg.norm(u, axis=0)
@@ -335,10 +337,9 @@ def complex_modes(system: System, method: str = "mechanical") -> ComplexModes:
 
 
 def direct_state_response(ext: ExtendedSystem, omega: FloatArray, force: FloatArray) -> ComplexArray:
-    """(jωA + B)⁻¹ G(ω) by LU per frequency: an independent check of :func:`modal_response`."""
+    """(jωA + B)⁻¹ G(ω) by an LU solve per frequency: an independent check of :func:`modal_response`."""
     out = np.zeros((len(omega), 6), dtype=complex)
     for i, w in enumerate(np.asarray(omega, dtype=float)):
         g = sum(((1j * w) ** p) * (gi @ force) for p, gi in enumerate(ext.forcing))
-        lu = lu_factor(1j * w * ext.A + ext.B)
-        out[i] = ext.body_output @ lu_solve(lu, g)
+        out[i] = ext.body_output @ np.linalg.solve(1j * w * ext.A + ext.B, g)
     return out

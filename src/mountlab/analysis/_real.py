@@ -7,8 +7,8 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.linalg import eigh
 
+from mountlab.analysis._checks import _generalized_eigh
 from mountlab.analysis._common import dof_dict, mass_weighted_cosine, tra_direction, warn_if_active
 from mountlab.analysis._finite import checked
 from mountlab.assembly import mass_matrix, stiffness_matrix
@@ -102,7 +102,7 @@ def real_modes(system: System, reference_frequency_hz: float = 0.0) -> RealModes
     m = mass_matrix(system)
     k = stiffness_matrix(system, 2.0 * np.pi * reference_frequency_hz)
     keep = system.dof_indices
-    values, reduced = eigh(k[np.ix_(keep, keep)], m[np.ix_(keep, keep)])
+    values, reduced = _generalized_eigh(k[np.ix_(keep, keep)], m[np.ix_(keep, keep)])
     vectors = system.body_basis @ reduced  # (6, n_kept): dropped dofs are zero
     values = np.clip(values, 0.0, None)
     order = np.argsort(values)
