@@ -84,3 +84,50 @@ def test_a_defective_pencil_is_refused() -> None:
     jordan = np.diag([-3.0, -3.0, -7.0, -11.0]) + np.diag([1.0, 0.0, 0.0], 1)
     with pytest.raises(mountlab.errors.NumericalError, match="defective"):
         eigensolution(replace(ext, A=np.eye(4), B=-jordan))
+
+
+@pytest.mark.parametrize(
+    ("grid", "message"),
+    [
+        ([1.0, np.nan, 3.0], "not a finite number"),
+        ([1.0, 2.0, np.inf], "not a finite number"),
+        ([np.nan, 2.0], "not a finite number"),
+        ([-1.0, 2.0], "negative"),
+        ([1.0, 3.0, 2.0], "not strictly increasing"),
+        ([1.0, 1.0], "not strictly increasing"),
+    ],
+)
+def test_grid_fast_path_leaves_every_bad_grid_to_the_named_checks(grid: list[float], message: str) -> None:
+    from mountlab.analysis._frf import check_frequency_grid
+
+    with pytest.raises(mountlab.errors.InputError, match=message):
+        check_frequency_grid(grid)
+    np.testing.assert_array_equal(check_frequency_grid([0.0, 0.5, 7.0]), [0.0, 0.5, 7.0])
+
+
+def test_modal_kernel_reports_a_pole_on_the_grid() -> None:
+    from mountlab.analysis._modal_frf import PoleResidue
+
+    poles = np.array([-0.0 + 10.0j, -0.0 - 10.0j, -3.0 + 0j])
+    residues = np.array([[1.0 + 2.0j, 1.0 - 2.0j, 0.5]])
+    form = PoleResidue.build(poles, residues, [])
+    omega = np.linspace(1.0, 19.0, 10_001)  # holds ω = 10 exactly, in the third of four blocks
+    values, finite = form.evaluate_finite(omega, block=3000)
+    assert not finite and not np.all(np.isfinite(values))
+    _, finite = form.evaluate_finite(omega[omega != 10.0], block=3000)
+    assert finite
+
+
+def test_frf_searches_the_grid_only_when_the_modal_kernel_saw_a_non_finite_block(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    import mountlab.analysis._modal_frf as kernel
+
+    def broken(sol, omega, force):  # type: ignore[no-untyped-def]
+        q = np.ones((omega.size, 6), dtype=complex)
+        q[1, 2] = np.inf
+        return q, False
+
+    monkeypatch.setattr(kernel, "body_response_finite", broken)
+    with pytest.raises(mountlab.errors.NumericalError, match=r"undefined at 7\.25 Hz"):
+        mountlab.frf(mountlab.load(EXAMPLE), np.array([1.0, 7.25, 50.0]), "mechanical")

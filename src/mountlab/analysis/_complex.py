@@ -132,7 +132,11 @@ def eigensolution(ext: ExtendedSystem, cluster_tolerance: float = CLUSTER_TOLERA
             f"the pencil (A, B) is singular: some eigenvalues are infinite or undefined; {MAGNITUDE_HINT}"
         )
     u = vr / np.linalg.norm(vr, axis=0)
-    for group in _clusters(values, cluster_tolerance):
+    # Clusters only where two eigenvalues are close (the loop of _clusters is most of the fixed cost).
+    top = max(float(np.max(np.abs(values))), 1e-300)
+    close = np.abs(values[:, None] - values[None, :]) <= cluster_tolerance * top
+    groups = _clusters(values, cluster_tolerance) if np.count_nonzero(close) > values.size else []
+    for group in groups:
         # A defective cluster has (nearly) parallel right eigenvectors: no basis of its invariant subspace.
         if group.size > 1 and np.linalg.cond(u[:, group]) > DEFECTIVE_CONDITION:
             raise NumericalError(

@@ -163,6 +163,10 @@ def check_frequency_grid(f_hz: ArrayLike, what: str = "frequency grid") -> Float
     f = np.atleast_1d(np.asarray(f_hz, dtype=float))
     if f.ndim != 1 or f.size == 0:
         raise InputError(f"the {what} is empty; give at least one frequency in Hz")
+    # One pass for a valid grid: strictly increasing from a finite f[0] >= 0 to a finite end has no NaN
+    # (a NaN difference fails the test) and no inf; any failure falls through to the checks that name it.
+    if f[0] >= 0 and np.isfinite(f[-1]) and (f.size == 1 or bool(np.all(np.diff(f) > 0))):
+        return f
     if not np.all(np.isfinite(f)):
         raise InputError(f"the {what} holds a value that is not a finite number")
     if np.any(f < 0):
@@ -311,15 +315,17 @@ def frf(
         )
     positions = {str(key): np.array(value, dtype=float).reshape(3) for key, value in (points or {}).items()}
     kg: ComplexArray | None = None
+    finite = False
     if name == "direct":
         q, kg = direct_response(system, f, force)
     else:
         from mountlab.analysis._complex import eigensolution
-        from mountlab.analysis._modal_frf import body_response
+        from mountlab.analysis._modal_frf import body_response_finite
         from mountlab.extended import extended_system
 
-        q = body_response(eigensolution(extended_system(system, name)), 2.0 * np.pi * f, force)
-    bad = _first_bad(f, q)
+        q, finite = body_response_finite(eigensolution(extended_system(system, name)), 2.0 * np.pi * f, force)
+    # The modal kernel checked its blocks while they were in cache; search only if one was not finite.
+    bad = None if name != "direct" and finite else _first_bad(f, q)
     if bad is not None:
         raise _undefined(bad)
     return FrequencyResponse(

@@ -33,7 +33,7 @@ from mountlab.assembly import FREQUENCY_BLOCK, block_matmul
 if TYPE_CHECKING:
     from mountlab.analysis._complex import Eigensolution
 
-__all__ = ["PAIR_TOLERANCE", "PoleResidue", "body_response", "modal_response"]
+__all__ = ["PAIR_TOLERANCE", "PoleResidue", "body_response", "body_response_finite", "modal_response"]
 
 FloatArray = NDArray[np.float64]
 ComplexArray = NDArray[np.complex128]
@@ -110,6 +110,11 @@ class PoleResidue:
 
     def evaluate(self, omega: FloatArray, block: int = FREQUENCY_BLOCK) -> ComplexArray:
         """y at angular frequencies ``omega`` [rad/s], shape (n_omega, n_out) complex, ``block`` at a time."""
+        return self.evaluate_finite(omega, block)[0]
+
+    def evaluate_finite(self, omega: FloatArray, block: int = FREQUENCY_BLOCK) -> tuple[ComplexArray, bool]:
+        """:meth:`evaluate` and whether every value is finite (checked per block while it is in cache)."""
+        finite = True
         w_all = np.asarray(omega, dtype=float)
         n_out = self.coefficients.shape[1] // 2
         out = np.empty((w_all.size, n_out), dtype=complex)
@@ -156,7 +161,9 @@ class PoleResidue:
                     b[o + 2 * i + (i % 2)] = power
                     b[o + 2 * i + 1 - (i % 2)] = 0.0
                 block_matmul(b.T, self.coefficients, flat[lo : lo + n])
-        return out
+                # One pass; a NaN or inf anywhere in the block makes its sum non-finite.
+                finite = finite and bool(np.isfinite(np.sum(flat[lo : lo + n])))
+        return out, finite
 
 
 def _conjugate_pairs(
@@ -203,7 +210,14 @@ def pole_residue(sol: Eigensolution, force: FloatArray, output: FloatArray) -> P
 
 def body_response(sol: Eigensolution, omega: FloatArray, force: FloatArray) -> ComplexArray:
     """The body (CG) response q(ω), shape (n_omega, 6) complex [m, rad per unit load]."""
-    return pole_residue(sol, force, sol.extended.body_output).evaluate(omega)
+    return body_response_finite(sol, omega, force)[0]
+
+
+def body_response_finite(
+    sol: Eigensolution, omega: FloatArray, force: FloatArray
+) -> tuple[ComplexArray, bool]:
+    """:func:`body_response` and whether every value is finite."""
+    return pole_residue(sol, force, sol.extended.body_output).evaluate_finite(omega)
 
 
 def modal_response(
