@@ -7,6 +7,9 @@ Run from the repository root::
     python benchmarks/frf.py                 # 100,000 points, best of 5
     python benchmarks/frf.py --points 2000   # quick look
 
+BLAS runs on one thread (OPENBLAS_NUM_THREADS=1 unless already set): issue 10 defines the floor at one
+core's matmul rate, and the header line prints the setting in force.
+
 System: examples/park_singh_sec52_hydraulic.yaml (Park and Singh Sec. 5.2, hydraulic mount at #1), sweep
 0.5-100 Hz. Every case must agree with the reference loop to 1e-9 relative (per frequency, in the 2-norm of
 the six CG responses) or the script stops with an error. A new case is one more entry in ``CASES``.
@@ -25,18 +28,25 @@ issue 10 (CG-only Methods III and II at or below the baseline and within 2x of t
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
-from numpy.typing import NDArray
+# Issue 10 defines the floor at one core's matrix-product rate, and a 2-core machine shared with others
+# makes threaded BLAS timings meaningless: run every case on one BLAS thread unless the caller says
+# otherwise (set before numpy is imported, which is when OpenBLAS reads it).
+for _threads in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_threads, "1")
 
-import mountlab
-from mountlab.assembly import axis_matrix, dynamic_stiffness_matrix, element_stiffnesses, mass_matrix
-from mountlab.model import System
+import numpy as np  # noqa: E402
+from numpy.typing import NDArray  # noqa: E402
+
+import mountlab  # noqa: E402
+from mountlab.assembly import axis_matrix, dynamic_stiffness_matrix, element_stiffnesses, mass_matrix  # noqa: E402
+from mountlab.model import System  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 SYSTEM_FILE = ROOT / "examples" / "park_singh_sec52_hydraulic.yaml"
@@ -249,7 +259,8 @@ def main(argv: list[str] | None = None) -> int:
     base = timings[BASELINE]
     width = max(len(c.name) for c in cases)
     print(
-        f"{SYSTEM_FILE.name}: {args.points:,} frequencies {F_MIN_HZ:g}-{F_MAX_HZ:g} Hz, best of {args.repeat}"
+        f"{SYSTEM_FILE.name}: {args.points:,} frequencies {F_MIN_HZ:g}-{F_MAX_HZ:g} Hz, best of {args.repeat}, "
+        f"OPENBLAS_NUM_THREADS={os.environ['OPENBLAS_NUM_THREADS']} (issue 10's floor is one core's rate: 1)"
     )
     print(
         f"floor estimate: {timings['floor'] * 1e3:.2f} ms (one complex product for 6 CG responses at the "
