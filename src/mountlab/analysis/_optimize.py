@@ -36,6 +36,10 @@ from mountlab.model.system import DOF_NAMES, Excitation, System
 
 __all__ = [
     "BACKENDS",
+    "MAX_EVALUATIONS",
+    "MAX_MAXITER",
+    "MAX_POPSIZE",
+    "MAX_SEED",
     "Backend",
     "DesignEvaluation",
     "DesignSpec",
@@ -46,11 +50,47 @@ __all__ = [
     "StaticLimits",
     "evaluate_design",
     "optimize",
+    "search_problem",
 ]
 
 FloatArray = NDArray[np.float64]
 Backend = Literal["minimize", "differential_evolution"]
 BACKENDS: tuple[str, ...] = ("minimize", "differential_evolution")
+
+# Bounds of the search: generations (SLSQP iterations), population per variable, and the number of
+# modal analyses one run may cost (DE: max(5, popsize * n_variables) * (maxiter + 1) plus the SLSQP
+# polish; SLSQP: maxiter * (n_variables + 1), finite-difference gradients). 10^6 analyses of ~1 ms
+# each are about a quarter of an hour.
+MAX_MAXITER = 10_000
+MAX_POPSIZE = 200
+MAX_EVALUATIONS = 1_000_000
+# Seeds as numpy's legacy RandomState takes them: 0 .. 2**32 - 1.
+MAX_SEED = 2**32 - 1
+
+
+def search_problem(
+    backend: str, n_variables: int, seed: int, maxiter: int, popsize: int
+) -> tuple[str, str] | None:
+    """(field, message) for a seed, maxiter or popsize out of bounds or a run too costly, else None."""
+    if not 0 <= seed <= MAX_SEED:
+        return "seed", f"the seed must be an integer from 0 to {MAX_SEED} (2**32 - 1), got {seed}"
+    if backend == "differential_evolution":
+        cost = max(5, popsize * n_variables) * (maxiter + 1) + maxiter * (n_variables + 1)
+        costly = "popsize"
+    else:
+        cost = maxiter * (n_variables + 1)
+        costly = "maxiter"
+    request = (
+        f"maxiter {maxiter} with popsize {popsize} and {n_variables} variables ({backend}) would cost up "
+        f"to {cost:,} modal analyses"
+    )
+    for field, value, bound in (("maxiter", maxiter, MAX_MAXITER), ("popsize", popsize, MAX_POPSIZE)):
+        if not 1 <= value <= bound:
+            return field, f"{field} is {value}; give an integer from 1 to {bound} ({request})"
+    if cost > MAX_EVALUATIONS:
+        return costly, f"{request}, more than the limit of {MAX_EVALUATIONS:,}; lower maxiter or popsize"
+    return None
+
 
 # --- optimisation specification ---------------------------------------------------------------------------
 
@@ -193,8 +233,9 @@ class DesignSpec:
             raise InputError("no design variables; give at least one")
         if self.backend not in BACKENDS:
             raise InputError(f"unknown backend {self.backend!r}; use {' or '.join(BACKENDS)}")
-        if self.maxiter < 1 or self.popsize < 1:
-            raise InputError("maxiter and popsize must be at least 1")
+        problem = search_problem(self.backend, len(self.variables), self.seed, self.maxiter, self.popsize)
+        if problem is not None:
+            raise InputError(f"{problem[0]}: {problem[1]}")
         for what, items in (("bands", self.bands), ("purity", self.purity)):
             dofs = [item.dof for item in items]
             if len(set(dofs)) != len(dofs):

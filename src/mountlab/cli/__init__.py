@@ -7,6 +7,7 @@ fast. Every :class:`~mountlab.errors.MountlabError` becomes one ``error: ...`` l
 from __future__ import annotations
 
 from importlib import import_module
+from typing import Any
 
 from mountlab.cli._app import app
 from mountlab.cli._util import EXIT_INPUT
@@ -19,6 +20,14 @@ for _module in ("system", "responses", "design", "fit"):
 __all__ = ["EXIT_INPUT", "app", "main"]
 
 
+def _terminate(signum: int, frame: Any) -> None:
+    """SIGTERM: unwind like Ctrl-C, so that the output transaction removes its temporary files."""
+    raise SystemExit(128 + signum)
+
+
 def main() -> None:
-    """Console-script entry point."""
+    """Console-script entry point (installs the SIGTERM handler; importing the package does not)."""
+    import signal
+
+    signal.signal(signal.SIGTERM, _terminate)
     app()

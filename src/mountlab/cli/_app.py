@@ -12,6 +12,7 @@ import typer
 
 from mountlab.cli._util import (
     MountlabTyper,
+    recorded_warnings,
 )
 from mountlab.cli._util import console as _console
 
@@ -25,6 +26,9 @@ app = MountlabTyper(
 
 
 def _emit_json(data: Any) -> None:
+    found = recorded_warnings()
+    if found and isinstance(data, dict):
+        data = {**data, "warnings": found}
     sys.stdout.write(json.dumps(data, indent=2, allow_nan=False) + "\n")
 
 

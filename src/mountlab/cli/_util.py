@@ -11,7 +11,10 @@ Every command is wrapped by :func:`guard`, which
    command's inputs (the positional file, ``--input``, ``--spec``, the data file); and
 3. runs the command inside an :class:`~mountlab.io.results.OutputSet`, so that all of its outputs are
    renamed into place together at the end, or none is (and none is changed) if anything fails;
-4. turns every :class:`~mountlab.errors.MountlabError` into one ``error:`` line and exit code 2.
+4. turns every :class:`~mountlab.errors.MountlabError` into one ``error:`` line and exit code 2;
+5. records the warnings the command raises (every ``UserWarning``, such as ``ActiveElementWarning``; other
+   categories as the warning filters say) and prints each once as one ``warning: MESSAGE`` line on
+   stderr; ``--json`` output lists them under ``"warnings"`` (see :func:`recorded_warnings`).
 """
 
 from __future__ import annotations
@@ -21,7 +24,9 @@ import inspect
 import math
 import re
 import typing
+import warnings
 from collections.abc import Callable
+from contextvars import ContextVar
 from pathlib import Path
 from typing import Any, TypeVar
 
@@ -44,6 +49,7 @@ __all__ = [
     "guard",
     "note_inputs",
     "parse_points",
+    "recorded_warnings",
 ]
 
 EXIT_INPUT = 2
@@ -158,9 +164,17 @@ def parse_points(texts: list[str] | None) -> dict[str, list[float]] | None:
                     f"--point {name}: {axis} = {part!r} has no unit; write e.g. '{part} mm' or '{part} m'"
                 )
             try:
-                values.append(parse_quantity(part, "length"))
+                value = parse_quantity(part, "length")
             except QuantityError as exc:
                 raise _input_error(f"--point {name}: {axis} = {part!r}: {exc}") from None
+            from mountlab.model.limits import MAX_POSITION
+
+            if not abs(value) <= MAX_POSITION:
+                raise _input_error(
+                    f"--point {name}: {axis} = {part!r} is beyond the bound of {MAX_POSITION:g} m (1 km) "
+                    "from the CG; check the unit"
+                )
+            values.append(value)
         points[name] = values
     return points
 
@@ -168,9 +182,11 @@ def parse_points(texts: list[str] | None) -> dict[str, list[float]] | None:
 def parse_numbers(text: str, option: str, example: str) -> list[float]:
     """Comma-separated finite numbers, e.g. ``--harmonics 150,40,10``."""
     try:
-        values = [float(a) for a in text.split(",") if a.strip()]
+        values = [float(a) for a in text.split(",")]
     except ValueError:
-        raise _input_error(f"{option} {text!r}: give numbers separated by commas, e.g. {example}") from None
+        raise _input_error(
+            f"{option} {text!r}: give numbers separated by commas (no empty entries), e.g. {example}"
+        ) from None
     if not all(math.isfinite(v) for v in values):
         raise _input_error(f"{option} {text!r}: every value must be a finite number, e.g. {example}")
     return values
@@ -234,6 +250,21 @@ def commit_outputs() -> None:
         outputs.commit()
 
 
+_WARNINGS: ContextVar[list[warnings.WarningMessage] | None] = ContextVar("mountlab_warnings", default=None)
+
+
+def recorded_warnings() -> list[str]:
+    """The distinct messages of the warnings the running command has raised so far, in order."""
+    caught = _WARNINGS.get()
+    return list(dict.fromkeys(str(w.message) for w in caught or ()))
+
+
+def _print_warnings() -> None:
+    out = console(stderr=True)
+    for message in recorded_warnings():
+        out.print(f"warning: {' '.join(message.split())}", markup=False)
+
+
 def guard(func: F) -> F:
     """Checks, an all-or-nothing output transaction and one-line errors around a command (see above)."""
 
@@ -249,18 +280,29 @@ def guard(func: F) -> F:
             from mountlab.io.results import OutputSet
 
             inputs = [kwargs[p] for p in INPUT_PARAMS if kwargs.get(p) is not None]
+            for param in INPUT_PARAMS:
+                if isinstance(kwargs.get(param), Path) and str(kwargs[param]) == ".":  # '' arrives as '.'
+                    shown = "the file" if param == "file" else names[param]
+                    raise _input_error(
+                        f"{shown}: the file name is empty (or '.', the current folder); give the path of a file"
+                    )
             outputs = OutputSet(inputs, force=bool(kwargs.get("force", False)))
             for param in OUTPUT_PARAMS:
                 if kwargs.get(param) is not None:
                     outputs.add(kwargs[param], names[param])
             pending: typer.Exit | None = None
-            with outputs.active():
+            with outputs.active(), warnings.catch_warnings(record=True) as caught:
+                warnings.simplefilter("always", UserWarning)  # recorded, printed once each below
+                token = _WARNINGS.set(caught)
                 try:
                     value = func(*args, **kwargs)
                 except typer.Exit as exc:
                     if exc.exit_code == EXIT_INPUT:
                         raise
                     pending = exc  # e.g. exit 1 "goal not met": the results are still written
+                finally:
+                    _print_warnings()
+                    _WARNINGS.reset(token)
         except MountlabError as exc:
             raise fail(str(exc)) from None
         if pending is not None:

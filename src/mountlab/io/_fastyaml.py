@@ -6,7 +6,12 @@ scalars, comments) tens
 of times faster and builds the same nodes (tags from ruamel's own YAML 1.2 resolver), so that values,
 lines and every check downstream are the same. Anything outside the subset (anchors, aliases, tags,
 block scalars, multi-line quoted scalars, documents, tabs, escapes) raises
-:class:`Unsupported`, and the caller composes the text with ruamel instead.
+:class:`Unsupported`, and the caller composes the text with ruamel instead. So do, before any parsing,
+characters where str methods and YAML disagree (:data:`_OUTSIDE`: control characters, tabs, and every
+whitespace or line break other than space, ``\n`` and ``\r``, such as a no-break space, a form feed or
+``\u2028``), empty entries of flow collections (``[1, , 2]``), ``?`` and ``:`` inside flow scalars, and
+comments inside a flow collection over several lines. Lines are split on ``\n``, ``\r\n`` and ``\r``
+only, as YAML does.
 """
 
 from __future__ import annotations
@@ -26,6 +31,13 @@ _KEY = re.compile(
     r"""^(?:"([^"\\]*)"|'((?:[^']|'')*)'|([^\s\-?:,\[\]{}#&*!|>'"%@`][^:#]*?|-[^\s:#][^:#]*?))\s*:(?:\s+|$)"""
 )
 _START_BAD = set("&*!|>%@`")
+# Characters the fast subset leaves to ruamel: C0 and C1 controls (tab included) except \n and \r,
+# DEL, the BOM and non-characters, and the Unicode whitespace and line breaks that str.split, strip and
+# splitlines treat as such but YAML does not (or treats otherwise).
+_OUTSIDE = re.compile(
+    "[\x00-\x09\x0b\x0c\x0e-\x1f\x7f-\xa0\u1680\u2000-\u200a\u2028\u2029\u202f\u205f\u3000\ufeff\ufffe\uffff]"
+)
+_LINE_BREAK = re.compile(r"\r\n|\r|\n")
 # A plain scalar in a flow collection: up to , ] } or a ':' that ends a key (followed by space, , ] } or
 # the end of the line).
 _FLOW_PLAIN = re.compile(r"[^,\]}\[{:]*(?::(?![ ,\]}]|$)[^,\]}\[{:]*)*")
@@ -66,15 +78,22 @@ class _Composer:
         }
         self.tags: dict[str, str] = {}
         self.lines: list[tuple[int, int, str]] = []
-        for number, raw in enumerate(text.splitlines()):
-            if "\t" in raw[: len(raw) - len(raw.lstrip())]:
-                raise Unsupported("tab indentation")
+        if _OUTSIDE.search(text):
+            raise Unsupported("a control character, tab or special whitespace")
+        # Lines with a comment (also comment-only lines): a flow collection over several lines that holds
+        # one is left to ruamel.
+        self.commented: list[int] = []
+        for number, raw in enumerate(_LINE_BREAK.split(text)):
             stripped = raw.strip()
             if not stripped or stripped.startswith("#"):
+                if stripped:
+                    self.commented.append(number)
                 continue
             if (stripped.startswith(("---", "...", "%")) and number == 0) or stripped in ("---", "..."):
                 raise Unsupported("document markers")
             content = _strip_comment(raw)
+            if len(content) < len(raw.rstrip()):
+                self.commented.append(number)
             indent = len(raw) - len(raw.lstrip(" "))
             self.lines.append((number, indent, content.lstrip(" ")))
         self.pos = 0
@@ -198,6 +217,9 @@ class _Composer:
                 parts.append(content)
                 length += len(content) + 1
                 depth += _open_brackets(content)
+            first = bisect.bisect_left(self.commented, line)
+            if first < len(self.commented) and self.commented[first] <= next_line:
+                raise Unsupported("a comment inside a flow collection over several lines")
             text = " ".join(parts)
         node, end = self.flow(text, 0, where, block=True)
         if text[end:].strip():
@@ -226,7 +248,10 @@ class _Composer:
         end = match.end() if match else i
         if end < n and text[end] in "[{":
             raise Unsupported("bracket in a flow scalar")
-        return self.scalar(text[i:end].rstrip(), *where.at(i), False), end
+        value = text[i:end].rstrip()
+        if not value or ":" in value or "?" in value:
+            raise Unsupported("an empty flow entry, or '?' or ':' in a flow scalar")
+        return self.scalar(value, *where.at(i), False), end
 
     def collection(self, text: str, i: int, where: _Where) -> tuple[Any, int]:
         """A flow sequence ``[...]`` or mapping ``{...}`` starting at ``text[i]``."""

@@ -34,6 +34,8 @@ def check_input_file(path: str | Path, limit_bytes: int, shown: str | None = Non
         Missing, not a regular file (directory, device, FIFO, socket), or too large; the message names
         the file and the limit.
     """
+    if not str(path).strip():
+        raise InputError("the file name is empty; give the path of a file")
     p = Path(path)
     name = str(path) if shown is None else shown
     where = SourceLocation(file=name)

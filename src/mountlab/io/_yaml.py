@@ -91,22 +91,82 @@ def parse_document(text: str, fmt: str, file: str | None) -> Any:
 def _compose_full(text: str, file: str | None) -> Any:
     from ruamel.yaml import YAML
     from ruamel.yaml.error import MarkedYAMLError, YAMLError
+    from ruamel.yaml.reader import ReaderError
 
     yaml = YAML(typ="safe", pure=False)
     try:
-        return yaml.compose(text)
+        node = yaml.compose(text)
+        if node is not None and _RUAMEL_BREAKS.search(text):
+            _fix_marks(node, text)
+        return node
     except MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
-        problem = exc.problem or "syntax error"
+        problem = " ".join(str(exc.problem or "syntax error").split())
+        if "another document" in problem:
+            problem = (
+                "the file holds more than one document (a second '---' or '...'); keep one document per file"
+            )
+        raise InputError(f"not valid YAML: {problem}", SourceLocation(file, _mark_line(text, mark))) from None
+    except ReaderError as exc:
         raise InputError(
-            f"not valid YAML: {problem}", SourceLocation(file, mark.line + 1 if mark else None)
+            f"not valid YAML: unacceptable character #x{exc.character:04x} (column "
+            f"{exc.position - _line_start(text, exc.position) + 1}); special characters are not allowed, "
+            "remove it",
+            SourceLocation(file, _line_at(text, exc.position)),
         ) from None
     except RecursionError:
         raise InputError(
             f"the document nests deeper than {MAX_DEPTH} levels; flatten it", SourceLocation(file)
         ) from None
     except YAMLError as exc:
-        raise InputError(f"not valid YAML: {exc}", SourceLocation(file)) from None
+        first = " ".join((str(exc).strip().splitlines() or ["syntax error"])[0].split())
+        raise InputError(f"not valid YAML: {first}", SourceLocation(file)) from None
+
+
+_BREAK = re.compile(r"\r\n|\r|\n")
+# Characters ruamel's reader counts as line breaks but YAML 1.2 does not.
+_RUAMEL_BREAKS = re.compile("[\x85\u2028\u2029]")
+
+
+def _fix_marks(root: Any, text: str) -> None:
+    """Set the line (and column) of every node's start mark from its index, counting YAML 1.2 breaks."""
+    stack = [root]
+    seen: set[int] = set()
+    while stack:
+        node = stack.pop()
+        if id(node) in seen:
+            continue
+        seen.add(id(node))
+        mark = node.start_mark
+        index = getattr(mark, "index", None)
+        if isinstance(index, int):
+            mark.line = _line_at(text, index) - 1
+            mark.column = index - _line_start(text, index)
+        if node.id == "sequence":
+            stack.extend(node.value)
+        elif node.id == "mapping":
+            for key, value in node.value:
+                stack.extend((key, value))
+
+
+def _line_at(text: str, index: int) -> int:
+    """1-based line of ``text[index]``, counting only the line breaks of YAML 1.2 (\\n, \\r\\n, \\r)."""
+    return len(_BREAK.findall(text, 0, max(index, 0))) + 1
+
+
+def _line_start(text: str, index: int) -> int:
+    return max(text.rfind("\n", 0, index), text.rfind("\r", 0, index)) + 1
+
+
+def _mark_line(text: str, mark: Any) -> int | None:
+    """The 1-based line of a ruamel mark (from its index where it has one: ruamel also breaks lines at
+    \\x85, \\u2028 and \\u2029, YAML 1.2 does not)."""
+    if mark is None:
+        return None
+    index = getattr(mark, "index", None)
+    if isinstance(index, int) and 0 <= index <= len(text):
+        return _line_at(text, index)
+    return int(mark.line) + 1
 
 
 class _Builder:
@@ -144,6 +204,10 @@ class _Builder:
             return self.scalar(node, path)
         if depth >= MAX_DEPTH:
             raise self.fail(f"the document nests deeper than {MAX_DEPTH} levels; flatten it", node, path)
+        if str(node.tag) not in (_TAG + "seq", _TAG + "map"):
+            raise self.fail(
+                f"the tag {_shown_tag(node.tag)} is not supported; write a plain value", node, path
+            )
         lc = LineCol(node.start_mark.line, node.start_mark.column)
         if kind == "sequence":
             items = LinedList()
@@ -205,7 +269,13 @@ class _Builder:
             return text.lower() == "true"
         if tag == _TAG + "null":
             return None
-        raise self.fail(f"the tag {short_repr(tag)} is not supported; write a plain value", node, path)
+        raise self.fail(f"the tag {_shown_tag(tag)} is not supported; write a plain value", node, path)
+
+
+def _shown_tag(tag: Any) -> str:
+    """A tag as the file writes it (``!!python/object``), cut if long."""
+    text = str(tag)
+    return short_repr("!!" + text[len(_TAG) :] if text.startswith(_TAG) else text)
 
 
 def _dotted(path: Any) -> str:

@@ -11,11 +11,16 @@ from pathlib import Path
 import numpy as np
 
 from mountlab.errors import InputError, SourceLocation
-from mountlab.io._csv import ColumnSpec, read_columns
+from mountlab.io._csv import Columns, ColumnSpec, read_columns
+from mountlab.model import limits
 from mountlab.model.body import skew_L
 from mountlab.signals import LoadHistory
 
-__all__ = ["read_load_history"]
+__all__ = ["MAX_LOAD_DURATION", "read_load_history"]
+
+# Longest load history [s] (and largest |time| of a sample): 10^6 s, about 11.6 days; a longer one is
+# a unit slip (ms read as s) or would need far more samples than a transient can hold.
+MAX_LOAD_DURATION = 1.0e6
 
 _SPEC = {
     "t": ColumnSpec(("t", "time"), "time"),
@@ -39,8 +44,15 @@ def read_load_history(
             "no load column; add one or more of fx, fy, fz [N] and tx, ty, tz [N*m]",
             SourceLocation(cols.path, cols.header_line),
         )
+    _check_magnitudes(cols)
     t = cols.values["t"]
     n = t.size
+    if n < 2:
+        raise InputError(
+            f"the load history has {n} data row{'s' if n != 1 else ''}; it needs at least two samples "
+            "(a time and the load at that time on each row)",
+            SourceLocation(cols.path, cols.lines[-1] if cols.lines else cols.header_line),
+        )
     force = np.column_stack([cols.values.get(k, np.zeros(n)) for k in ("fx", "fy", "fz")])
     torque = np.column_stack([cols.values.get(k, np.zeros(n)) for k in ("tx", "ty", "tz")])
     point = np.zeros(3) if force_point is None else np.asarray(force_point, dtype=float)
@@ -51,5 +63,32 @@ def read_load_history(
             f"time {t[i]:.6g} s does not increase on the previous row's {t[i - 1]:.6g} s",
             SourceLocation(cols.path, cols.lines[i], "t"),
         )
+    if t[-1] - t[0] > MAX_LOAD_DURATION:
+        raise InputError(
+            f"the load history lasts {t[-1] - t[0]:.6g} s, longer than the limit of {MAX_LOAD_DURATION:g} s; "
+            "check the time unit (e.g. 't [ms]')",
+            SourceLocation(cols.path, cols.lines[-1], "t"),
+        )
     load = np.hstack([force, torque + force @ skew_L(point)])
     return LoadHistory(time_s=t, load=load)
+
+
+def _check_magnitudes(cols: Columns) -> None:
+    """Every value finite and within its bound (before any arithmetic on the columns)."""
+    for key, values in cols.values.items():
+        if key == "t":
+            bound, unit = MAX_LOAD_DURATION, "s"
+        elif key.startswith("f"):
+            bound, unit = limits.MAX_FORCE, "N"
+        else:
+            bound, unit = limits.MAX_TORQUE, "N*m"
+        bad = ~(np.abs(values) <= bound)  # NaN and inf are out of bounds too
+        if np.any(bad):
+            i = int(np.flatnonzero(bad)[0])
+            value = values[i]
+            shown = f"is {value:.6g} {unit}" if np.isfinite(value) else f"is not a finite number in {unit}"
+            raise InputError(
+                f"{key} {shown}, beyond the bound of {bound:g} {unit} in magnitude; check the value and "
+                "the column's unit",
+                SourceLocation(cols.path, cols.lines[i], key),
+            )

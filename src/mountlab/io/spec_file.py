@@ -4,9 +4,9 @@ The file names the design variables with their bounds, the constraints and the s
 
     method: mechanical            # modes: mechanical | tf | tf-paper | real
     backend: minimize             # minimize (SLSQP) | differential_evolution
-    seed: 1                       # differential evolution
-    maxiter: 60                   # SLSQP iterations / DE generations
-    popsize: 8                    # DE population per variable
+    seed: 1                       # differential evolution (0 .. 2**32 - 1)
+    maxiter: 60                   # SLSQP iterations / DE generations (at most 10,000)
+    popsize: 8                    # DE population per variable (at most 200)
     variables:
       - {mount: "1", kind: orientation, axis: x, bounds: [-45 deg, 45 deg], mirror: "2"}
       - {mount: "1", kind: position, axis: z, bounds: [-120 mm, 0 mm], mirror: "2"}
@@ -36,7 +36,14 @@ from pydantic import BaseModel, ConfigDict, Field, WithJsonSchema
 
 from mountlab._units import FILE_OPT_IN_HINT, QuantityError, parse_quantity, short_repr
 from mountlab.analysis._design import VARIABLE_AXES, DesignVariable, check_variables
-from mountlab.analysis._optimize import DesignSpec, FrequencyBand, IdleFiring, PurityTarget, StaticLimits
+from mountlab.analysis._optimize import (
+    DesignSpec,
+    FrequencyBand,
+    IdleFiring,
+    PurityTarget,
+    StaticLimits,
+    search_problem,
+)
 from mountlab.errors import InputError, SourceLocation
 from mountlab.io._files import SYSTEM_FILE_LIMIT, read_input_text
 from mountlab.io._locate import Locator
@@ -263,8 +270,15 @@ class _Builder:
             raise self.error(f"mount {spec.mount!r} axis {spec.axis} has no stiffness to scale", *at)
         return stiffness / reference
 
+    def search_limits(self, spec: SpecFile) -> None:
+        """seed, maxiter and popsize within their bounds, and the run's cost within MAX_EVALUATIONS."""
+        problem = search_problem(spec.backend, len(spec.variables), spec.seed, spec.maxiter, spec.popsize)
+        if problem is not None:
+            raise self.error(problem[1], problem[0])
+
     def build(self, spec: SpecFile) -> DesignSpec:
         self.si = spec.units == "SI"
+        self.search_limits(spec)
         variables = tuple(self.variable(v, i) for i, v in enumerate(spec.variables))
         if self.system is not None:
             for i in range(len(variables)):

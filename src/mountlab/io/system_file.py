@@ -296,6 +296,13 @@ class _Builder:
         seen: dict[str, int] = {}
         mounts = []
         for i, spec in enumerate(specs):
+            if not spec.name.strip():
+                raise self.error(
+                    'the mount name is empty; give each mount a name such as "1" or "front left"',
+                    "mounts",
+                    i,
+                    "name",
+                )
             if spec.name in seen:
                 raise self.error(
                     f"mount name {short_repr(spec.name)} is already used by mounts[{seen[spec.name]}]; names must be unique",
@@ -358,6 +365,8 @@ class _Builder:
 
     def data_file(self, name: str, what: str, *loc: str | int) -> Path:
         """The checked path of a data file named in the system file (relative to its folder)."""
+        if not name.strip():
+            raise self.error(f"the {what} name is empty; give the name of a file, e.g. 'table.csv'", *loc)
         path = Path(name)
         if not path.is_absolute():
             path = self.base_dir / path

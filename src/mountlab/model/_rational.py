@@ -40,13 +40,24 @@ class RationalStiffness:
         den = _trim(np.atleast_1d(np.asarray(self.den, dtype=float)))
         if not np.any(den):
             raise ValueError("the denominator is zero")
+        if not (np.all(np.isfinite(num)) and np.all(np.isfinite(den))):
+            raise ValueError("every coefficient of num and den must be a finite number")
         lead = den[0]
-        object.__setattr__(self, "num", num / lead)
-        object.__setattr__(self, "den", den / lead)
-        if self.den.size > 1:
-            quotient, remainder = np.polydiv(self.num, self.den)
-        else:
-            quotient, remainder = self.num / self.den[0], np.zeros(1)
+        # Checked before use: dividing by a tiny leading coefficient can overflow to inf (then NaN).
+        with np.errstate(over="ignore", under="ignore", invalid="ignore"):
+            num, den = num / lead, den / lead
+            if den.size > 1:
+                quotient, remainder = np.polydiv(num, den)
+            else:
+                quotient, remainder = num / den[0], np.zeros(1)
+        if not all(np.all(np.isfinite(a)) for a in (num, den, quotient, remainder)):
+            raise ValueError(
+                f"dividing the coefficients by den's leading coefficient {lead:.6g} overflows double "
+                "precision (beyond 1.8e308); scale num and den together so that den's leading "
+                "coefficient is near 1"
+            )
+        object.__setattr__(self, "num", num)
+        object.__setattr__(self, "den", den)
         remainder = np.atleast_1d(remainder)
         # Keep exactly den_order - 1 remainder coefficients (descending), padding with leading zeros.
         n = self.den.size - 1
