@@ -289,3 +289,21 @@ def _lines(node: object) -> list[object]:
         for value in node:
             out.extend(_lines(value))
     return out
+
+
+def test_parsing_restores_the_garbage_collector_state() -> None:
+    """The parse pauses the cyclic collector (speed) and leaves it as it found it, also on an error."""
+    import gc
+
+    assert gc.isenabled()
+    parse_document("a: 1\n", "yaml", "t.yaml")
+    assert gc.isenabled()
+    with pytest.raises(InputError):
+        parse_document("a: 1\na: 2\n", "yaml", "t.yaml")
+    assert gc.isenabled()
+    gc.disable()
+    try:
+        parse_document("a: 1\n", "yaml", "t.yaml")
+        assert not gc.isenabled()
+    finally:
+        gc.enable()

@@ -14,6 +14,7 @@ subset that system files use (about 1 s per 10 MB) and by ruamel.yaml's safe par
 
 from __future__ import annotations
 
+import gc
 import math
 import re
 from typing import Any
@@ -32,6 +33,8 @@ MAX_NODES = 5_000_000
 
 _DIGIT_RUN = re.compile(rf"\d{{{MAX_DIGITS + 1},}}")
 _TAG = "tag:yaml.org,2002:"
+_STR_TAG, _INT_TAG, _FLOAT_TAG, _MERGE_TAG = (_TAG + n for n in ("str", "int", "float", "merge"))
+_CONTAINER_TAGS = frozenset((_TAG + "seq", _TAG + "map"))
 # Longest field path shown in a message (deeply nested paths are cut).
 _FIELD_SHOWN = 60
 
@@ -75,6 +78,19 @@ def parse_document(text: str, fmt: str, file: str | None) -> Any:
         from mountlab.io._toml import parse_toml
 
         return parse_toml(text, file)
+    # The cyclic garbage collector is paused while the document is composed and built: the parse makes
+    # millions of small objects and no cycles, and a 1 MB file took twice as long with the collector
+    # running (benchmarks/load.py). The collector's previous state is restored, also on an error.
+    paused = gc.isenabled()
+    gc.disable()
+    try:
+        return _parse_yaml(text, file)
+    finally:
+        if paused:
+            gc.enable()
+
+
+def _parse_yaml(text: str, file: str | None) -> Any:
     from mountlab.io._fastyaml import Unsupported, compose
 
     aliases = False
@@ -204,17 +220,21 @@ class _Builder:
             return self.scalar(node, path)
         if depth >= MAX_DEPTH:
             raise self.fail(f"the document nests deeper than {MAX_DEPTH} levels; flatten it", node, path)
-        if str(node.tag) not in (_TAG + "seq", _TAG + "map"):
+        if str(node.tag) not in _CONTAINER_TAGS:
             raise self.fail(
                 f"the tag {_shown_tag(node.tag)} is not supported; write a plain value", node, path
             )
-        lc = LineCol(node.start_mark.line, node.start_mark.column)
+        mark = node.start_mark
+        lc = LineCol(mark.line, mark.column)
+        build = self.build
         if kind == "sequence":
             items = LinedList()
             items.lc = lc
+            lines = lc.items
             for index, child in enumerate(node.value):
-                lc.items.append((child.start_mark.line, child.start_mark.column))
-                items.append(self.build(child, (path, index), depth + 1))
+                mark = child.start_mark
+                lines.append((mark.line, mark.column))
+                items.append(build(child, (path, index), depth + 1))
             return items
         if kind == "mapping":
             mapping = LinedDict()
@@ -222,7 +242,7 @@ class _Builder:
             for key_node, value_node in node.value:
                 if key_node.id != "scalar":
                     raise self.fail("a key must be a plain name, not a mapping or a list", key_node, path)
-                if key_node.tag == _TAG + "merge":
+                if key_node.tag == _MERGE_TAG:
                     raise self.fail("merge keys ('<<') are not supported; write the keys out", key_node, path)
                 key = self.scalar(key_node, path)
                 field = (path, str(key))
@@ -232,16 +252,18 @@ class _Builder:
                         key_node,
                         field,
                     )
-                lc.keys[key] = (key_node.start_mark.line, key_node.start_mark.column)
-                lc.values[key] = (value_node.start_mark.line, value_node.start_mark.column)
-                mapping[key] = self.build(value_node, field, depth + 1)
+                mark = key_node.start_mark
+                lc.keys[key] = (mark.line, mark.column)
+                mark = value_node.start_mark
+                lc.values[key] = (mark.line, mark.column)
+                mapping[key] = build(value_node, field, depth + 1)
             return mapping
         raise self.fail(f"unsupported YAML node {type(node).__name__}", node, path)
 
     def scalar(self, node: Any, path: Any) -> Any:
         text = str(node.value)
         tag = str(node.tag)
-        if tag == _TAG + "str":
+        if tag == _STR_TAG:
             return text
         if _DIGIT_RUN.search(text):
             raise self.fail(
@@ -251,12 +273,12 @@ class _Builder:
             )
         plain_text = text.replace("_", "")
         try:
-            if tag == _TAG + "int":
+            if tag == _INT_TAG:
                 try:
                     return int(plain_text, 0)
                 except ValueError:
                     return int(plain_text, 10)
-            if tag == _TAG + "float":
+            if tag == _FLOAT_TAG:
                 lowered = plain_text.lower()
                 if lowered.lstrip("+-") in (".inf", "inf"):
                     return -math.inf if lowered.startswith("-") else math.inf
