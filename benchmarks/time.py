@@ -25,7 +25,7 @@ from scipy.signal import lsim
 
 import mountlab
 from mountlab import signals
-from mountlab.extended import extended_system
+from mountlab.assembly import extended_system
 
 ROOT = Path(__file__).resolve().parents[1]
 SYSTEM_FILE = ROOT / "examples" / "park_singh_sec52_hydraulic.yaml"

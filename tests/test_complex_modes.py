@@ -14,8 +14,8 @@ import pytest
 
 import mountlab
 from mountlab.analysis._complex import direct_state_response, eigensolution, modal_response
+from mountlab.assembly import extended_system, methods_supported
 from mountlab.errors import MethodError
-from mountlab.extended import extended_system, methods_supported
 from mountlab.model import (
     Body,
     Excitation,

@@ -28,9 +28,8 @@ from mountlab.analysis._coupling import (
 )
 from mountlab.analysis._focalize import elastic_centre_height, focalize
 from mountlab.analysis._real import RealModes
-from mountlab.assembly import stiffness_matrix
+from mountlab.assembly import extended_system, stiffness_matrix
 from mountlab.errors import InputError
-from mountlab.extended import extended_system
 from mountlab.model import Body, Excitation, Hydraulic, KelvinVoigt, Mount, System, rotation_xyz
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"

@@ -36,8 +36,8 @@ import numpy as np
 import pytest
 
 import mountlab
+from mountlab.assembly import methods_supported
 from mountlab.errors import MountlabError
-from mountlab.extended import methods_supported
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 SEED = 20261216

@@ -14,8 +14,7 @@ import scipy.linalg
 
 import mountlab
 from mountlab.analysis._complex import eigensolution
-from mountlab.assembly import mass_matrix, stiffness_matrix
-from mountlab.extended import extended_system
+from mountlab.assembly import extended_system, mass_matrix, stiffness_matrix
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "park_singh_sec52_hydraulic.yaml"
 

@@ -22,8 +22,7 @@ from numpy.typing import NDArray
 
 import mountlab
 from mountlab.analysis._complex import eigensolution
-from mountlab.assembly import dynamic_stiffness_matrix, mass_matrix, stiffness_matrix
-from mountlab.extended import extended_system
+from mountlab.assembly import dynamic_stiffness_matrix, extended_system, mass_matrix, stiffness_matrix
 from mountlab.model import (
     Body,
     Element,

@@ -17,9 +17,9 @@ from typer.testing import CliRunner
 
 import mountlab
 from mountlab import signals
+from mountlab.assembly import extended_system
 from mountlab.cli import app
 from mountlab.errors import InputError, MethodError
-from mountlab.extended import extended_system
 from mountlab.model import Table
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"

@@ -26,8 +26,8 @@ _EXPORTS: dict[str, str] = {
     "real_modes": "mountlab.analysis._real",
     "complex_modes": "mountlab.analysis._complex",
     "ComplexModes": "mountlab.analysis._complex",
-    "extended_system": "mountlab.extended",
-    "ExtendedSystem": "mountlab.extended",
+    "extended_system": "mountlab.assembly",
+    "ExtendedSystem": "mountlab.assembly",
     "FrequencyResponse": "mountlab.analysis._frf",
     "impulse": "mountlab.analysis._time",
     "coupling": "mountlab.analysis._coupling",
@@ -135,6 +135,7 @@ if TYPE_CHECKING:
     from mountlab.analysis._real import RealModes, real_modes
     from mountlab.analysis._static import StaticResponse, static
     from mountlab.analysis._time import TimeResponse, impulse, transient
+    from mountlab.assembly import ExtendedSystem, extended_system
     from mountlab.errors import (
         ActiveElementWarning,
         ExtrapolationWarning,
@@ -145,7 +146,6 @@ if TYPE_CHECKING:
         NumericalError,
         UnrestrainedError,
     )
-    from mountlab.extended import ExtendedSystem, extended_system
     from mountlab.fitting import FitResult, check_data, fit
     from mountlab.io.measured import MeasuredData, read_measured
     from mountlab.io.spec_file import load_spec

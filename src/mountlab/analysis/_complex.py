@@ -16,8 +16,8 @@ from numpy.typing import NDArray
 from mountlab.analysis._common import dof_dict, warn_if_active
 from mountlab.analysis._finite import MAGNITUDE_HINT, checked
 from mountlab.analysis._modal_frf import modal_response as modal_response  # moved: modal FRF kernel
+from mountlab.assembly import ExtendedSystem, extended_system
 from mountlab.errors import NumericalError
-from mountlab.extended import ExtendedSystem, extended_system
 from mountlab.model.system import DOF_NAMES, System
 
 __all__ = [

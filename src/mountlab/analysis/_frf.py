@@ -300,7 +300,7 @@ def frf(
         dynamic stiffness), or the eigensolution of a modal method failed.
     """
     warn_if_active(system)
-    from mountlab.extended import METHOD_ALIASES
+    from mountlab.assembly import METHOD_ALIASES
 
     name = METHOD_ALIASES.get(method, method)
     if name not in FRF_METHODS:
@@ -321,7 +321,7 @@ def frf(
     else:
         from mountlab.analysis._complex import eigensolution
         from mountlab.analysis._modal_frf import body_response_finite
-        from mountlab.extended import extended_system
+        from mountlab.assembly import extended_system
 
         q, finite = body_response_finite(eigensolution(extended_system(system, name)), 2.0 * np.pi * f, force)
     # The modal kernel checked its blocks while they were in cache; search only if one was not finite.

@@ -7,8 +7,8 @@ from typing import Literal
 from mountlab.analysis._common import warn_if_active
 from mountlab.analysis._complex import ComplexModes, complex_modes
 from mountlab.analysis._real import RealModes, real_modes
+from mountlab.assembly import METHOD_ALIASES, methods_supported
 from mountlab.errors import MethodError
-from mountlab.extended import METHOD_ALIASES, methods_supported
 from mountlab.model.system import System
 
 __all__ = ["MODES_METHODS", "ModesMethod", "default_modes_method", "modes"]

@@ -28,9 +28,15 @@ from numpy.typing import ArrayLike, NDArray
 from mountlab.analysis._common import warn_if_active
 from mountlab.analysis._complex import REAL_EIGENVALUE_TOLERANCE, Eigensolution, eigensolution
 from mountlab.analysis._finite import checked
-from mountlab.assembly import axis_matrix, mount_forces, point_displacements
+from mountlab.assembly import (
+    METHOD_ALIASES,
+    axis_matrix,
+    extended_system,
+    methods_supported,
+    mount_forces,
+    point_displacements,
+)
 from mountlab.errors import InputError, MethodError
-from mountlab.extended import METHOD_ALIASES, extended_system, methods_supported
 from mountlab.model.system import DOF_NAMES, System
 from mountlab.signals import LoadHistory, time_grid
 
@@ -278,7 +284,7 @@ def transient(
     method : {"auto", "mechanical", "tf", "tf-paper"} or an alias
     initial_state : array_like, optional
         State p(t₀⁻) of the extended system of ``method`` (scaled coordinates, ``[q̇_e; q_e; w]``, see
-        :class:`~mountlab.extended.ExtendedSystem`), just before the load starts (the load is zero before
+        :class:`~mountlab.assembly.ExtendedSystem`), just before the load starts (the load is zero before
         t₀); zero (at rest) if omitted. In the paper's form of Method II a load that does not start from
         zero makes the force coordinates jump at t₀; the modal variable ζ does not.
     progress : callable, optional

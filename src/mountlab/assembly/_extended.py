@@ -28,13 +28,14 @@ from typing import Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from mountlab.assembly import axis_matrix, mass_matrix
+from mountlab.assembly._matrices import axis_matrix, mass_matrix
 from mountlab.errors import MethodError
 from mountlab.model.elements import Element
 from mountlab.model.system import System
 
 __all__ = [
     "EXTENDED_METHODS",
+    "METHOD_ALIASES",
     "ExtendedMethod",
     "ExtendedSystem",
     "extended_system",
