@@ -16,7 +16,9 @@ import pytest
 from scipy.optimize import minimize
 
 import mountlab
-from mountlab.analysis._coupling import (
+from mountlab.analysis._real import RealModes
+from mountlab.assembly import extended_system, stiffness_matrix
+from mountlab.design._coupling import (
     DECOUPLING_TOLERANCE,
     coupling,
     decoupling_check,
@@ -26,9 +28,7 @@ from mountlab.analysis._coupling import (
     roll_purity,
     torque_roll_axis,
 )
-from mountlab.analysis._focalize import elastic_centre_height, focalize
-from mountlab.analysis._real import RealModes
-from mountlab.assembly import extended_system, stiffness_matrix
+from mountlab.design._focalize import elastic_centre_height, focalize
 from mountlab.errors import InputError
 from mountlab.model import Body, Excitation, Hydraulic, KelvinVoigt, Mount, System, rotation_xyz
 

@@ -15,7 +15,8 @@ import numpy as np
 import pytest
 
 import mountlab
-from mountlab.analysis._design import (
+from mountlab.assembly import dynamic_stiffness_matrix, mass_matrix
+from mountlab.design._decouple import (
     DesignVariable,
     apply,
     current_values,
@@ -23,8 +24,7 @@ from mountlab.analysis._design import (
     roll_purity,
     scale_element,
 )
-from mountlab.analysis._optimize import evaluate_design, optimize
-from mountlab.assembly import dynamic_stiffness_matrix, mass_matrix
+from mountlab.design._optimize import evaluate_design, optimize
 from mountlab.errors import InputError
 from mountlab.io.spec_file import load_spec, loads_spec, parse_vary
 from mountlab.io.write_system import dump_system, write_system

@@ -14,9 +14,9 @@ import numpy as np
 import pytest
 
 import mountlab
-from mountlab.analysis._coupling import elastic_centre, modal_coupling
-from mountlab.analysis._focalize import Focalization, elastic_centre_height, focal_ratio, focalize
 from mountlab.assembly import stiffness_matrix
+from mountlab.design._coupling import elastic_centre, modal_coupling
+from mountlab.design._focalize import Focalization, elastic_centre_height, focal_ratio, focalize
 from mountlab.errors import InputError
 from mountlab.model import Body, Excitation, KelvinVoigt, Mount, System, rotation_xyz
 

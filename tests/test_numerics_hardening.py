@@ -17,9 +17,9 @@ import numpy as np
 import pytest
 
 import mountlab as ml
-from mountlab.analysis._design import DesignVariable, decouple
 from mountlab.analysis._finite import MAGNITUDE_HINT, checked, nonfinite_fields
-from mountlab.analysis._optimize import DesignSpec, FrequencyBand, optimize
+from mountlab.design._decouple import DesignVariable, decouple
+from mountlab.design._optimize import DesignSpec, FrequencyBand, optimize
 from mountlab.errors import NumericalError
 from mountlab.model.body import rotation_xyz
 from mountlab.signals import LoadHistory, time_grid

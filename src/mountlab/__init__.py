@@ -30,38 +30,38 @@ _EXPORTS: dict[str, str] = {
     "ExtendedSystem": "mountlab.assembly",
     "FrequencyResponse": "mountlab.analysis._frf",
     "impulse": "mountlab.analysis._time",
-    "coupling": "mountlab.analysis._coupling",
-    "torque_roll_axis": "mountlab.analysis._coupling",
-    "elastic_centre": "mountlab.analysis._coupling",
-    "modal_coupling": "mountlab.analysis._coupling",
-    "decoupling_check": "mountlab.analysis._coupling",
-    "response_coupling": "mountlab.analysis._coupling",
-    "roll_purity": "mountlab.analysis._coupling",
-    "CouplingReport": "mountlab.analysis._coupling",
-    "TorqueRollAxis": "mountlab.analysis._coupling",
-    "ElasticCentre": "mountlab.analysis._coupling",
-    "ModalCoupling": "mountlab.analysis._coupling",
-    "DecouplingCheck": "mountlab.analysis._coupling",
-    "ResponseCoupling": "mountlab.analysis._coupling",
-    "focalize": "mountlab.analysis._focalize",
+    "coupling": "mountlab.design._coupling",
+    "torque_roll_axis": "mountlab.analysis._axes",
+    "elastic_centre": "mountlab.analysis._axes",
+    "modal_coupling": "mountlab.design._coupling",
+    "decoupling_check": "mountlab.design._coupling",
+    "response_coupling": "mountlab.design._coupling",
+    "roll_purity": "mountlab.design._coupling",
+    "CouplingReport": "mountlab.design._coupling",
+    "TorqueRollAxis": "mountlab.analysis._axes",
+    "ElasticCentre": "mountlab.analysis._axes",
+    "ModalCoupling": "mountlab.design._coupling",
+    "DecouplingCheck": "mountlab.design._coupling",
+    "ResponseCoupling": "mountlab.design._coupling",
+    "focalize": "mountlab.design._focalize",
     "fit": "mountlab.fitting",
     "FitResult": "mountlab.fitting",
     "check_data": "mountlab.fitting",
     "read_measured": "mountlab.io.measured",
     "MeasuredData": "mountlab.io.measured",
-    "decouple": "mountlab.analysis._design",
-    "apply_design": "mountlab.analysis._design",
-    "DesignVariable": "mountlab.analysis._design",
-    "DecouplingResult": "mountlab.analysis._design",
-    "optimize": "mountlab.analysis._optimize",
-    "DesignSpec": "mountlab.analysis._optimize",
-    "OptimizationResult": "mountlab.analysis._optimize",
+    "decouple": "mountlab.design._decouple",
+    "apply_design": "mountlab.design._decouple",
+    "DesignVariable": "mountlab.design._decouple",
+    "DecouplingResult": "mountlab.design._decouple",
+    "optimize": "mountlab.design._optimize",
+    "DesignSpec": "mountlab.design._optimize",
+    "OptimizationResult": "mountlab.design._optimize",
     "load_spec": "mountlab.io.spec_file",
     "dump_system": "mountlab.io.write_system",
     "write_system": "mountlab.io.write_system",
-    "elastic_centre_height": "mountlab.analysis._focalize",
-    "Focalization": "mountlab.analysis._focalize",
-    "FocalSolution": "mountlab.analysis._focalize",
+    "elastic_centre_height": "mountlab.design._focalize",
+    "Focalization": "mountlab.design._focalize",
+    "FocalSolution": "mountlab.design._focalize",
     "transient": "mountlab.analysis._time",
     "TimeResponse": "mountlab.analysis._time",
     "LoadHistory": "mountlab.signals",
@@ -110,32 +110,29 @@ def __dir__() -> list[str]:
 
 
 if TYPE_CHECKING:
+    from mountlab.analysis._axes import ElasticCentre, TorqueRollAxis, elastic_centre, torque_roll_axis
     from mountlab.analysis._complex import ComplexModes, complex_modes
-    from mountlab.analysis._coupling import (
-        CouplingReport,
-        DecouplingCheck,
-        ElasticCentre,
-        ModalCoupling,
-        ResponseCoupling,
-        TorqueRollAxis,
-        coupling,
-        decoupling_check,
-        elastic_centre,
-        modal_coupling,
-        response_coupling,
-        roll_purity,
-        torque_roll_axis,
-    )
-    from mountlab.analysis._design import DecouplingResult, DesignVariable, decouple
-    from mountlab.analysis._design import apply as apply_design
-    from mountlab.analysis._focalize import Focalization, FocalSolution, elastic_centre_height, focalize
     from mountlab.analysis._frf import FrequencyResponse, frf
     from mountlab.analysis._modes import modes
-    from mountlab.analysis._optimize import DesignSpec, OptimizationResult, optimize
     from mountlab.analysis._real import RealModes, real_modes
     from mountlab.analysis._static import StaticResponse, static
     from mountlab.analysis._time import TimeResponse, impulse, transient
     from mountlab.assembly import ExtendedSystem, extended_system
+    from mountlab.design._coupling import (
+        CouplingReport,
+        DecouplingCheck,
+        ModalCoupling,
+        ResponseCoupling,
+        coupling,
+        decoupling_check,
+        modal_coupling,
+        response_coupling,
+        roll_purity,
+    )
+    from mountlab.design._decouple import DecouplingResult, DesignVariable, decouple
+    from mountlab.design._decouple import apply as apply_design
+    from mountlab.design._focalize import Focalization, FocalSolution, elastic_centre_height, focalize
+    from mountlab.design._optimize import DesignSpec, OptimizationResult, optimize
     from mountlab.errors import (
         ActiveElementWarning,
         ExtrapolationWarning,

@@ -1,4 +1,4 @@
-"""Analyses: modes, static response, frequency response.
+"""Analyses: modes, static response, frequency and time responses (design/ builds on these).
 
 The names are imported on first use (PEP 562), so that importing one analysis module (e.g. the
 free-motion check that ``mountlab validate`` runs) does not import scipy through the others.
@@ -10,6 +10,10 @@ import importlib
 from typing import Any
 
 _EXPORTS = {
+    "torque_roll_axis": "mountlab.analysis._axes",
+    "elastic_centre": "mountlab.analysis._axes",
+    "TorqueRollAxis": "mountlab.analysis._axes",
+    "ElasticCentre": "mountlab.analysis._axes",
     "UNRESTRAINED_EIGENVALUE_RATIO": "mountlab.analysis._checks",
     "free_motions": "mountlab.analysis._checks",
     "FrequencyResponse": "mountlab.analysis._frf",

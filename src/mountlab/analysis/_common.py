@@ -35,7 +35,7 @@ def warn_if_active(system: System) -> None:
     level = 2  # warnings' stacklevel of that frame
     while frame is not None and frame.f_globals.get("__name__", "").startswith("mountlab."):
         outer = level > 2 and frame.f_code.co_name in _ENTRIES
-        if outer and frame.f_globals["__name__"].startswith("mountlab.analysis."):
+        if outer and frame.f_globals["__name__"].startswith(("mountlab.analysis.", "mountlab.design.")):
             return
         frame = frame.f_back
         level += 1

@@ -56,8 +56,8 @@ def coupling_command(
     from rich.markup import escape
     from rich.table import Table
 
-    from mountlab.analysis._coupling import coupling
     from mountlab.analysis._frf import frequency_grid
+    from mountlab.design._coupling import coupling
     from mountlab.io.system_file import load
     from mountlab.model.system import DOF_NAMES
 
@@ -138,7 +138,7 @@ def focalize_command(
 ) -> None:
     """Focalization of a symmetric inclined pair (Eqs. 35, 38): give all but one of --r-z, --phi, --lk."""
     from mountlab._units import QuantityError, parse_quantity
-    from mountlab.analysis._focalize import focalize
+    from mountlab.design._focalize import focalize
     from mountlab.errors import InputError
 
     def quantity(option: str, value: str | None, kind: str) -> float | None:
@@ -221,7 +221,7 @@ def decouple(
     allow_outside: AllowOutsideOpt = False,
 ) -> None:
     """Find mount positions, orientations or rates that decouple the roll mode of the complex system."""
-    from mountlab.analysis._design import decouple as decouple_fn
+    from mountlab.design._decouple import decouple as decouple_fn
     from mountlab.errors import InputError
     from mountlab.io.spec_file import parse_vary
     from mountlab.io.system_file import load
@@ -282,7 +282,7 @@ def optimize(
     """Optimise mount positions, orientations and rates against a spec; prints a before/after table."""
     import dataclasses
 
-    from mountlab.analysis._optimize import optimize as optimize_fn
+    from mountlab.design._optimize import optimize as optimize_fn
     from mountlab.io.spec_file import load_spec
     from mountlab.io.system_file import load
 

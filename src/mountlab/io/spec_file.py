@@ -1,4 +1,4 @@
-"""Read an optimisation spec file (YAML) into a :class:`~mountlab.analysis._design.DesignSpec`.
+"""Read an optimisation spec file (YAML) into a :class:`~mountlab.design._decouple.DesignSpec`.
 
 The file names the design variables with their bounds, the constraints and the search::
 
@@ -35,8 +35,8 @@ from typing import Annotated, Any, Literal, get_args
 from pydantic import BaseModel, ConfigDict, Field, WithJsonSchema
 
 from mountlab._units import FILE_OPT_IN_HINT, QuantityError, parse_quantity, short_repr
-from mountlab.analysis._design import VARIABLE_AXES, DesignVariable, check_variables
-from mountlab.analysis._optimize import (
+from mountlab.design._decouple import VARIABLE_AXES, DesignVariable, check_variables
+from mountlab.design._optimize import (
     DesignSpec,
     FrequencyBand,
     IdleFiring,

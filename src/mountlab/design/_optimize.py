@@ -1,6 +1,6 @@
 """Mount-system optimisation: frequency bands, idle-firing separation, decoupling and static deflection.
 
-Split from :mod:`mountlab.analysis._design` (design variables and the decoupling solver), which it builds on.
+Split from :mod:`mountlab.design._decouple` (design variables and the decoupling solver), which it builds on.
 """
 
 from __future__ import annotations
@@ -14,7 +14,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 from mountlab.analysis._complex import ComplexModes
-from mountlab.analysis._design import (
+from mountlab.analysis._finite import checked
+from mountlab.analysis._modes import modes
+from mountlab.analysis._real import RealModes
+from mountlab.analysis._static import static
+from mountlab.design._decouple import (
     DIFF_STEP,
     PENALTY_WEIGHT,
     STANDARD_GRAVITY,
@@ -27,10 +31,6 @@ from mountlab.analysis._design import (
     check_variables,
     current_values,
 )
-from mountlab.analysis._finite import checked
-from mountlab.analysis._modes import modes
-from mountlab.analysis._real import RealModes
-from mountlab.analysis._static import static
 from mountlab.errors import InputError
 from mountlab.model.system import DOF_NAMES, Excitation, System
 
