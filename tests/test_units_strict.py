@@ -268,7 +268,7 @@ def test_validate_imports_no_scipy_linalg() -> None:
 def test_numpy_generalized_eigh_matches_scipy() -> None:
     from scipy.linalg import eigh
 
-    from mountlab.analysis._checks import _generalized_eigh
+    from mountlab.assembly._checks import _generalized_eigh
 
     rng = np.random.default_rng(3)
     a = rng.standard_normal((6, 6))

@@ -47,18 +47,6 @@ def warn_if_active(system: System) -> None:
     )
 
 
-def describe_motion(shape: FloatArray, weights: FloatArray | None = None, threshold: float = 0.3) -> str:
-    """Human description of a 6-dof motion, e.g. ``'0.98 rx + 0.20 y'`` (components >= threshold x max)."""
-    v = np.asarray(shape, dtype=float)
-    w = np.abs(v) if weights is None else np.abs(v) * np.sqrt(np.abs(weights))
-    if not np.any(w):
-        return "no motion"
-    scale = v / np.max(np.abs(v))
-    order = np.argsort(-w)
-    parts = [f"{scale[i]:+.2f} {DOF_NAMES[i]}" for i in order if w[i] >= threshold * w.max()]
-    return " ".join(parts).lstrip("+")
-
-
 def dof_dict(values: FloatArray) -> dict[str, float]:
     return {name: float(v) for name, v in zip(DOF_NAMES, values, strict=True)}
 

@@ -8,10 +8,10 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from mountlab.analysis._checks import _generalized_eigh
 from mountlab.analysis._common import dof_dict, mass_weighted_cosine, tra_direction, warn_if_active
 from mountlab.analysis._finite import checked
 from mountlab.assembly import mass_matrix, stiffness_matrix
+from mountlab.assembly._checks import _generalized_eigh
 from mountlab.model.system import DOF_NAMES, System
 
 __all__ = ["RealModes", "real_modes"]

@@ -44,6 +44,14 @@ from mountlab.analysis._modes import modes
 from mountlab.analysis._real import RealModes
 from mountlab.errors import InputError
 from mountlab.model.body import orientation_angles, rotation_xyz
+from mountlab.model.design_spec import (
+    STANDARD_GRAVITY,
+    DesignVariable,
+    RatePart,
+    check_variables,
+    mount_index,
+    variable_targets,
+)
 from mountlab.model.elements import (
     Element,
     Hydraulic,
@@ -68,16 +76,6 @@ __all__ = [
 
 FloatArray = NDArray[np.float64]
 
-VariableKind = Literal["position", "orientation", "rate"]
-RatePart = Literal["element", "rubber"]
-VARIABLE_AXES: dict[str, tuple[str, ...]] = {
-    "position": ("x", "y", "z"),
-    "orientation": ("x", "y", "z"),
-    "rate": (*AXES, "all"),
-}
-
-# Standard gravity [m/s^2] (CGPM 1901) for the weight load case: m g along -z.
-STANDARD_GRAVITY = 9.80665
 # decouple() stops trying further starts once the target purity reaches this.
 PURITY_GOAL = 0.999
 # Finite-difference step in the optimisers' coordinates, where every variable runs over [0, 1]: far above
@@ -89,83 +87,6 @@ PENALTY_WEIGHT = 10.0
 
 
 # --- design variables ---------------------------------------------------------------------------------
-
-
-@dataclass(frozen=True)
-class DesignVariable:
-    """One design variable with its bounds (SI: m, rad, or a dimensionless rate factor).
-
-    Parameters
-    ----------
-    mount : str
-        Name of the mount it acts on.
-    kind : {"position", "orientation", "rate"}
-    axis : str
-        ``x``, ``y`` or ``z`` for position (global axis) and orientation (angle about global X, Y, Z);
-        ``u``, ``v``, ``w`` or ``all`` for rate.
-    lower, upper : float [m, rad or -]
-        Bounds, ``lower < upper``; a rate's lower bound must be positive.
-    mirror : str or None
-        A mount that mirrors ``mount`` in y and gets the mirrored value (see the module docstring).
-    part : {"element", "rubber"}
-        For rate variables: scale the whole element, or only a hydraulic mount's k_r and c_r.
-    """
-
-    mount: str
-    kind: VariableKind
-    axis: str
-    lower: float
-    upper: float
-    mirror: str | None = None
-    part: RatePart = "element"
-
-    def __post_init__(self) -> None:
-        if self.kind not in VARIABLE_AXES:
-            raise InputError(f"unknown variable kind {self.kind!r}; use position, orientation or rate")
-        allowed = VARIABLE_AXES[self.kind]
-        if self.axis not in allowed:
-            raise InputError(f"a {self.kind} variable needs axis {' | '.join(allowed)}, got {self.axis!r}")
-        lo, hi = float(self.lower), float(self.upper)
-        if not (np.isfinite(lo) and np.isfinite(hi) and lo < hi):
-            raise InputError(
-                f"bounds of {self.label} must be finite with lower < upper, got [{lo:g}, {hi:g}]"
-            )
-        if self.kind == "rate" and not lo > 0:
-            raise InputError(f"a rate factor must stay positive: the lower bound of {self.label} is {lo:g}")
-        if self.mirror is not None and self.mirror == self.mount:
-            raise InputError(f"mount {self.mount!r} cannot mirror itself; name the other mount of the pair")
-        if self.part not in ("element", "rubber"):
-            raise InputError(f"part must be 'element' or 'rubber', got {self.part!r}")
-        object.__setattr__(self, "lower", lo)
-        object.__setattr__(self, "upper", hi)
-
-    @property
-    def label(self) -> str:
-        """E.g. ``'1.orientation.x'`` or ``'3.rate.w'``."""
-        text = f"{self.mount}.{self.kind}.{self.axis}"
-        if self.kind == "rate" and self.part == "rubber":
-            text += "(rubber)"
-        return text
-
-    @property
-    def display_unit(self) -> str:
-        return {"position": "mm", "orientation": "deg", "rate": "-"}[self.kind]
-
-    def to_display(self, value: float) -> float:
-        """SI value -> mm, deg or factor."""
-        if self.kind == "position":
-            return float(value) * 1e3
-        if self.kind == "orientation":
-            return float(np.degrees(value))
-        return float(value)
-
-    def mirrored(self, value: float) -> float:
-        """The value the mirror mount receives (reflection in the x-z plane)."""
-        if self.kind == "position" and self.axis == "y":
-            return -value
-        if self.kind == "orientation" and self.axis in ("x", "z"):
-            return -value
-        return value
 
 
 def scale_element(element: Element, factor: float, part: RatePart = "element") -> Element:
@@ -180,41 +101,9 @@ def scale_element(element: Element, factor: float, part: RatePart = "element") -
     return element.scaled(f)
 
 
-def _mount_index(system: System) -> dict[str, int]:
-    return {m.name: i for i, m in enumerate(system.mounts)}
-
-
-def _targets(variable: DesignVariable, value: float) -> list[tuple[str, float]]:
-    pairs = [(variable.mount, value)]
-    if variable.mirror is not None:
-        pairs.append((variable.mirror, variable.mirrored(value)))
-    return pairs
-
-
-def check_variables(system: System, variables: Sequence[DesignVariable]) -> None:
-    """Raise :class:`InputError` for unknown mounts or two variables that set the same quantity."""
-    index = _mount_index(system)
-    names = ", ".join(repr(n) for n in index)
-    seen: dict[tuple[str, str, str], str] = {}
-    for variable in variables:
-        for name in (variable.mount, variable.mirror):
-            if name is not None and name not in index:
-                raise InputError(f"{variable.label}: no mount named {name!r}; the mounts are {names}")
-        if variable.kind == "rate":
-            continue  # rate factors multiply
-        for name, _ in _targets(variable, 0.0):
-            key = (name, variable.kind, variable.axis)
-            if key in seen:
-                raise InputError(
-                    f"{variable.label} and {seen[key]} both set {variable.kind} {variable.axis} of mount "
-                    f"{name!r}; give each quantity one variable"
-                )
-            seen[key] = variable.label
-
-
 def current_values(system: System, variables: Sequence[DesignVariable]) -> FloatArray:
     """The values the variables have in ``system`` (rate factors are 1)."""
-    index = _mount_index(system)
+    index = mount_index(system)
     check_variables(system, variables)
     out = np.empty(len(variables))
     for j, variable in enumerate(variables):
@@ -239,13 +128,13 @@ def apply(system: System, variables: Sequence[DesignVariable], values: ArrayLike
     if vals.size != len(variables):
         raise InputError(f"{vals.size} values for {len(variables)} design variables")
     check_variables(system, variables)
-    index = _mount_index(system)
+    index = mount_index(system)
     positions: dict[int, FloatArray] = {}
     angles: dict[int, FloatArray] = {}
     factors: dict[int, FloatArray] = {}
     parts: dict[tuple[int, int], RatePart] = {}
     for variable, value in zip(variables, vals, strict=True):
-        for name, v in _targets(variable, float(value)):
+        for name, v in variable_targets(variable, float(value)):
             i = index[name]
             mount = system.mounts[i]
             if variable.kind == "position":

@@ -8,7 +8,7 @@ from __future__ import annotations
 import dataclasses
 import time
 from dataclasses import dataclass
-from typing import Any, Literal
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -21,8 +21,6 @@ from mountlab.analysis._static import static
 from mountlab.design._decouple import (
     DIFF_STEP,
     PENALTY_WEIGHT,
-    STANDARD_GRAVITY,
-    DesignVariable,
     _Box,
     _candidates,
     _dof_index,
@@ -31,8 +29,21 @@ from mountlab.design._decouple import (
     check_variables,
     current_values,
 )
-from mountlab.errors import InputError
-from mountlab.model.system import DOF_NAMES, Excitation, System
+from mountlab.model.design_spec import (
+    BACKENDS,
+    MAX_EVALUATIONS,
+    MAX_MAXITER,
+    MAX_POPSIZE,
+    MAX_SEED,
+    Backend,
+    DesignSpec,
+    FrequencyBand,
+    IdleFiring,
+    PurityTarget,
+    StaticLimits,
+    search_problem,
+)
+from mountlab.model.system import DOF_NAMES, System
 
 __all__ = [
     "BACKENDS",
@@ -54,194 +65,6 @@ __all__ = [
 ]
 
 FloatArray = NDArray[np.float64]
-Backend = Literal["minimize", "differential_evolution"]
-BACKENDS: tuple[str, ...] = ("minimize", "differential_evolution")
-
-# Bounds of the search: generations (SLSQP iterations), population per variable, and the number of
-# modal analyses one run may cost (DE: max(5, popsize * n_variables) * (maxiter + 1) plus the SLSQP
-# polish; SLSQP: maxiter * (n_variables + 1), finite-difference gradients). 10^6 analyses of ~1 ms
-# each are about a quarter of an hour.
-MAX_MAXITER = 10_000
-MAX_POPSIZE = 200
-MAX_EVALUATIONS = 1_000_000
-# Seeds as numpy's legacy RandomState takes them: 0 .. 2**32 - 1.
-MAX_SEED = 2**32 - 1
-
-
-def search_problem(
-    backend: str, n_variables: int, seed: int, maxiter: int, popsize: int
-) -> tuple[str, str] | None:
-    """(field, message) for a seed, maxiter or popsize out of bounds or a run too costly, else None."""
-    if not 0 <= seed <= MAX_SEED:
-        return "seed", f"the seed must be an integer from 0 to {MAX_SEED} (2**32 - 1), got {seed}"
-    if backend == "differential_evolution":
-        cost = max(5, popsize * n_variables) * (maxiter + 1) + maxiter * (n_variables + 1)
-        costly = "popsize"
-    else:
-        cost = maxiter * (n_variables + 1)
-        costly = "maxiter"
-    request = (
-        f"maxiter {maxiter} with popsize {popsize} and {n_variables} variables ({backend}) would cost up "
-        f"to {cost:,} modal analyses"
-    )
-    for field, value, bound in (("maxiter", maxiter, MAX_MAXITER), ("popsize", popsize, MAX_POPSIZE)):
-        if not 1 <= value <= bound:
-            return field, f"{field} is {value}; give an integer from 1 to {bound} ({request})"
-    if cost > MAX_EVALUATIONS:
-        return costly, f"{request}, more than the limit of {MAX_EVALUATIONS:,}; lower maxiter or popsize"
-    return None
-
-
-# --- optimisation specification ---------------------------------------------------------------------------
-
-
-@dataclass(frozen=True)
-class FrequencyBand:
-    """The mode identified with ``dof`` (see :func:`evaluate_design`) must lie in [low_hz, high_hz]."""
-
-    dof: str
-    low_hz: float
-    high_hz: float
-
-    def __post_init__(self) -> None:
-        if self.dof not in DOF_NAMES:
-            raise InputError(f"unknown dof {self.dof!r} for a band; use one of {', '.join(DOF_NAMES)}")
-        if not (0 <= self.low_hz < self.high_hz and np.isfinite(self.high_hz)):
-            raise InputError(
-                f"band {self.dof}: need 0 <= low < high, got [{self.low_hz:g}, {self.high_hz:g}] Hz"
-            )
-
-
-@dataclass(frozen=True)
-class IdleFiring:
-    """Every body mode must stay ``margin_hz`` away from the idle firing frequency (cylinders/2 × rpm/60)."""
-
-    rpm: float
-    cylinders: int
-    margin_hz: float
-
-    def __post_init__(self) -> None:
-        if not self.rpm > 0 or self.cylinders < 1 or not self.margin_hz > 0:
-            raise InputError(
-                f"idle needs rpm > 0, cylinders >= 1 and margin > 0, got rpm {self.rpm:g}, "
-                f"cylinders {self.cylinders}, margin {self.margin_hz:g} Hz"
-            )
-
-    @property
-    def firing_frequency_hz(self) -> float:
-        """Firing order of a four-stroke engine: cylinders/2 firings per revolution [Hz]."""
-        return self.cylinders / 2.0 * self.rpm / 60.0
-
-
-@dataclass(frozen=True)
-class PurityTarget:
-    """The mode identified with ``dof`` must have a KE fraction in ``dof`` of at least ``minimum``."""
-
-    dof: str
-    minimum: float
-
-    def __post_init__(self) -> None:
-        if self.dof not in DOF_NAMES:
-            raise InputError(f"unknown dof {self.dof!r} for purity; use one of {', '.join(DOF_NAMES)}")
-        if not 0 < self.minimum < 1:
-            raise InputError(f"purity {self.dof}: the threshold must lie in (0, 1), got {self.minimum:g}")
-
-
-@dataclass(frozen=True)
-class StaticLimits:
-    """Static deflection limits under weight and drive torque (stiffness at 0 Hz).
-
-    Load cases: ``weight`` (m g along -z at the CG); ``weight + drive`` (plus ``drive_torque`` about +x)
-    when ``drive_torque`` is not 0; ``weight - reverse`` (minus ``reverse_torque`` about x) when
-    ``reverse_torque`` is not 0. The deflection of a mount is the length of its elastic-centre displacement
-    (the norm of its u, v, w deflections).
-
-    Parameters
-    ----------
-    max_deflection : float [m]
-        Limit for every mount not in ``per_mount``.
-    drive_torque, reverse_torque : float [N m]
-    per_mount : tuple of (str, float [m])
-        Mount-specific limits.
-    """
-
-    max_deflection: float
-    drive_torque: float = 0.0
-    reverse_torque: float = 0.0
-    per_mount: tuple[tuple[str, float], ...] = ()
-
-    def __post_init__(self) -> None:
-        limits = [self.max_deflection, *(v for _, v in self.per_mount)]
-        if not all(np.isfinite(v) and v > 0 for v in limits):
-            raise InputError("static deflection limits must be positive lengths")
-
-    def limit_for(self, mount: str) -> float:
-        return dict(self.per_mount).get(mount, self.max_deflection)
-
-    def cases(self, mass: float) -> list[tuple[str, Excitation]]:
-        weight = np.array([0.0, 0.0, -mass * STANDARD_GRAVITY])
-        roll = np.array([1.0, 0.0, 0.0])
-        out = [("weight", Excitation(force=weight))]
-        if self.drive_torque:
-            out.append(("weight + drive", Excitation(force=weight, torque=self.drive_torque * roll)))
-        if self.reverse_torque:
-            out.append(("weight - reverse", Excitation(force=weight, torque=-self.reverse_torque * roll)))
-        return out
-
-
-@dataclass(frozen=True)
-class DesignSpec:
-    """What :func:`optimize` varies, requires and how it searches.
-
-    Parameters
-    ----------
-    variables : tuple of DesignVariable
-    bands : tuple of FrequencyBand
-    idle : IdleFiring or None
-    purity : tuple of PurityTarget
-    static : StaticLimits or None
-    method : str
-        Modes method: ``"mechanical"``, ``"tf"``, ``"tf-paper"`` or ``"real"``.
-    backend : {"minimize", "differential_evolution"}
-    seed : int
-        Seed of differential evolution.
-    maxiter : int
-        SLSQP iterations, or differential-evolution generations (then also the SLSQP polish's).
-    popsize : int
-        Differential-evolution population per variable.
-    source : str or None
-        The spec file, for messages.
-    """
-
-    variables: tuple[DesignVariable, ...]
-    bands: tuple[FrequencyBand, ...] = ()
-    idle: IdleFiring | None = None
-    purity: tuple[PurityTarget, ...] = ()
-    static: StaticLimits | None = None
-    method: str = "mechanical"
-    backend: Backend = "minimize"
-    seed: int = 0
-    maxiter: int = 60
-    popsize: int = 8
-    source: str | None = None
-
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "variables", tuple(self.variables))
-        object.__setattr__(self, "bands", tuple(self.bands))
-        object.__setattr__(self, "purity", tuple(self.purity))
-        if not self.variables:
-            raise InputError("no design variables; give at least one")
-        if self.backend not in BACKENDS:
-            raise InputError(f"unknown backend {self.backend!r}; use {' or '.join(BACKENDS)}")
-        problem = search_problem(self.backend, len(self.variables), self.seed, self.maxiter, self.popsize)
-        if problem is not None:
-            raise InputError(f"{problem[0]}: {problem[1]}")
-        for what, items in (("bands", self.bands), ("purity", self.purity)):
-            dofs = [item.dof for item in items]
-            if len(set(dofs)) != len(dofs):
-                raise InputError(f"{what}: each dof may appear once")
-
-
 # --- evaluation ----------------------------------------------------------------------------------------
 
 

@@ -1,4 +1,4 @@
-"""Read an optimisation spec file (YAML) into a :class:`~mountlab.design._decouple.DesignSpec`.
+"""Read an optimisation spec file (YAML) into a :class:`~mountlab.model.design_spec.DesignSpec`.
 
 The file names the design variables with their bounds, the constraints and the search::
 
@@ -35,19 +35,21 @@ from typing import Annotated, Any, Literal, get_args
 from pydantic import BaseModel, ConfigDict, Field, WithJsonSchema
 
 from mountlab._units import FILE_OPT_IN_HINT, QuantityError, parse_quantity, short_repr
-from mountlab.design._decouple import VARIABLE_AXES, DesignVariable, check_variables
-from mountlab.design._optimize import (
-    DesignSpec,
-    FrequencyBand,
-    IdleFiring,
-    PurityTarget,
-    StaticLimits,
-    search_problem,
-)
 from mountlab.errors import InputError, SourceLocation
 from mountlab.io._files import SYSTEM_FILE_LIMIT, read_input_text
 from mountlab.io._locate import Locator
 from mountlab.io._yaml import parse_document, plain
+from mountlab.model.design_spec import (
+    VARIABLE_AXES,
+    DesignSpec,
+    DesignVariable,
+    FrequencyBand,
+    IdleFiring,
+    PurityTarget,
+    StaticLimits,
+    check_variables,
+    search_problem,
+)
 from mountlab.model.elements import Hydraulic
 from mountlab.model.system import AXES, DOF_NAMES, System
 

@@ -575,7 +575,7 @@ def _build(
         active_elements=tuple(builder.active),
         input_files=tuple(builder.inputs),
     )
-    from mountlab.analysis._checks import free_motions
+    from mountlab.assembly._checks import free_motions
 
     free = free_motions(system)
     if free:

@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import NDArray
 
-from mountlab.analysis._common import describe_motion
-from mountlab.assembly import mass_matrix, reference_stiffness_matrix
-from mountlab.model.system import System
+from mountlab.assembly._matrices import mass_matrix, reference_stiffness_matrix
+from mountlab.model.system import DOF_NAMES, System
 
-__all__ = ["UNRESTRAINED_EIGENVALUE_RATIO", "free_motions"]
+__all__ = ["UNRESTRAINED_EIGENVALUE_RATIO", "describe_motion", "free_motions"]
+
+FloatArray = NDArray[np.float64]
 
 # A generalised eigenvalue ω² of (K, M) below this fraction of the largest counts as a free (rigid-body)
 # motion: 1e-6 in ω² is 1e-3 in frequency (0.04 Hz against a 40 Hz top mode), far below any real mounting.
@@ -39,3 +41,15 @@ def _generalized_eigh(k: np.ndarray, m: np.ndarray) -> tuple[np.ndarray, np.ndar
     inv = np.linalg.inv(lower)
     values, w = np.linalg.eigh(inv @ k @ inv.T)
     return values, inv.T @ w
+
+
+def describe_motion(shape: FloatArray, weights: FloatArray | None = None, threshold: float = 0.3) -> str:
+    """Human description of a 6-dof motion, e.g. ``'0.98 rx + 0.20 y'`` (components >= threshold x max)."""
+    v = np.asarray(shape, dtype=float)
+    w = np.abs(v) if weights is None else np.abs(v) * np.sqrt(np.abs(weights))
+    if not np.any(w):
+        return "no motion"
+    scale = v / np.max(np.abs(v))
+    order = np.argsort(-w)
+    parts = [f"{scale[i]:+.2f} {DOF_NAMES[i]}" for i in order if w[i] >= threshold * w.max()]
+    return " ".join(parts).lstrip("+")
