@@ -29,6 +29,7 @@ KIND_UNIT = {
     "torque": "N*m",
     "frequency": "Hz",
     "time": "s",
+    "acceleration": "m/s^2",
 }
 
 

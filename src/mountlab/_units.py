@@ -44,6 +44,7 @@ DIMENSIONS: dict[str, tuple[str, str]] = {
     "torque": ("[mass] * [length] ** 2 / [time] ** 2", "1 N*m"),
     "frequency": ("1 / [time]", "10 Hz"),
     "time": ("[time]", "0.01 s"),
+    "acceleration": ("[length] / [time] ** 2", "9.80665 m/s^2"),
     "dimensionless": ("", "0.1"),
 }
 # The SI unit of each kind, as written in a fix.
@@ -58,6 +59,7 @@ SI_UNITS: dict[str, str] = {
     "torque": "N*m",
     "frequency": "Hz",
     "time": "s",
+    "acceleration": "m/s^2",
     "dimensionless": "",
 }
 # Most digits in one number of an input file: more is a typo or an attack (pint would evaluate it).
@@ -102,6 +104,7 @@ _KNOWN_UNITS: dict[str, tuple[str, float]] = {
     **{u: ("torque", f) for u, f in (("N*m", 1.0), ("kN*m", 1e3), ("N*mm", 1e-3))},
     **{u: ("frequency", f) for u, f in (("Hz", 1.0), ("kHz", 1e3), ("1/s", 1.0))},
     **{u: ("time", f) for u, f in (("s", 1.0), ("ms", 1e-3), ("us", 1e-6), ("min", 60.0))},
+    **{u: ("acceleration", f) for u, f in (("m/s^2", 1.0), ("mm/s^2", 1e-3))},
 }
 _UNIT_SPACING = re.compile(r"\s*(\*\*|[*/^])\s*")
 

@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from mountlab.analysis._common import dof_dict
+from mountlab.analysis._common import dof_dict, refuse_geometric
 from mountlab.analysis._finite import checked
 from mountlab.assembly import mass_matrix, stiffness_matrix
 from mountlab.errors import InputError, UnrestrainedError
@@ -290,6 +290,7 @@ def elastic_centre(
     UnrestrainedError
         The mounts leave a kept translation free (K_tt singular), so there is no elastic centre.
     """
+    refuse_geometric(system, "the elastic centre")
     keep = system.dof_indices
     a = np.array([i for i in keep if i < 3], dtype=int)
     b = np.array([i - 3 for i in keep if i >= 3], dtype=int)

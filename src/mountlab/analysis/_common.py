@@ -9,7 +9,7 @@ from types import FrameType
 import numpy as np
 from numpy.typing import NDArray
 
-from mountlab.errors import ActiveElementWarning
+from mountlab.errors import ActiveElementWarning, MethodError
 from mountlab.model.system import DOF_NAMES, System
 
 FloatArray = NDArray[np.float64]
@@ -45,6 +45,20 @@ def warn_if_active(system: System) -> None:
         ActiveElementWarning,
         stacklevel=level,
     )
+
+
+def refuse_geometric(system: System, what: str) -> None:
+    """Raise :class:`~mountlab.errors.MethodError` if ``system`` carries a geometric (preload) stiffness.
+
+    For the analyses that need a symmetric stiffness (real modes, the linear static response, the
+    elastic centre) or that change the design (the operating point would have to be solved again).
+    """
+    if system.geometric_stiffness is not None:
+        raise MethodError(
+            f"{what} cannot use the geometric (preload) stiffness of an operating point (it is asymmetric); "
+            "it is accepted by Method I (direct) and the complex-mode methods mechanical, tf and tf-paper "
+            "(modes, frf, impulse, transient): leave out --geometric-stiffness (geometric_stiffness=False)"
+        )
 
 
 def dof_dict(values: FloatArray) -> dict[str, float]:

@@ -229,7 +229,8 @@ def direct_response(
     outer = np.einsum("ja,jb->jab", tg, tg).reshape(n_gen, nk * nk)
     maps[0 : 2 * n_gen : 2, :, 0] = outer  # Re K_j -> Re D
     maps[1 : 2 * n_gen : 2, :, 1] = outer  # Im K_j -> Im D
-    maps[2 * n_gen, :, 0] = split.stiffness[ix].ravel()
+    preload = 0.0 if system.geometric_stiffness is None else system.geometric_stiffness  # asymmetric
+    maps[2 * n_gen, :, 0] = (split.stiffness + preload)[ix].ravel()
     maps[2 * n_gen + 1, :, 0] = (mass_matrix(system) + split.mass)[ix].ravel()
     maps[2 * n_gen + 2, :, 1] = split.damping[ix].ravel()
     maps_flat = maps.reshape(2 * n_gen + 3, 2 * nk * nk)

@@ -8,7 +8,13 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from mountlab.analysis._common import dof_dict, mass_weighted_cosine, tra_direction, warn_if_active
+from mountlab.analysis._common import (
+    dof_dict,
+    mass_weighted_cosine,
+    refuse_geometric,
+    tra_direction,
+    warn_if_active,
+)
 from mountlab.analysis._finite import checked
 from mountlab.assembly import mass_matrix, stiffness_matrix
 from mountlab.assembly._checks import _generalized_eigh
@@ -99,6 +105,7 @@ def real_modes(system: System, reference_frequency_hz: float = 0.0) -> RealModes
         0 (default) takes static stiffness.
     """
     warn_if_active(system)
+    refuse_geometric(system, "real modes")
     m = mass_matrix(system)
     k = stiffness_matrix(system, 2.0 * np.pi * reference_frequency_hz)
     keep = system.dof_indices

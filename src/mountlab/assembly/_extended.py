@@ -22,6 +22,7 @@ reported in physical units (``internal_scale``).
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from typing import Literal
 
@@ -172,10 +173,36 @@ def extended_system(system: System, method: ExtendedMethod | str) -> ExtendedSys
         raise MethodError(f"unknown method {method!r}; use one of {', '.join(EXTENDED_METHODS)}")
     _refuse(system, name)
     if name == "mechanical":
-        return _mechanical(system)
-    if name == "tf":
-        return _remainder(system)
-    return _paper(system)
+        ext = _mechanical(system)
+    elif name == "tf":
+        ext = _remainder(system)
+    else:
+        ext = _paper(system)
+    return ext if system.geometric_stiffness is None else _with_preload(ext, system)
+
+
+def _with_preload(ext: ExtendedSystem, system: System) -> ExtendedSystem:
+    """``ext`` with the system's geometric (preload) stiffness Sᵀ K_g S added to the body block of K_e.
+
+    K_g is asymmetric in general; the state-space pencil (λA + B) and its right/adjoint eigenvectors do
+    not assume symmetry. In the second-order layout K_e stands in A's second block row (as −K_e) and in
+    B twice; with massless internal nodes it stands once, in B's first block row.
+    """
+    assert system.geometric_stiffness is not None
+    basis = ext.body_basis
+    nb = basis.shape[1]
+    kg = basis.T @ system.geometric_stiffness @ basis
+    a, b = ext.A.copy(), ext.B.copy()
+    n = ext.mass.shape[0]
+    if ext.n_first_order and ext.method == "mechanical":
+        b[:nb, n : n + nb] += kg
+    else:
+        a[n : n + nb, n : n + nb] -= kg
+        b[:nb, n : n + nb] += kg
+        b[n : n + nb, :nb] += kg
+    stiffness = ext.stiffness.copy()
+    stiffness[:nb, :nb] += kg
+    return dataclasses.replace(ext, A=a, B=b, stiffness=stiffness)
 
 
 def _state_space(

@@ -137,3 +137,45 @@ def _wrote(*targets: Path | None) -> None:
     for target in targets:
         if target is not None:
             console.print(f"wrote {target}", markup=False)
+
+
+CaseOpt = Annotated[
+    str | None,
+    typer.Option(
+        "--case",
+        help="Analyse at the operating point of this load case of the file (its static equilibrium on the "
+        "mounts' curves, with each dynamic element scaled by k_t(d0)/k_t(0)).",
+    ),
+]
+GeometricOpt = Annotated[
+    bool,
+    typer.Option(
+        "--geometric-stiffness",
+        help="With --case: add the geometric (preload) part of the exact tangent stiffness (asymmetric); "
+        "accepted by modes (not --method real), frf, impulse and transient.",
+    ),
+]
+
+
+def at_case(system: Any, case: str | None, geometric: bool = False, refuse: str | None = None) -> Any:
+    """The system at the operating point of ``case`` (unchanged without ``--case``).
+
+    ``refuse``: the command's reason for not taking ``--geometric-stiffness`` (None: it takes it).
+    """
+    from mountlab.errors import InputError
+
+    if geometric and refuse is not None:
+        raise InputError(f"--geometric-stiffness: {refuse}")
+    if case is None:
+        if geometric:
+            raise InputError("--geometric-stiffness needs --case NAME (the preload of a load case)")
+        return system
+    from mountlab.analysis._operating import operating_point
+
+    return operating_point(system, case, geometric_stiffness=geometric).system
+
+
+NO_GEOMETRIC = (
+    "this command needs a symmetric stiffness or changes the design, and the geometric stiffness is "
+    "asymmetric; it is accepted by modes (complex methods), frf, impulse and transient"
+)

@@ -9,13 +9,17 @@ from typing import Annotated, Any
 import typer
 
 from mountlab.cli._app import (
+    NO_GEOMETRIC,
     AllowOutsideOpt,
+    CaseOpt,
     FileArg,
     ForceOpt,
+    GeometricOpt,
     JsonOpt,
     ModesMethodChoice,
     _emit_json,
     app,
+    at_case,
 )
 from mountlab.cli._util import (
     MAX_FREQUENCIES,
@@ -48,6 +52,8 @@ def coupling_command(
         int,
         typer.Option("--points", help=f"Frequencies of the response index (at most {MAX_FREQUENCIES})."),
     ] = 400,
+    case: CaseOpt = None,
+    geometric_stiffness: GeometricOpt = False,
     json_out: JsonOpt = False,
 ) -> None:
     """Torque roll axis, elastic centre, modal coupling indices and the TRA decoupling check; with
@@ -63,7 +69,7 @@ def coupling_command(
 
     check_frequency_count(points)
     f_hz = None if fmin is None else frequency_grid(fmin, fmax, points, "lin")
-    system = load(file, allow_outside=allow_outside)
+    system = at_case(load(file, allow_outside=allow_outside), case, geometric_stiffness, NO_GEOMETRIC)
     report = coupling(system, method.value, f_hz=f_hz)
     if json_out:
         data = report.to_dict()
@@ -219,6 +225,8 @@ def decouple(
     force: ForceOpt = False,
     json_out: JsonOpt = False,
     allow_outside: AllowOutsideOpt = False,
+    case: CaseOpt = None,
+    geometric_stiffness: GeometricOpt = False,
 ) -> None:
     """Find mount positions, orientations or rates that decouple the roll mode of the complex system."""
     from mountlab.design._decouple import decouple as decouple_fn
@@ -232,6 +240,12 @@ def decouple(
         )
     system = load(file, allow_outside=allow_outside)
     note_inputs(system)
+    if case is not None and output is not None:
+        raise InputError(
+            "--output with --case would write the system at the operating point (moved geometry, scaled "
+            "elements) as if it were unloaded; run without --output, or without --case"
+        )
+    system = at_case(system, case, geometric_stiffness, NO_GEOMETRIC)
     variables = [parse_vary(text, system) for text in vary]
     result = decouple_fn(system, variables, method.value, target, starts=starts, seed=seed, purity_goal=goal)
     if output is not None:
@@ -278,6 +292,15 @@ def optimize(
     force: ForceOpt = False,
     json_out: JsonOpt = False,
     allow_outside: AllowOutsideOpt = False,
+    case: Annotated[
+        str | None,
+        typer.Option(
+            "--case",
+            help="Judge the modal requirements at the operating point of this load case, solved again for "
+            "every design (the static limits use every load case of the file).",
+        ),
+    ] = None,
+    geometric_stiffness: GeometricOpt = False,
 ) -> None:
     """Optimise mount positions, orientations and rates against a spec; prints a before/after table."""
     import dataclasses
@@ -288,8 +311,12 @@ def optimize(
 
     system = load(file, allow_outside=allow_outside)
     note_inputs(system)
+    at_case(system, None, geometric_stiffness, NO_GEOMETRIC)
     design = load_spec(spec, system)
     overrides: dict[str, Any] = {}
+    if case is not None:
+        system.load_case(case)  # an unknown name: the error lists the cases
+        overrides["case"] = case
     if backend is not None:
         overrides["backend"] = backend.value
     if seed is not None:

@@ -11,11 +11,13 @@ import typer
 
 from mountlab.cli._app import (
     AllowOutsideOpt,
+    CaseOpt,
     CsvOpt,
     FileArg,
     ForceOpt,
     ForcesOpt,
     FrfMethodChoice,
+    GeometricOpt,
     JsonOpt,
     PlotOpt,
     PlotUnits,
@@ -25,6 +27,7 @@ from mountlab.cli._app import (
     _export_json,
     _wrote,
     app,
+    at_case,
 )
 from mountlab.cli._util import (
     MAX_FREQUENCIES,
@@ -53,6 +56,8 @@ def frf(
     ] = 400,
     spacing: Annotated[Spacing, typer.Option("--spacing", help="lin or log spacing.")] = Spacing.lin,
     method: Annotated[FrfMethodChoice, typer.Option(help="Response method.")] = FrfMethodChoice.direct,
+    case: CaseOpt = None,
+    geometric_stiffness: GeometricOpt = False,
     forces: ForcesOpt = False,
     point: PointOpt = None,
     csv: CsvOpt = None,
@@ -71,6 +76,7 @@ def frf(
     body_points = parse_points(point)
     system = load(file, allow_outside=allow_outside)
     note_inputs(system)
+    system = at_case(system, case, geometric_stiffness)
     result = frf_fn(system, f_hz, method.value, points=body_points)
     if csv is not None:
         from mountlab.io.results import frf_csv_text, write_atomic
@@ -198,6 +204,8 @@ def impulse(
         float, typer.Option("--dt", help=f"Time step [s] (at most {MAX_TIME_SAMPLES} samples in all).")
     ] = 1e-3,
     method: TimeMethodOpt = TimeMethodChoice.auto,
+    case: CaseOpt = None,
+    geometric_stiffness: GeometricOpt = False,
     forces: ForcesOpt = False,
     point: PointOpt = None,
     csv: CsvOpt = None,
@@ -214,6 +222,7 @@ def impulse(
     body_points = parse_points(point)
     system = load(file, allow_outside=allow_outside)
     note_inputs(system)
+    system = at_case(system, case, geometric_stiffness)
     result = impulse_fn(system, duration, dt, method.value, points=body_points)
     _time_outputs(result, system, file, (csv, plot), (forces, body_points is not None), plot_units, json_out)
 
@@ -285,6 +294,8 @@ def transient(
         str, typer.Option("--harmonics", help="Amplitudes [N m] of firing orders k n/2, comma separated.")
     ] = "150,40,10",
     method: TimeMethodOpt = TimeMethodChoice.auto,
+    case: CaseOpt = None,
+    geometric_stiffness: GeometricOpt = False,
     forces: ForcesOpt = False,
     point: PointOpt = None,
     csv: CsvOpt = None,
@@ -309,6 +320,7 @@ def transient(
     body_points = parse_points(point)
     system = load(file, allow_outside=allow_outside)
     note_inputs(system)
+    system = at_case(system, case, geometric_stiffness)
     if input_csv is not None:
         history = _input_history(input_csv, system, duration, dt)
     else:

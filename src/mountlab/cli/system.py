@@ -8,11 +8,14 @@ import typer
 
 from mountlab.cli._app import (
     AllowOutsideOpt,
+    CaseOpt,
     FileArg,
+    GeometricOpt,
     JsonOpt,
     ModesMethodChoice,
     _emit_json,
     app,
+    at_case,
 )
 from mountlab.cli._util import console as _console
 from mountlab.cli._util import guard as _guard
@@ -26,18 +29,25 @@ def validate(file: FileArg, json_out: JsonOpt = False, allow_outside: AllowOutsi
 
     system = load(file, allow_outside=allow_outside)
     noncausal = [f"{m.name}.{a}" for m, a, e in system.elements() if not e.causal]
+    if system.load_cases:  # every load case must have an equilibrium
+        from mountlab.analysis._operating import operating_point
+
+        for case in system.load_cases:
+            operating_point(system, case)
     if json_out:
         _emit_json(
             {
                 "valid": True,
                 "name": system.name,
                 "mounts": len(system.mounts),
+                "load_cases": [c.name for c in system.load_cases],
                 "non_causal_elements": noncausal,
             }
         )
         return
     console = _console()
-    console.print(f"{file}: valid, {len(system.mounts)} mounts", markup=False)
+    cases = f", {len(system.load_cases)} load cases in equilibrium" if system.load_cases else ""
+    console.print(f"{file}: valid, {len(system.mounts)} mounts{cases}", markup=False)
     for mount, axis, element in system.elements():
         console.print(f"  {mount.name}.{axis}: {element.describe()}", markup=False)
     if noncausal:
@@ -73,6 +83,8 @@ def modes(
     reference_frequency: Annotated[
         float, typer.Option("--reference-frequency", help="Frequency [Hz] for mount stiffness (real modes).")
     ] = 0.0,
+    case: CaseOpt = None,
+    geometric_stiffness: GeometricOpt = False,
     json_out: JsonOpt = False,
 ) -> None:
     """Natural frequencies, damping ratios and kinetic-energy fractions of each mode."""
@@ -84,21 +96,28 @@ def modes(
     if reference_frequency < 0:
         raise InputError(f"--reference-frequency is {reference_frequency:g} Hz; give a frequency >= 0 Hz")
     system = load(file, allow_outside=allow_outside)
+    real = "real modes need a symmetric stiffness; use --method mechanical, tf or tf-paper"
+    system = at_case(system, case, geometric_stiffness, real if method.value == "real" else None)
     result = modes_fn(system, method.value, reference_frequency_hz=reference_frequency)
     if json_out:
-        _emit_json(result.to_dict())
+        _emit_json(result.to_dict() | ({"case": case} if case is not None else {}))
         return
     from rich.table import Table
 
     from mountlab.model.system import DOF_NAMES
 
+    at = (
+        ""
+        if case is None
+        else f" at load case {case}" + (" (with geometric stiffness)" if geometric_stiffness else "")
+    )
     if isinstance(result, RealModes):
-        title = f"{system.name or file}: real modes (mount stiffness at {reference_frequency:g} Hz)"
+        title = f"{system.name or file}{at}: real modes (mount stiffness at {reference_frequency:g} Hz)"
         fractions = result.ke_fractions
         kinds = ("body",) * len(result.dominant)
     else:
         which = "adjoint" if adjoint else "right"
-        title = f"{system.name or file}: complex modes, method {result.method}, KE from {which} vectors"
+        title = f"{system.name or file}{at}: complex modes, method {result.method}, KE from {which} vectors"
         fractions = result.ke_fractions_adjoint if adjoint else result.ke_fractions
         # A growing mode (ζ < 0) says so in its kind cell: "body, unstable".
         kinds = tuple(
@@ -158,14 +177,31 @@ def static(
             help="Add the body weight, m g [N] with g = 9.80665 m/s², along -z of the file at the CG.",
         ),
     ] = False,
+    case: Annotated[
+        str | None,
+        typer.Option(
+            "--case",
+            help="The exact-kinematics equilibrium of this load case on the mounts' curves (instead of the "
+            "linear response to the excitation), with tangent rates and travel to the stops.",
+        ),
+    ] = None,
+    all_cases: Annotated[
+        bool,
+        typer.Option("--all", help="A table over every load case: largest deflection, nearest stop, pose."),
+    ] = False,
     json_out: JsonOpt = False,
 ) -> None:
     """Static deflection of the body and of each mount under the file's excitation (and, with --gravity,
-    the body weight)."""
+    the body weight), or at the equilibrium of a load case (--case, --all)."""
     from mountlab.analysis._static import static as static_fn
     from mountlab.io.system_file import load
 
     system = load(file, allow_outside=allow_outside)
+    if case is not None or all_cases:
+        from mountlab.cli._cases import static_cases
+
+        static_cases(system, case, all_cases, gravity, json_out)
+        return
     result = static_fn(with_gravity(system) if gravity else system)
     if json_out:
         _emit_json(result.to_dict())

@@ -38,6 +38,7 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from mountlab.analysis._common import refuse_geometric
 from mountlab.analysis._complex import BODY_KINDS, ComplexModes
 from mountlab.analysis._finite import checked
 from mountlab.analysis._modes import modes
@@ -128,6 +129,7 @@ def apply(system: System, variables: Sequence[DesignVariable], values: ArrayLike
     if vals.size != len(variables):
         raise InputError(f"{vals.size} values for {len(variables)} design variables")
     check_variables(system, variables)
+    refuse_geometric(system, "a design change")
     index = mount_index(system)
     positions: dict[int, FloatArray] = {}
     angles: dict[int, FloatArray] = {}
@@ -160,6 +162,11 @@ def apply(system: System, variables: Sequence[DesignVariable], values: ArrayLike
             changes["elements"] = tuple(
                 e if factors[i][a] == 1.0 else scale_element(e, factors[i][a], parts.get((i, a), "element"))
                 for a, e in enumerate(mount.elements)
+            )
+            # A static curve scales with its axis's rate (its forces times the factor).
+            changes["curves"] = tuple(
+                c if c is None or factors[i][a] == 1.0 else c.scaled(float(factors[i][a]))
+                for a, c in enumerate(mount.curves)
             )
         mounts[i] = dataclasses.replace(mount, **changes)
     return dataclasses.replace(system, mounts=tuple(mounts))

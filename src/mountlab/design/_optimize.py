@@ -16,6 +16,7 @@ from numpy.typing import NDArray
 from mountlab.analysis._complex import ComplexModes
 from mountlab.analysis._finite import checked
 from mountlab.analysis._modes import modes
+from mountlab.analysis._operating import operating_point
 from mountlab.analysis._real import RealModes
 from mountlab.analysis._static import static
 from mountlab.design._decouple import (
@@ -29,6 +30,7 @@ from mountlab.design._decouple import (
     check_variables,
     current_values,
 )
+from mountlab.errors import InputError
 from mountlab.model.design_spec import (
     BACKENDS,
     MAX_EVALUATIONS,
@@ -105,6 +107,22 @@ def _identify(result: RealModes | ComplexModes, kept: tuple[int, ...]) -> dict[i
     return {kept[int(c)]: int(cand[int(r)]) for r, c in zip(rows, cols, strict=True)}
 
 
+def _static_deflections(system: System, limits: StaticLimits) -> list[tuple[str, FloatArray]]:
+    """(case, deflection (n_mounts, 3) [m]) per static case: the file's load cases at their exact
+    equilibrium on the static curves when it has any, else the linear weight and torque cases."""
+    if system.load_cases:
+        if limits.drive_torque or limits.reverse_torque:
+            raise InputError(
+                "static: the system file has load_cases, so the static limits are checked in them; drop "
+                "drive_torque and reverse_torque from the spec (give them as load cases of the file)"
+            )
+        return [(c.name, operating_point(system, c).deflection) for c in system.load_cases]
+    return [
+        (case, static(dataclasses.replace(system, excitation=load)).deflection)
+        for case, load in limits.cases(system.body.mass)
+    ]
+
+
 def evaluate_design(system: System, spec: DesignSpec) -> DesignEvaluation:
     """Modal and static quantities of ``system`` and the spec's normalised constraints.
 
@@ -116,11 +134,14 @@ def evaluate_design(system: System, spec: DesignSpec) -> DesignEvaluation:
     * idle: (min over body modes |f - f_fire| - margin) / margin;
     * purity: (ξ - minimum) / (1 - minimum);
     * static: 1 - deflection / limit, per load case and mount.
+
+    With ``spec.case`` the modes are those of the operating point of that load case.
     """
     kept = _kept(system)
     for dof in [b.dof for b in spec.bands] + [p.dof for p in spec.purity]:
         _dof_index(system, dof)
-    result = modes(system, spec.method)
+    modal = system if spec.case is None else operating_point(system, spec.case).system
+    result = modes(modal, spec.method)
     assignment = _identify(result, kept)
     freq: dict[str, float] = {}
     purity: dict[str, float] = {}
@@ -142,9 +163,8 @@ def evaluate_design(system: System, spec: DesignSpec) -> DesignEvaluation:
         g.append((xi - target.minimum) / (1.0 - target.minimum) if np.isfinite(xi) else -1.0)
     deflection: dict[tuple[str, str], float] = {}
     if spec.static is not None:
-        for case, load in spec.static.cases(system.body.mass):
-            response = static(dataclasses.replace(system, excitation=load))
-            for name, d in zip(response.mount_names, response.deflection, strict=True):
+        for case, d_case in _static_deflections(system, spec.static):
+            for name, d in zip((m.name for m in system.mounts), d_case, strict=True):
                 value = float(np.linalg.norm(d))
                 deflection[(case, name)] = value
                 g.append(1.0 - value / spec.static.limit_for(name))

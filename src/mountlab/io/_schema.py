@@ -68,12 +68,14 @@ Damping = _quantity("damping", "viscous damping")
 Force = _quantity("force", "force")
 Torque = _quantity("torque", "torque")
 Frequency = _quantity("frequency", "frequency")
+Acceleration = _quantity("acceleration", "acceleration")
 Ratio = _quantity("dimensionless", "dimensionless number")
 
 Vector3Length = Annotated[list[Length], Field(min_length=3, max_length=3)]
 Vector3Force = Annotated[list[Force], Field(min_length=3, max_length=3)]
 Vector3Torque = Annotated[list[Torque], Field(min_length=3, max_length=3)]
 Vector3Angle = Annotated[list[Angle], Field(min_length=3, max_length=3)]
+Vector3Acceleration = Annotated[list[Acceleration], Field(min_length=3, max_length=3)]
 UnitVector = Annotated[list[Ratio], Field(min_length=3, max_length=3)]
 
 
@@ -81,11 +83,58 @@ class _Frozen(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
 
+class StopSpec(_Frozen):
+    """A bump or rebound stop: contact after ``clearance`` of travel, then ``rate`` more."""
+
+    clearance: Length
+    rate: Stiffness
+
+
+class StopsSpec(_Frozen):
+    positive: StopSpec | None = Field(default=None, description="the stop met at deflection +clearance")
+    negative: StopSpec | None = Field(default=None, description="the stop met at deflection -clearance")
+
+
+# Most load cases in one file.
+MAX_LOAD_CASES = 1000
+
+
+class CurveSpec(_Frozen):
+    """Static force-deflection curve of the axis: a CSV file (deflection, force columns with units), inline
+    points, or a rate with stops; it must pass through (0, 0) with deflection and force increasing."""
+
+    file: str | None = None
+    points: Annotated[list[tuple[Length, Force]], Field(max_length=10_000)] | None = Field(
+        default=None, description="[[deflection, force], ...], e.g. [[-10 mm, -4 kN], [0 mm, 0 N], ...]"
+    )
+    rate: Stiffness | None = Field(default=None, description="rate between the stops")
+    stops: StopsSpec | None = None
+
+    @model_validator(mode="after")
+    def _one_form(self) -> CurveSpec:
+        given = [key for key in ("file", "points", "rate") if getattr(self, key) is not None]
+        if len(given) != 1:
+            raise ValueError(
+                "give exactly one of 'file: curve.csv', 'points: [[d, f], ...]' and 'rate' (with 'stops')"
+            )
+        if self.stops is not None and self.rate is None:
+            raise ValueError("'stops' belong to the 'rate' form: write 'rate: 120 N/mm' next to them")
+        return self
+
+
 class _ElementSpec(_Frozen):
     allow_active: bool = Field(
         default=False,
         description="true: accept an element that is not passive (Im K(jw) < 0 somewhere); every analysis "
         "then warns (ActiveElementWarning). false (default): a non-passive element is an error",
+    )
+    curve: CurveSpec | None = Field(
+        default=None, description="static force-deflection curve; omitted: linear with the element's K(0)"
+    )
+    scale_dynamic: bool = Field(
+        default=True,
+        description="true (default): at an operating point the element is scaled by k_t(d0)/k_t(0) of the "
+        "curve; false: kept as written",
     )
 
 
@@ -269,6 +318,20 @@ class MountSpec(_Frozen):
         return self
 
 
+class LoadCaseSpec(_Frozen):
+    """A static load case: dead loads at the CG in global axes."""
+
+    name: str
+    force: Vector3Force | None = Field(default=None, description="external force at the CG")
+    torque: Vector3Torque | None = Field(default=None, description="external moment about the CG")
+    acceleration: Vector3Acceleration | None = Field(
+        default=None, description="acceleration of the base (vehicle): adds -m a at the CG"
+    )
+    gravity: bool | None = Field(
+        default=None, description="add the weight; default: true when 'gravity:' is given"
+    )
+
+
 class SystemSpec(_Frozen):
     """A rigid body on tri-axial mounts."""
 
@@ -283,4 +346,6 @@ class SystemSpec(_Frozen):
     )
     body: BodySpec
     excitation: ExcitationSpec | None = None
+    gravity: Vector3Acceleration | None = Field(default=None, description="gravity vector in global axes")
+    load_cases: Annotated[list[LoadCaseSpec], Field(max_length=MAX_LOAD_CASES)] | None = None
     mounts: list[MountSpec]

@@ -18,6 +18,7 @@ from mountlab._units import short_repr
 from mountlab.errors import InputError, NumericalError, SourceLocation, UnrestrainedError
 from mountlab.io._files import DATA_FILE_LIMIT, SYSTEM_FILE_LIMIT, check_input_file, read_input_text
 from mountlab.io._locate import Locator
+from mountlab.io._operating_file import axis_curves, load_cases
 from mountlab.io._schema import (
     AxesSpec,
     BodySpec,
@@ -158,7 +159,7 @@ def _message(error: Any, loc: tuple[Any, ...]) -> str:
     message = str(error["msg"])
     for prefix in ("Value error, ", "Assertion failed, "):
         message = message.removeprefix(prefix)
-    vectors = ("position", "orientation", "torque", "force", "point", "cg", "u", "v", "w")
+    vectors = ("position", "orientation", "torque", "force", "point", "cg", "u", "v", "w", "gravity")
     if kind in ("too_short", "too_long") and "List" in message and loc and loc[-1] in vectors:
         message += " (a vector has three components [x, y, z])"
     return message
@@ -319,8 +320,8 @@ class _Builder:
                 )
                 for axis in ("u", "v", "w")
             )
-            elements = (u, v, w)
-            mounts.append(Mount(spec.name, np.array(spec.position) - cg, rotation, elements))
+            curves, flags = axis_curves(self, spec, i)
+            mounts.append(Mount(spec.name, np.array(spec.position) - cg, rotation, (u, v, w), curves, flags))
         return tuple(mounts)
 
     def rotation(self, spec: MountSpec, i: int) -> np.ndarray:
@@ -565,6 +566,7 @@ def _build(
                 f"dofs {list(spec.dofs)}: give each kept dof once, e.g. [y, z, rx] for a plane model", "dofs"
             )
         dofs = tuple(spec.dofs)
+    gravity, cases = load_cases(builder, spec, file)
     system = System(
         body=body,
         mounts=mounts,
@@ -574,6 +576,8 @@ def _build(
         dofs=dofs,
         active_elements=tuple(builder.active),
         input_files=tuple(builder.inputs),
+        gravity=gravity,
+        load_cases=cases,
     )
     from mountlab.assembly._checks import free_motions
 

@@ -250,12 +250,15 @@ class PurityTarget:
 
 @dataclass(frozen=True)
 class StaticLimits:
-    """Static deflection limits under weight and drive torque (stiffness at 0 Hz).
+    """Static deflection limits under weight and drive torque (stiffness at 0 Hz), or under the load cases.
 
-    Load cases: ``weight`` (m g along -z at the CG); ``weight + drive`` (plus ``drive_torque`` about +x)
-    when ``drive_torque`` is not 0; ``weight - reverse`` (minus ``reverse_torque`` about x) when
-    ``reverse_torque`` is not 0. The deflection of a mount is the length of its elastic-centre displacement
-    (the norm of its u, v, w deflections).
+    When the system file has ``load_cases``, the limits apply in each of them, at the exact-kinematics
+    equilibrium on the axes' static curves (:func:`mountlab.operating_point`); ``drive_torque`` and
+    ``reverse_torque`` must then be 0 (give them as load cases). Otherwise, linear at K(0): ``weight``
+    (m g along -z at the CG); ``weight + drive`` (plus ``drive_torque`` about +x) when ``drive_torque`` is
+    not 0; ``weight - reverse`` (minus ``reverse_torque`` about x) when ``reverse_torque`` is not 0. The
+    deflection of a mount is the length of its elastic-centre displacement (the norm of its u, v, w
+    deflections).
 
     Parameters
     ----------
@@ -310,6 +313,9 @@ class DesignSpec:
         SLSQP iterations, or differential-evolution generations (then also the SLSQP polish's).
     popsize : int
         Differential-evolution population per variable.
+    case : str or None
+        A load case of the system: the modal requirements (bands, idle, purity) are judged at its
+        operating point, solved again for every design; None: at the unloaded system.
     source : str or None
         The spec file, for messages.
     """
@@ -325,6 +331,7 @@ class DesignSpec:
     maxiter: int = 60
     popsize: int = 8
     source: str | None = None
+    case: str | None = None
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "variables", tuple(self.variables))

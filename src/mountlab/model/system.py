@@ -7,8 +7,11 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
+from mountlab.errors import InputError, SourceLocation
 from mountlab.model.body import Body, skew_L
+from mountlab.model.curves import Curve
 from mountlab.model.elements import Element
+from mountlab.model.load_cases import LoadCase
 
 __all__ = ["AXES", "DOF_NAMES", "Excitation", "Mount", "System"]
 
@@ -31,18 +34,28 @@ class Mount:
         Columns are the mount's local axes u, v, w in global coordinates (orthonormal, right-handed).
     elements : tuple of 3 Element
         The element along u, v and w.
+    curves : tuple of 3 (Curve or None)
+        The static force-deflection curve of each axis; None: linear with the element's static rate.
+    scale_dynamic : tuple of 3 bool
+        Whether an operating point scales the axis's element by k_t(δ₀)/k_t(0) (default True).
     """
 
     name: str
     position: FloatArray
     rotation: FloatArray
     elements: tuple[Element, Element, Element]
+    curves: tuple[Curve | None, Curve | None, Curve | None] = (None, None, None)
+    scale_dynamic: tuple[bool, bool, bool] = (True, True, True)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "position", np.array(self.position, dtype=float).reshape(3))
         object.__setattr__(self, "rotation", np.array(self.rotation, dtype=float).reshape(3, 3))
         if len(self.elements) != 3:
             raise ValueError("a mount has exactly three elements (u, v, w)")
+        if len(self.curves) != 3 or len(self.scale_dynamic) != 3:
+            raise ValueError("a mount has exactly three curves and scale_dynamic flags (u, v, w)")
+        object.__setattr__(self, "curves", tuple(self.curves))
+        object.__setattr__(self, "scale_dynamic", tuple(bool(b) for b in self.scale_dynamic))
 
     @property
     def transformation(self) -> FloatArray:
@@ -105,6 +118,15 @@ class System:
         every analysis warns (:class:`~mountlab.errors.ActiveElementWarning`) while it is not empty.
     input_files : tuple of str
         Resolved absolute paths of the system file and of every data file it read (tables, fits).
+    gravity : ndarray, shape (3,) [m/s²] or None
+        The gravity vector in global axes, used by load cases with ``gravity`` set.
+    load_cases : tuple of LoadCase
+        Static load cases (see :func:`mountlab.operating_point`); names are unique.
+    geometric_stiffness : ndarray, shape (6, 6) or None
+        A preload (geometric) stiffness added to the body's stiffness, in general asymmetric; set only by
+        :func:`mountlab.operating_point` with ``geometric_stiffness=True``. Accepted by Method I and the
+        complex-mode methods (mechanical, tf, tf-paper) and everything built on them; refused by real
+        modes, the linear static response, the torque roll axis and elastic centre, and the design tools.
     """
 
     body: Body
@@ -115,9 +137,22 @@ class System:
     dofs: tuple[str, ...] = DOF_NAMES
     active_elements: tuple[str, ...] = ()
     input_files: tuple[str, ...] = ()
+    gravity: FloatArray | None = None
+    load_cases: tuple[LoadCase, ...] = ()
+    geometric_stiffness: FloatArray | None = None
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "mounts", tuple(self.mounts))
+        object.__setattr__(self, "load_cases", tuple(self.load_cases))
+        if self.gravity is not None:
+            object.__setattr__(self, "gravity", np.array(self.gravity, dtype=float).reshape(3))
+        if self.geometric_stiffness is not None:
+            object.__setattr__(
+                self, "geometric_stiffness", np.array(self.geometric_stiffness, dtype=float).reshape(6, 6)
+            )
+        names = [case.name for case in self.load_cases]
+        if len(set(names)) != len(names):
+            raise ValueError(f"load case names must be unique, got {names}")
         dofs = tuple(self.dofs)
         unknown = [d for d in dofs if d not in DOF_NAMES]
         if unknown or not dofs or len(set(dofs)) != len(dofs):
@@ -137,6 +172,22 @@ class System:
     def elements(self) -> list[tuple[Mount, str, Element]]:
         """Every (mount, axis name, element), in mount order then u, v, w."""
         return [(m, a, e) for m in self.mounts for a, e in zip(AXES, m.elements, strict=True)]
+
+    def load_case(self, name: str) -> LoadCase:
+        """The load case called ``name``; an :class:`~mountlab.errors.InputError` listing the cases if none is."""
+        for case in self.load_cases:
+            if case.name == name:
+                return case
+        where = SourceLocation(file=self.source, field="--case")
+        if not self.load_cases:
+            raise InputError(
+                f"no load case {name!r}: the system has no load_cases; add e.g. 'load_cases: [{{name: curb}}]' "
+                "with 'gravity: [0 m/s^2, 0 m/s^2, -9.80665 m/s^2]' at the top of the file",
+                where,
+            )
+        raise InputError(
+            f"no load case {name!r}; the load cases are: {', '.join(c.name for c in self.load_cases)}", where
+        )
 
     @property
     def n_dof(self) -> int:
