@@ -102,7 +102,7 @@ def _error_line(output: str) -> str:
 
 
 # Fixture groups with their own tables: test_units_strict.py, test_input_limits.py, test_passivity.py.
-OWN_TABLES = ("units_", "limit_", "active_", "magnitude_", "review_")
+OWN_TABLES = ("units_", "limit_", "active_", "magnitude_", "review_", "oppoint_")
 
 
 def test_every_bad_fixture_is_in_the_table() -> None:

@@ -67,6 +67,12 @@ _EXPORTS: dict[str, str] = {
     "LoadHistory": "mountlab.signals",
     "RealModes": "mountlab.analysis._real",
     "StaticResponse": "mountlab.analysis._static",
+    "operating_point": "mountlab.analysis._operating",
+    "OperatingPoint": "mountlab.analysis._operating",
+    "LoadCase": "mountlab.model.load_cases",
+    "StopCurve": "mountlab.model.curves",
+    "Stop": "mountlab.model.curves",
+    "TableCurve": "mountlab.model.curves",
     "Body": "mountlab.model.body",
     "Mount": "mountlab.model.system",
     "Excitation": "mountlab.model.system",
@@ -114,6 +120,7 @@ if TYPE_CHECKING:
     from mountlab.analysis._complex import ComplexModes, complex_modes
     from mountlab.analysis._frf import FrequencyResponse, frf
     from mountlab.analysis._modes import modes
+    from mountlab.analysis._operating import OperatingPoint, operating_point
     from mountlab.analysis._real import RealModes, real_modes
     from mountlab.analysis._static import StaticResponse, static
     from mountlab.analysis._time import TimeResponse, impulse, transient
@@ -150,6 +157,8 @@ if TYPE_CHECKING:
     from mountlab.io.write_system import dump_system, write_system
     from mountlab.model._rational import RationalStiffness
     from mountlab.model.body import Body
+    from mountlab.model.curves import Stop, StopCurve, TableCurve
     from mountlab.model.elements import Hydraulic, Hysteretic, KelvinVoigt, Maxwell, Table, TransferFunction
+    from mountlab.model.load_cases import LoadCase
     from mountlab.model.system import DOF_NAMES, Excitation, Mount, System
     from mountlab.signals import LoadHistory

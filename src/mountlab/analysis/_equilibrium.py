@@ -352,7 +352,8 @@ def _no_equilibrium(
     force, rate = model.curves[j].evaluate(float(deflection[j]))
     case = f"load case {name!r}" if name else "the load"
     found = f"no static equilibrium for {case} (reached {100 * reached:.3g} % of the load)"
-    if failure is not None and failure.why == "singular":
+    saturates = abs(rate) < 1e-6 * rate0
+    if not saturates and failure is not None and failure.why == "singular":
         jac = _jacobian(model, _state(model, where, np.zeros(6)), where[3:])
         keep = system.dof_indices
         _, _, vt = np.linalg.svd(jac[np.ix_(keep, keep)])
@@ -365,7 +366,6 @@ def _no_equilibrium(
             f"mount axis {model.labels[j]} ran away to {1e3 * deflection[j]:.4g} mm",
             location,
         )
-    saturates = abs(rate) < 1e-6 * rate0
     detail = (
         f"; its curve saturates at {force:.6g} N (tangent rate 0 beyond it), below what the load needs: "
         "extend the curve or add a stop"
