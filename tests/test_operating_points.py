@@ -18,6 +18,7 @@ from typer.testing import CliRunner
 
 import mountlab
 from mountlab.analysis._equilibrium import _state, rodrigues
+from mountlab.cli import app
 from mountlab.model import Body, KelvinVoigt, Mount, System
 from mountlab.model.curves import Stop, StopCurve, TableCurve
 from mountlab.model.load_cases import LoadCase
@@ -271,7 +272,7 @@ def example(examples_dir: Path) -> Path:
 
 
 def ok(*args: str | Path) -> str:
-    result = runner.invoke(mountlab.cli.app, [str(a) for a in args])
+    result = runner.invoke(app, [str(a) for a in args])
     assert result.exit_code == 0, (result.output, result.exception)
     return result.output
 
@@ -323,7 +324,7 @@ def test_example_static_all_and_analyses(example: Path) -> None:
     )
     ok("coupling", example, "--case", "drive_1st")
     args = ["decouple", str(example), "--case", "curb", "--vary", "front.position.z=-250 mm,-100 mm"]
-    result = runner.invoke(mountlab.cli.app, [*args, "--starts", "1"])
+    result = runner.invoke(app, [*args, "--starts", "1"])
     assert result.exit_code in (0, 1) and "rx purity" in result.output, result.output  # 1: goal not met
 
 
@@ -336,7 +337,7 @@ def test_example_optimize_uses_load_cases(example: Path, tmp_path: Path) -> None
         encoding="utf-8",
     )
     result = runner.invoke(
-        mountlab.cli.app, ["optimize", str(example), "--spec", str(spec), "--case", "drive_1st", "--json"]
+        app, ["optimize", str(example), "--spec", str(spec), "--case", "drive_1st", "--json"]
     )
     assert result.exit_code in (0, 1), result.output
     rows = json.loads(result.output)["table"]
@@ -358,7 +359,7 @@ def test_example_optimize_uses_load_cases(example: Path, tmp_path: Path) -> None
     ],
 )
 def test_cli_case_errors(example: Path, args: tuple[str, ...], pattern: str) -> None:
-    result = runner.invoke(mountlab.cli.app, [args[0], str(example), *args[1:]])
+    result = runner.invoke(app, [args[0], str(example), *args[1:]])
     assert result.exit_code == 2, result.output
     assert "Traceback" not in result.output
     errors = [line for line in result.output.splitlines() if line.startswith("error: ")]
@@ -368,7 +369,7 @@ def test_cli_case_errors(example: Path, args: tuple[str, ...], pattern: str) -> 
 def test_case_without_equilibrium_names_case_and_axis() -> None:
     path = FIXTURES / "oppoints" / "no_equilibrium.yaml"
     for args in (["validate", str(path)], ["static", str(path), "--case", "heavy"]):
-        result = runner.invoke(mountlab.cli.app, args)
+        result = runner.invoke(app, args)
         assert result.exit_code == 2, result.output
         (line,) = [x for x in result.output.splitlines() if x.startswith("error: ")]
         assert f"{path}:10: load_cases[1]: no static equilibrium for load case 'heavy'" in line
