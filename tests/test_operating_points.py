@@ -375,3 +375,15 @@ def test_case_without_equilibrium_names_case_and_axis() -> None:
         assert f"{path}:10: load_cases[1]: no static equilibrium for load case 'heavy'" in line
         assert "a.w" in line and "saturates" in line
     ok("static", path, "--case", "curb")
+
+
+def test_written_system_keeps_curves_and_load_cases(example: Path) -> None:
+    """dump_system writes gravity, load cases, curves (tables inline) and scale_dynamic; read back, every
+    operating point is the same (numbers are written to 1e-13 relative, so 1e-12 of the deflections)."""
+    system = mountlab.load(example)
+    back = mountlab.loads(mountlab.dump_system(system))
+    for case in system.load_cases:
+        a, b = mountlab.operating_point(system, case.name), mountlab.operating_point(back, case.name)
+        np.testing.assert_allclose(
+            b.deflection, a.deflection, rtol=0, atol=1e-12 * np.max(np.abs(a.deflection))
+        )

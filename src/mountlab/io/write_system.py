@@ -18,6 +18,7 @@ import numpy as np
 
 from mountlab.io.results import write_atomic
 from mountlab.model.body import orientation_angles, rotation_xyz
+from mountlab.model.curves import Curve, StopCurve, TableCurve
 from mountlab.model.elements import (
     Element,
     Hydraulic,
@@ -102,6 +103,27 @@ def _element(element: Element) -> Any:
     raise TypeError(f"cannot write an element of kind {getattr(element, 'kind', type(element).__name__)!r}")
 
 
+def _curve(curve: Curve) -> Any:
+    """A static curve: the stop form in N/mm and mm, or a table as inline points in mm and N."""
+    if isinstance(curve, StopCurve):
+        data: dict[str, Any] = {"rate": _q(curve.rate, 1e3, "N/mm")}
+        stops = {
+            side: _flow({"clearance": _q(s.clearance, 1e-3, "mm"), "rate": _q(s.rate, 1e3, "N/mm")})
+            for side, s in (("positive", curve.positive), ("negative", curve.negative))
+            if s is not None
+        }
+        if stops:
+            data["stops"] = _flow(stops)
+        return _flow(data)
+    if isinstance(curve, TableCurve):
+        points = [
+            _flow([_q(d, 1e-3, "mm"), _q(f, 1.0, "N")])
+            for d, f in zip(curve.deflection, curve.force, strict=True)
+        ]
+        return _flow({"points": _flow(points)})
+    raise TypeError(f"cannot write a curve of kind {getattr(curve, 'kind', type(curve).__name__)!r}")
+
+
 def _mount(mount: Mount, active: tuple[str, ...] = ()) -> Any:
     from ruamel.yaml.comments import CommentedMap
 
@@ -114,10 +136,14 @@ def _mount(mount: Mount, active: tuple[str, ...] = ()) -> Any:
     else:
         r = mount.rotation
         node["axes"] = _flow({a: _flow([float(_number(c)) for c in r[:, i]]) for i, a in enumerate("uvw")})
-    for axis, element in zip(("u", "v", "w"), mount.elements, strict=True):
+    for a, (axis, element) in enumerate(zip(("u", "v", "w"), mount.elements, strict=True)):
         node[axis] = _element(element)
         if f"{mount.name}.{axis}" in active:
             node[axis]["allow_active"] = True
+        if mount.curves[a] is not None:
+            node[axis]["curve"] = _curve(mount.curves[a])  # type: ignore[arg-type]
+        if not mount.scale_dynamic[a]:
+            node[axis]["scale_dynamic"] = False
     return node
 
 
@@ -147,6 +173,20 @@ def dump_system(system: System) -> str:
             if np.any(exc.point):
                 excitation["point"] = _vector(exc.point, 1e-3, "mm")
         doc["excitation"] = excitation
+    if system.gravity is not None:
+        doc["gravity"] = _vector(system.gravity, 1.0, "m/s^2")
+    if system.load_cases:
+        cases = []
+        for case in system.load_cases:
+            node = CommentedMap()
+            node["name"] = case.name
+            for key, unit in (("force", "N"), ("torque", "N*m"), ("acceleration", "m/s^2")):
+                if np.any(getattr(case, key)):
+                    node[key] = _vector(getattr(case, key), 1.0, unit)
+            if case.gravity != (system.gravity is not None):
+                node["gravity"] = case.gravity
+            cases.append(node)
+        doc["load_cases"] = cases
     doc["mounts"] = [_mount(m, system.active_elements) for m in system.mounts]
     source = f" from {system.source}" if system.source else ""
     doc.yaml_set_start_comment(f"System file written by mountlab{source}.\nPositions are relative to the CG.")

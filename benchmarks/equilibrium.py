@@ -1,0 +1,66 @@
+"""Benchmark: one exact-kinematics equilibrium with table curves (issue 11, operating points).
+
+Run from the repository root::
+
+    python benchmarks/equilibrium.py
+
+The system is ``examples/powertrain_load_cases.yaml`` (table curves on the two upper mounts' w axes,
+stop curves on four more axes), case ``drive_1st`` (stops engaged). Printed: the best of 20 wall times
+of :func:`mountlab.operating_point` (the solve and the posed system), of the Newton solve alone, and,
+as the baseline measured in the same process, of one linear static solve (:func:`mountlab.static` of
+the same system under the same load at K(0)), as ratios to that baseline; and the absolute time against
+the 20 ms goal.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+import mountlab
+from mountlab.analysis._equilibrium import solve_equilibrium
+
+ROOT = Path(__file__).resolve().parents[1]
+EXAMPLE = ROOT / "examples" / "powertrain_load_cases.yaml"
+REPEATS = 20
+GOAL_S = 20e-3
+
+
+def best(call: Callable[[], object]) -> float:
+    times = []
+    for _ in range(REPEATS):
+        start = time.perf_counter()
+        call()
+        times.append(time.perf_counter() - start)
+    return min(times)
+
+
+def main() -> None:
+    system = mountlab.load(EXAMPLE)
+    case = system.load_case("drive_1st")
+    load = case.load(system.body.mass, system.gravity)
+    linear = dataclasses.replace(system, excitation=mountlab.Excitation(force=load[:3], torque=load[3:]))
+    point = mountlab.operating_point(system, "drive_1st")
+    cases = {
+        "linear static solve (baseline)": lambda: mountlab.static(linear),
+        "Newton solve (table + stop curves)": lambda: solve_equilibrium(system, load, case.name),
+        "operating_point (solve + posed system)": lambda: mountlab.operating_point(system, "drive_1st"),
+    }
+    times = {name: best(call) for name, call in cases.items()}
+    base = times["linear static solve (baseline)"]
+    print(
+        f"{EXAMPLE.name}, case drive_1st: {point.iterations} Newton iterations, "
+        f"{point.load_steps} load step(s), residual {point.residual:.1e}; best of {REPEATS}"
+    )
+    print(f"{'case':42s} {'time [ms]':>10s} {'/ linear':>9s}")
+    for name, elapsed in times.items():
+        print(f"{name:42s} {1e3 * elapsed:10.3f} {elapsed / base:9.2f}")
+    elapsed = times["operating_point (solve + posed system)"]
+    verdict = "meets" if elapsed < GOAL_S else "MISSES"
+    print(f"operating_point: {1e3 * elapsed:.2f} ms, {verdict} the {1e3 * GOAL_S:.0f} ms goal")
+
+
+if __name__ == "__main__":
+    main()
