@@ -1,5 +1,6 @@
 name: Transverse four-mount powertrain with load cases (engine hydromount, transmission mount, two roll restrictors)
 # Axes: x along the crankshaft (to the vehicle's right), y forward, z up; positions relative to the CG.
+# The upper mounts have fore-aft (v) snubbers after 6 mm.
 # The front and rear roll restrictors are torque-rod bushings with their w axis fore-aft (orientation
 # -90 deg about x: u = x, v = -z, w = y); their snubbers close after 4 mm (the rear one after 6 mm in rebound).
 body:
@@ -25,7 +26,7 @@ mounts:
     position: [400 mm, 20 mm, 170 mm]
     orientation: [0 deg, 0 deg, 0 deg]
     u: {k: 90 N/mm, c: 80 N*s/m, curve: {rate: 90 N/mm, stops: {positive: {clearance: 4 mm, rate: 900 N/mm}, negative: {clearance: 4 mm, rate: 900 N/mm}}}}
-    v: {k: 120 N/mm, c: 100 N*s/m}
+    v: {k: 120 N/mm, c: 100 N*s/m, curve: {rate: 120 N/mm, stops: {positive: {clearance: 6 mm, rate: 1200 N/mm}, negative: {clearance: 6 mm, rate: 1200 N/mm}}}}
     w:
       hydraulic: {k_r: 215 N/mm, c_r: 150 N*s/m, m_M: 40 kg, c_M: 1500 N*s/m, k_M: 200 N/mm}
       curve: {file: powertrain_engine_w.csv}
@@ -33,7 +34,7 @@ mounts:
     position: [-350 mm, 0 mm, 200 mm]
     orientation: [0 deg, 0 deg, 0 deg]
     u: {k: 100 N/mm, c: 90 N*s/m, curve: {rate: 100 N/mm, stops: {positive: {clearance: 4 mm, rate: 1000 N/mm}, negative: {clearance: 4 mm, rate: 1000 N/mm}}}}
-    v: {k: 100 N/mm, c: 90 N*s/m}
+    v: {k: 100 N/mm, c: 90 N*s/m, curve: {rate: 100 N/mm, stops: {positive: {clearance: 6 mm, rate: 1000 N/mm}, negative: {clearance: 6 mm, rate: 1000 N/mm}}}}
     w: {k: 280 N/mm, c: 200 N*s/m, curve: {file: powertrain_trans_w.csv}}
   - name: front
     position: [50 mm, 300 mm, -180 mm]

@@ -387,3 +387,53 @@ def test_written_system_keeps_curves_and_load_cases(example: Path) -> None:
         np.testing.assert_allclose(
             b.deflection, a.deflection, rtol=0, atol=1e-12 * np.max(np.abs(a.deflection))
         )
+
+
+def test_equilibrium_invariant_under_a_rigid_rotation_of_everything() -> None:
+    """Rotating the whole problem (positions, mount axes, inertia, gravity, loads) by Q leaves every
+    deflection unchanged and rotates the pose: c -> Q c, θ -> Q θ (Q R Qᵀ = R(Q θ)). Tolerance 1e-10 of
+    the largest deflection: two Newton solves each converged to ~1e-15."""
+    from scipy.spatial.transform import Rotation
+
+    system = tilted_system()
+    q = Rotation.from_rotvec([0.4, -0.7, 1.1]).as_matrix()
+    case = system.load_cases[0]
+    turned = dataclasses.replace(
+        system,
+        body=Body(system.body.mass, q @ system.body.inertia @ q.T),
+        mounts=tuple(
+            dataclasses.replace(m, position=q @ m.position, rotation=q @ m.rotation) for m in system.mounts
+        ),
+        gravity=q @ system.gravity,  # type: ignore[operator]
+        load_cases=(
+            LoadCase(
+                case.name,
+                force=q @ case.force,
+                torque=q @ case.torque,
+                acceleration=q @ case.acceleration,
+                gravity=True,
+            ),
+        ),
+    )
+    a, b = mountlab.operating_point(system, "tilt"), mountlab.operating_point(turned, "tilt")
+    scale = np.max(np.abs(a.deflection))
+    np.testing.assert_allclose(b.deflection, a.deflection, rtol=0, atol=1e-10 * scale)
+    np.testing.assert_allclose(b.displacement[:3], q @ a.displacement[:3], rtol=0, atol=1e-10 * scale)
+    np.testing.assert_allclose(b.displacement[3:], q @ a.displacement[3:], rtol=0, atol=1e-10)
+
+
+def test_decouple_at_a_case_solves_each_candidate_and_returns_the_unloaded_design(example: Path) -> None:
+    from mountlab.design._decouple import roll_purity
+
+    system = mountlab.load(example)
+    variable = mountlab.DesignVariable(mount="front", kind="position", axis="z", lower=-0.25, upper=-0.1)
+    result = mountlab.decouple(
+        system, [variable], "mechanical", starts=1, max_evaluations=4, case="drive_1st"
+    )
+    at_drive = mountlab.operating_point(system, "drive_1st").system
+    assert result.purity_before == pytest.approx(roll_purity(at_drive, "mechanical")[0], rel=1e-12)
+    assert result.purity_before != pytest.approx(roll_purity(system, "mechanical")[0], rel=1e-3)
+    # The result is the unloaded design: only the varied coordinate differs from the file.
+    front = next(m for m in result.system.mounts if m.name == "front")
+    np.testing.assert_array_equal(front.position[:2], system.mounts[2].position[:2])
+    assert result.system.load_cases == system.load_cases

@@ -228,9 +228,10 @@ def _measure(residual: FloatArray, mask: FloatArray, length: float, size: float)
 
 
 class _Failure(Exception):
-    def __init__(self, pose: FloatArray, why: str) -> None:
+    def __init__(self, pose: FloatArray, why: str, iterations: int) -> None:
         self.pose = pose
         self.why = why
+        self.iterations = iterations
 
 
 def _newton(
@@ -249,7 +250,7 @@ def _newton(
             break
         jac = _jacobian(model, state, pose[3:])[np.ix_(keep, keep)]
         if np.linalg.cond(jac) > SINGULAR_CONDITION:
-            raise _Failure(pose, "singular")
+            raise _Failure(pose, "singular", iteration)
         step = np.zeros(6)
         step[keep] = np.linalg.solve(jac, -state.residual[keep])
         alpha = 1.0
@@ -261,9 +262,9 @@ def _newton(
                 break
             alpha *= 0.5
             if alpha < MIN_LINE_STEP:
-                raise _Failure(pose, "stalled")
+                raise _Failure(pose, "stalled", iteration)
         pose, state, measure = trial, trial_state, trial_measure
-    raise _Failure(pose, "iterations")
+    raise _Failure(pose, "iterations", MAX_ITERATIONS)
 
 
 def solve_equilibrium(
@@ -299,7 +300,7 @@ def solve_equilibrium(
         try:
             pose_new, state, used = _newton(model, pose, target * load, keep, (length, size * target))
         except _Failure as exc:
-            iterations += MAX_ITERATIONS
+            iterations += exc.iterations
             failure = exc
             fraction *= 0.25 if reached == 0.0 and fraction == 1.0 else 0.5
             if fraction < MIN_LOAD_STEP:

@@ -225,7 +225,14 @@ def decouple(
     force: ForceOpt = False,
     json_out: JsonOpt = False,
     allow_outside: AllowOutsideOpt = False,
-    case: CaseOpt = None,
+    case: Annotated[
+        str | None,
+        typer.Option(
+            "--case",
+            help="Decouple the roll mode at the operating point of this load case, solved again for every "
+            "candidate design (--output writes the unloaded design).",
+        ),
+    ] = None,
     geometric_stiffness: GeometricOpt = False,
 ) -> None:
     """Find mount positions, orientations or rates that decouple the roll mode of the complex system."""
@@ -240,14 +247,13 @@ def decouple(
         )
     system = load(file, allow_outside=allow_outside)
     note_inputs(system)
-    if case is not None and output is not None:
-        raise InputError(
-            "--output with --case would write the system at the operating point (moved geometry, scaled "
-            "elements) as if it were unloaded; run without --output, or without --case"
-        )
-    system = at_case(system, case, geometric_stiffness, NO_GEOMETRIC)
+    at_case(system, None, geometric_stiffness, NO_GEOMETRIC)
+    if case is not None:
+        system.load_case(case)  # an unknown name: the error lists the cases
     variables = [parse_vary(text, system) for text in vary]
-    result = decouple_fn(system, variables, method.value, target, starts=starts, seed=seed, purity_goal=goal)
+    result = decouple_fn(
+        system, variables, method.value, target, starts=starts, seed=seed, purity_goal=goal, case=case
+    )
     if output is not None:
         from mountlab.io.write_system import write_system
 

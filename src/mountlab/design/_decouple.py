@@ -341,6 +341,7 @@ def decouple(
     seed: int = 0,
     purity_goal: float = PURITY_GOAL,
     max_evaluations: int = 200,
+    case: str | None = None,
 ) -> DecouplingResult:
     """Find variable values that decouple the ``target`` (roll) mode: maximise its KE fraction.
 
@@ -367,8 +368,17 @@ def decouple(
         Purity at which the search stops, and the success criterion.
     max_evaluations : int
         Residual evaluations per start (``max_nfev`` of least_squares).
+    case : str or None
+        A load case of the system: the purity is that of the operating point of the case, solved again
+        for every candidate design (:func:`mountlab.operating_point`); the result's ``system`` is the
+        unloaded design.
     """
     from scipy.optimize import least_squares
+
+    from mountlab.analysis._operating import operating_point
+
+    def at(candidate: System) -> System:
+        return candidate if case is None else operating_point(candidate, case).system
 
     if not variables:
         raise InputError("no design variables; give at least one (e.g. a mount's orientation about x)")
@@ -379,12 +389,12 @@ def decouple(
     variables = tuple(variables)
     initial = current_values(system, variables)
     box = _Box(variables)
-    purity_before, f_before = roll_purity(system, method, target)
+    purity_before, f_before = roll_purity(at(system), method, target)
     count = [0]
 
     def fun(x: FloatArray) -> FloatArray:
         count[0] += 1
-        res, _, _ = _purity_residuals(apply(system, variables, box.values(x)), method, t)
+        res, _, _ = _purity_residuals(at(apply(system, variables, box.values(x))), method, t)
         return res
 
     inside = bool(np.all((initial >= box.lower) & (initial <= box.upper)))
@@ -429,7 +439,7 @@ def decouple(
             max_nfev=max_evaluations,
         )
         iterations += int(sol.nfev)
-        purity, freq = roll_purity(apply(system, variables, box.values(sol.x)), method, target)
+        purity, freq = roll_purity(at(apply(system, variables, box.values(sol.x))), method, target)
         if best is None or purity > best[0]:
             best = (purity, np.asarray(sol.x, dtype=float), freq)
             message = str(sol.message)
