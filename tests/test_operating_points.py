@@ -437,3 +437,58 @@ def test_decouple_at_a_case_solves_each_candidate_and_returns_the_unloaded_desig
     front = next(m for m in result.system.mounts if m.name == "front")
     np.testing.assert_array_equal(front.position[:2], system.mounts[2].position[:2])
     assert result.system.load_cases == system.load_cases
+
+
+@pytest.mark.parametrize(
+    "element",
+    [
+        mountlab.KelvinVoigt(250e3, 30.0),
+        mountlab.Hysteretic(250e3, 0.1),
+        mountlab.Table(
+            np.array([1.0, 10.0, 100.0]), np.array([2.4e5, 2.6e5, 3.0e5]), np.array([50.0, 40.0, 30.0])
+        ),
+        mountlab.TransferFunction.from_coefficients(np.array([30.0, 250e3]), np.array([1.0])),
+        mountlab.Hydraulic(k_r=250e3, c_r=100.0, m_M=40.0, c_M=1500.0, k_M=200e3),
+        mountlab.Maxwell(200e3, ((50e3, 80.0), (20e3, 10.0))),
+    ],
+    ids=lambda e: e.kind,
+)
+def test_every_element_kind_is_scaled_by_the_tangent_ratio(element: object) -> None:
+    """With the stop engaged the tangent ratio is (k + k₋)/k = 10 (hand value, see the stop-curve sag
+    test); the posed element's K(jω) is 10 K(jω) on a grid (1e-12 relative: one product per value)."""
+    k = 100e3
+    curve = StopCurve(k, negative=Stop(3e-3, 900e3))
+    base = corner_system(k, curve)
+    mounts = tuple(
+        dataclasses.replace(m, elements=(m.elements[0], m.elements[1], element)) for m in base.mounts
+    )
+    system = dataclasses.replace(base, mounts=mounts)
+    op = mountlab.operating_point(system, "curb")
+    omega = 2 * np.pi * np.array([1.0, 5.0, 30.0, 100.0])
+    posed = op.system.mounts[0].elements[2]
+    np.testing.assert_allclose(
+        posed.dynamic_stiffness(omega),
+        10.0 * element.dynamic_stiffness(omega),
+        rtol=1e-12,  # type: ignore[attr-defined]
+    )
+    # With scale_dynamic false the element stays as written.
+    kept = dataclasses.replace(
+        system, mounts=tuple(dataclasses.replace(m, scale_dynamic=(True, True, False)) for m in mounts)
+    )
+    assert mountlab.operating_point(kept, "curb").system.mounts[0].elements[2] is element
+
+
+def test_plane_model_solves_in_its_plane() -> None:
+    """dofs [y, z, rx]: held dofs stay zero. The corner layout is mirror-symmetric in x, so under weight,
+    a roll torque and a lateral force the full model moves only in y, z, rx too and both agree (1e-12)."""
+    system = corner_system(250e3, StopCurve(250e3, negative=Stop(3e-3, 1e6), positive=Stop(3e-3, 1e6)))
+    case = LoadCase(
+        "roll", force=np.array([0.0, 800.0, 0.0]), torque=np.array([1500.0, 0.0, 0.0]), gravity=True
+    )
+    full = dataclasses.replace(system, load_cases=(case,))
+    plane = dataclasses.replace(full, dofs=("y", "z", "rx"))
+    a, b = mountlab.operating_point(full, "roll"), mountlab.operating_point(plane, "roll")
+    np.testing.assert_array_equal(b.displacement[[0, 4, 5]], 0.0)
+    np.testing.assert_allclose(a.displacement[[0, 4, 5]], 0.0, atol=1e-14)
+    np.testing.assert_allclose(b.deflection, a.deflection, rtol=0, atol=1e-12 * np.max(np.abs(a.deflection)))
+    assert b.residual < 1e-9 and np.max(np.abs(b.displacement[3])) > 0.01
