@@ -93,8 +93,10 @@ def _one(p: Any) -> None:
         body.add_column(escape(f"{name} [{'mm' if name in 'xyz' else 'mrad'}]"), justify="right")
     body.add_row(*(f"{1e3 * v:.4g}" for v in p.displacement))
     console.print(body)
-    mounts = Table(title="mount deflection, force, tangent rate and travel to the stops along u, v, w")
-    mounts.add_column("mount")
+    mounts = Table(
+        title="mount deflection, force, tangent rate and travel to the negative/positive stop along u, v, w"
+    )
+    mounts.add_column("mount", no_wrap=True)
     for axis in "uvw":
         mounts.add_column(escape(f"d_{axis} [mm]"), justify="right")
     for axis in "uvw":
@@ -102,9 +104,9 @@ def _one(p: Any) -> None:
     for axis in "uvw":
         mounts.add_column(escape(f"k_{axis} [N/mm]"), justify="right")
     for axis in "uvw":
-        mounts.add_column(escape(f"travel_{axis} -/+ [mm]"), justify="right")
+        mounts.add_column(escape(f"travel_{axis} [mm]"), justify="right", no_wrap=True)
     for i, name in enumerate(p.mount_names):
-        travel = ["-" if pair is None else f"{_mm(pair[0])} / {_mm(pair[1])}" for pair in p.travel[i]]
+        travel = ["-" if pair is None else f"{_mm(pair[0])}/{_mm(pair[1])}" for pair in p.travel[i]]
         mounts.add_row(
             escape(name),
             *(f"{1e3 * v:.4g}" for v in p.deflection[i]),
