@@ -60,9 +60,8 @@ def _table(points: list[Any]) -> None:
         "residual",
     )
     for header in headers:
-        table.add_column(
-            escape(header), justify="left" if header in ("case", "at", "nearest stop") else "right"
-        )
+        left = header in ("case", "at", "nearest stop")
+        table.add_column(escape(header), justify="left" if left else "right", no_wrap=left)
     for p in points:
         flat = np.abs(p.deflection).ravel()
         j = int(np.argmax(flat))
