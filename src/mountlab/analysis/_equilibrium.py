@@ -288,7 +288,8 @@ def solve_equilibrium(
         state = _state(model, pose, load)
         return _result(model, pose, state, 0.0, 0, 1)
     iterations = 0
-    steps = 0
+    steps = 0  # attempted load steps (bounded); ``done``: those that converged
+    done = 0
     reached = 0.0
     fraction = 1.0
     failure: _Failure | None = None
@@ -307,12 +308,13 @@ def solve_equilibrium(
                 break
             continue
         iterations += used
+        done += 1
         pose, reached = pose_new, target
         fraction = min(1.0 - reached, 2.0 * fraction) if reached < 1.0 else fraction
     else:
         final = _state(model, pose, load)
         residual = _measure(final.residual, mask, length, size)
-        return _result(model, pose, final, residual, iterations, steps)
+        return _result(model, pose, final, residual, iterations, done)
     raise _no_equilibrium(model, system, failure, pose, reached, name, location)
 
 

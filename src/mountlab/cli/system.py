@@ -49,7 +49,9 @@ def validate(file: FileArg, json_out: JsonOpt = False, allow_outside: AllowOutsi
     cases = f", {len(system.load_cases)} load cases in equilibrium" if system.load_cases else ""
     console.print(f"{file}: valid, {len(system.mounts)} mounts{cases}", markup=False)
     for mount, axis, element in system.elements():
-        console.print(f"  {mount.name}.{axis}: {element.describe()}", markup=False)
+        curve = mount.curves["uvw".index(axis)]
+        static = "" if curve is None else f"; static {curve.describe()}"
+        console.print(f"  {mount.name}.{axis}: {element.describe()}{static}", markup=False)
     if noncausal:
         console.print(
             "note: frequency domain only (not causal): " + ", ".join(noncausal),
