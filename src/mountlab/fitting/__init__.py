@@ -41,8 +41,8 @@ from mountlab.fitting._vectfit import (
     passivity_grid_hz,
     vector_fit,
 )
-from mountlab.io.measured import MeasuredData
 from mountlab.model.elements import Hydraulic, Maxwell, TransferFunction
+from mountlab.model.measured import MeasuredData
 
 __all__ = [
     "KK_THRESHOLD",
