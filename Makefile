@@ -1,5 +1,6 @@
 # mountlab: two commands on a fresh machine.
-#   make demo   create .venv, install mountlab with plotting, run the bundled example into out/
+#   make demo   create .venv, install mountlab with plotting, run the bundled example into out/ (ends
+#               with the HTML report out/report.html)
 #   make test   create .venv, install with test extras, run ruff, mypy and pytest
 #   make fuzz   10^4 random mutations of the bundled examples through load and modes (make test runs 2,000)
 PYTHON ?= python3.11
@@ -15,7 +16,7 @@ $(BIN)/python:
 	$(BIN)/python -m pip install --quiet --upgrade pip
 
 $(VENV)/.demo-installed: $(BIN)/python pyproject.toml
-	$(BIN)/python -m pip install --quiet -e ".[plot]"
+	$(BIN)/python -m pip install --quiet -e ".[plot,report]"
 	@touch $@
 
 $(VENV)/.test-installed: $(BIN)/python pyproject.toml
@@ -30,7 +31,9 @@ demo: $(VENV)/.demo-installed
 	$(BIN)/mountlab frf $(EXAMPLE) --fmin 0.5 --fmax 100 --points 800 --spacing log \
 		--csv out/frf.csv --plot out/frf.png
 	$(BIN)/mountlab impulse $(EXAMPLE) --duration 1 --dt 1e-3 --csv out/impulse.csv --plot out/impulse.png
+	$(BIN)/mountlab report $(EXAMPLE) -o out/report.html
 	@echo "results written to out/frf.csv, out/frf.png, out/impulse.csv and out/impulse.png"
+	@echo "report: $(abspath out/report.html)"
 
 lint: $(VENV)/.test-installed
 	$(BIN)/ruff check src tests benchmarks examples
