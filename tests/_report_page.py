@@ -13,8 +13,13 @@ from typing import Any
 import numpy as np
 
 DATA_BLOCK = re.compile(r'<script type="application/json" id="mountlab-data">(.*?)</script>', re.S)
-FIGURE_BLOCK = re.compile(r'<script type="application/json" class="ml-figure-spec" data-div="([^"]+)">(.*?)</script>', re.S)
-CELL = re.compile(r'<td class="(?:num|text)" data-src="([^"]+)"(?: data-scale="([^"]+)" data-fmt="([^"]+)")?>(.*?)</td>', re.S)
+FIGURE_BLOCK = re.compile(
+    r'<script type="application/json" class="ml-figure-spec" data-div="([^"]+)">(.*?)</script>', re.S
+)
+CELL = re.compile(
+    r'<td class="(?:num|text)" data-src="([^"]+)"(?: data-scale="([^"]+)" data-fmt="([^"]+)")?>(.*?)</td>',
+    re.S,
+)
 
 
 def page_data(text: str) -> dict[str, Any]:
@@ -31,8 +36,14 @@ def cells(text: str) -> list[tuple[str, float | None, str | None, str]]:
     """(source, scale, fmt, shown text) of every cell tied to a source."""
     out = []
     for src, scale, fmt, shown in CELL.findall(text):
-        out.append((html.unescape(src), float(scale) if scale else None, html.unescape(fmt) if fmt else None,
-                    html.unescape(shown)))
+        out.append(
+            (
+                html.unescape(src),
+                float(scale) if scale else None,
+                html.unescape(fmt) if fmt else None,
+                html.unescape(shown),
+            )
+        )
     return out
 
 

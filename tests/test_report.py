@@ -14,10 +14,9 @@ from typer.testing import CliRunner
 pytest.importorskip("plotly")
 pytest.importorskip("jinja2")
 
-from _report_page import cells, decode, figure_specs, lookup, page_data, read  # noqa: E402
-from conftest import cli_refused_check  # noqa: E402
-
-from mountlab.cli import app  # noqa: E402
+from _report_page import cells, decode, figure_specs, lookup, page_data, read
+from conftest import cli_refused_check
+from mountlab.cli import app
 
 runner = CliRunner()
 # Issue 15: the page of the bundled example stays under 6 MB (plotly.js alone is about 4.8 MB).
@@ -35,8 +34,14 @@ def _run(*args: str) -> Any:
 @pytest.fixture(scope="module")
 def hydraulic_page(tmp_path_factory: pytest.TempPathFactory, examples_dir: Path) -> Path:
     out = tmp_path_factory.mktemp("report") / "report.html"
-    result = _run("report", str(examples_dir / "park_singh_sec52_hydraulic.yaml"), "-o", str(out),
-                  "--point", "front=400 mm,0 mm,300 mm")
+    result = _run(
+        "report",
+        str(examples_dir / "park_singh_sec52_hydraulic.yaml"),
+        "-o",
+        str(out),
+        "--point",
+        "front=400 mm,0 mm,300 mm",
+    )
     assert f"wrote {out}" in result.stdout
     return out
 
@@ -117,8 +122,12 @@ def test_every_traced_series_equals_the_cli(hydraulic_page: Path, cli_documents:
             key, path = meta["src"].split(":", 1)
             doc = cli_documents[key]
             if meta["op"] == "ke_percent":
-                expected = np.array([[100.0 * m["ke_fraction"][d] for d in ("x", "y", "z", "rx", "ry", "rz")]
-                                     for m in lookup(doc, path)])
+                expected = np.array(
+                    [
+                        [100.0 * m["ke_fraction"][d] for d in ("x", "y", "z", "rx", "ry", "rz")]
+                        for m in lookup(doc, path)
+                    ]
+                )
                 np.testing.assert_allclose(decode(trace["z"]), expected, rtol=FLOAT32_RTOL, atol=1e-5)
                 checked += 1
                 continue
@@ -128,10 +137,13 @@ def test_every_traced_series_equals_the_cli(hydraulic_page: Path, cli_documents:
             else:
                 z = np.asarray(value["re"]) + 1j * np.asarray(value["im"])
                 expected = np.abs(z) if meta["op"] == "abs" else np.degrees(np.angle(z))
-            np.testing.assert_allclose(decode(trace["y"]), expected * meta["scale"], rtol=FLOAT32_RTOL, atol=0,
-                                       err_msg=meta["src"])
+            np.testing.assert_allclose(
+                decode(trace["y"]), expected * meta["scale"], rtol=FLOAT32_RTOL, atol=0, err_msg=meta["src"]
+            )
             x_key, x_path = meta["x_src"].split(":", 1)
-            np.testing.assert_allclose(decode(trace["x"]), lookup(cli_documents[x_key], x_path), rtol=FLOAT32_RTOL)
+            np.testing.assert_allclose(
+                decode(trace["x"]), lookup(cli_documents[x_key], x_path), rtol=FLOAT32_RTOL
+            )
             checked += 1
     # 6 dofs x 3 methods x (magnitude, phase) + 12 mount forces + 3 point axes + 6 + 12 + 3 impulse + KE map
     assert checked == 36 + 12 + 3 + 6 + 12 + 3 + 1
@@ -155,13 +167,22 @@ def test_system_table_shows_the_file(hydraulic_page: Path) -> None:
 
 def test_fitted_elements_section(tmp_path: Path, examples_dir: Path) -> None:
     out = tmp_path / "measured.html"
-    _run("report", str(examples_dir / "park_singh_sec52_measured.yaml"), "-o", str(out), "--points", "100",
-         "--dt", "2e-3")
+    _run(
+        "report",
+        str(examples_dir / "park_singh_sec52_measured.yaml"),
+        "-o",
+        str(out),
+        "--points",
+        "100",
+        "--dt",
+        "2e-3",
+    )
     text = read(out)
     assert 'id="fits"' in text and "Kramers-Kronig: consistent" in text
     shown = page_data(text)["data"]["fit.1.w"]
-    cli = json.loads(_run("fit", str(examples_dir / "measured_hydromount.csv"), "--model", "hydraulic",
-                          "--json").stdout)
+    cli = json.loads(
+        _run("fit", str(examples_dir / "measured_hydromount.csv"), "--model", "hydraulic", "--json").stdout
+    )
     cli.pop("warnings", None)
     assert shown == cli
 
@@ -191,7 +212,7 @@ def test_inertia_ellipsoid_has_the_body_inertia() -> None:
     rng = np.random.default_rng(15)
     q, _ = np.linalg.qr(rng.normal(size=(3, 3)))
     moments = np.array([1.65, 2.43, 2.54])
-    semi, axes = ellipsoid_semi_axes(100.5, q @ np.diag(moments) @ q.T)
+    semi, _ = ellipsoid_semi_axes(100.5, q @ np.diag(moments) @ q.T)
     a2 = semi**2
     back = 100.5 / 5 * np.array([a2[1] + a2[2], a2[0] + a2[2], a2[0] + a2[1]])
     np.testing.assert_allclose(back, moments, rtol=1e-12)  # round-off only

@@ -38,7 +38,9 @@ def report_command(
     point: PointOpt = None,
     input_csv: Annotated[
         Path | None,
-        typer.Option("--input", help="Also show the transient response to this load history (CSV, as for transient)."),
+        typer.Option(
+            "--input", help="Also show the transient response to this load history (CSV, as for transient)."
+        ),
     ] = None,
     force: ForceOpt = False,
 ) -> None:
@@ -71,7 +73,9 @@ def report_command(
     inputs = collect(system, file=file, options=options, history=history, fits=fit_results(system))
     point_args = tuple(a for p in point or () for a in ("--point", p))
     argv = ("mountlab", "report", str(file), "-o", str(output))
-    page = build(inputs, argv=argv, point_args=point_args, input_csv=None if input_csv is None else str(input_csv))
+    page = build(
+        inputs, argv=argv, point_args=point_args, input_csv=None if input_csv is None else str(input_csv)
+    )
     page.write(output)
     commit_outputs()
     size = output.stat().st_size

@@ -526,9 +526,7 @@ def fit_results(system: System) -> tuple[tuple[str, Any], ...]:
     """The fits behind the fitted elements of ``system`` loaded in this process, as ("MOUNT.AXIS",
     FitResult) in mount order (for reports: the element keeps no reference to its data)."""
     by_element = {id(result.element): result for result in _FIT_CACHE.values()}
-    return tuple(
-        (f"{m.name}.{a}", by_element[id(e)]) for m, a, e in system.elements() if id(e) in by_element
-    )
+    return tuple((f"{m.name}.{a}", by_element[id(e)]) for m, a, e in system.elements() if id(e) in by_element)
 
 
 def fitted_element(
@@ -552,7 +550,7 @@ def fitted_element(
         data = read_measured(path, sheet=sheet)
         result = fit(data, model, order=order, branches=branches, terms=terms, f_range_hz=band)  # type: ignore[arg-type]
         _FIT_CACHE[key] = result
-    return _FIT_CACHE[key].element  # type: ignore[no-any-return]
+    return _FIT_CACHE[key].element
 
 
 def _fmt(values: np.ndarray) -> str:

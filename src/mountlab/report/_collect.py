@@ -139,7 +139,7 @@ def collect(
     frfs: dict[str, Any] = {}
     for method in FRF_METHOD_ORDER:
         try:
-            frfs[method] = mountlab.frf(system, f_hz, method, points=opts.points_on_body)
+            frfs[method] = mountlab.frf(system, f_hz, method, points=opts.points_on_body)  # type: ignore[arg-type]
         except MethodError as exc:
             notes.append(f"frequency response by method {method} not shown: {exc}")
     try:

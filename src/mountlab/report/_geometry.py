@@ -41,7 +41,11 @@ def _ellipsoid_mesh(mass: float, inertia: FloatArray) -> tuple[FloatArray, NDArr
     theta = np.linspace(0.0, np.pi, n_lat + 1)[1:-1]
     phi = np.linspace(0.0, 2 * np.pi, n_lon, endpoint=False)
     ring = np.stack(
-        [np.outer(np.sin(theta), np.cos(phi)), np.outer(np.sin(theta), np.sin(phi)), np.outer(np.cos(theta), 1 + 0 * phi)],
+        [
+            np.outer(np.sin(theta), np.cos(phi)),
+            np.outer(np.sin(theta), np.sin(phi)),
+            np.outer(np.cos(theta), 1 + 0 * phi),
+        ],
         axis=-1,
     ).reshape(-1, 3)
     unit = np.vstack([[0.0, 0.0, 1.0], ring, [0.0, 0.0, -1.0]])
@@ -106,19 +110,36 @@ def _body_traces(system: Any, opacity: float) -> list[Any]:
     mounts = np.array([1e3 * m.position for m in system.mounts])
     traces: list[Any] = [
         go.Mesh3d(
-            x=vertices[:, 0], y=vertices[:, 1], z=vertices[:, 2], i=faces[:, 0], j=faces[:, 1], k=faces[:, 2],
-            color=BODY_COLOUR, opacity=opacity, name="inertia ellipsoid", showlegend=True, flatshading=True,
+            x=vertices[:, 0],
+            y=vertices[:, 1],
+            z=vertices[:, 2],
+            i=faces[:, 0],
+            j=faces[:, 1],
+            k=faces[:, 2],
+            color=BODY_COLOUR,
+            opacity=opacity,
+            name="inertia ellipsoid",
+            showlegend=True,
+            flatshading=True,
             hoverinfo="name",
         ),
         go.Scatter3d(
-            x=mounts[:, 0], y=mounts[:, 1], z=mounts[:, 2], mode="markers+text", name="mounts",
-            text=[m.name for m in system.mounts], textfont={"size": 16}, textposition="top center",
+            x=mounts[:, 0],
+            y=mounts[:, 1],
+            z=mounts[:, 2],
+            mode="markers+text",
+            name="mounts",
+            text=[m.name for m in system.mounts],
+            textfont={"size": 16},
+            textposition="top center",
             marker={"size": 7, "color": "#222", "symbol": "square"},
         ),
     ]
     for a, seg in enumerate(_mount_axes(system, 0.6 * _size_mm(system))):
         traces.append(
-            go.Scatter3d(**seg, mode="lines", name=f"local {'uvw'[a]}", line={"color": AXIS_COLOURS[a], "width": 6})
+            go.Scatter3d(
+                **seg, mode="lines", name=f"local {'uvw'[a]}", line={"color": AXIS_COLOURS[a], "width": 6}
+            )
         )
     return traces
 
@@ -130,29 +151,55 @@ def system_view(system: Any, coupling: Any) -> Any:
     fig = go.Figure(_body_traces(system, 0.35))
     length = 2.0 * _size_mm(system)
     fig.add_trace(
-        go.Scatter3d(x=[0.0], y=[0.0], z=[0.0], mode="markers+text", text=["CG"], name="CG",
-                     marker={"size": 6, "color": "#000"}, textfont={"size": 15})
+        go.Scatter3d(
+            x=[0.0],
+            y=[0.0],
+            z=[0.0],
+            mode="markers+text",
+            text=["CG"],
+            name="CG",
+            marker={"size": 6, "color": "#000"},
+            textfont={"size": 15},
+        )
     )
     if coupling is not None:
         d = np.asarray(coupling.tra.direction)
         fig.add_trace(
-            go.Scatter3d(**_segments(np.array([-length * d]), np.array([length * d])), mode="lines",
-                         name="torque roll axis", line={"color": TRA_COLOUR, "width": 8})
+            go.Scatter3d(
+                **_segments(np.array([-length * d]), np.array([length * d])),
+                mode="lines",
+                name="torque roll axis",
+                line={"color": TRA_COLOUR, "width": 8},
+            )
         )
         centre = coupling.elastic_centre
         p = 1e3 * np.asarray(centre.position)
         axes = np.asarray(centre.principal_axes)
         fig.add_trace(
-            go.Scatter3d(x=[p[0]], y=[p[1]], z=[p[2]], mode="markers+text", text=["EC"], name="elastic centre",
-                         marker={"size": 6, "color": ELASTIC_COLOUR, "symbol": "diamond"}, textfont={"size": 15})
+            go.Scatter3d(
+                x=[p[0]],
+                y=[p[1]],
+                z=[p[2]],
+                mode="markers+text",
+                text=["EC"],
+                name="elastic centre",
+                marker={"size": 6, "color": ELASTIC_COLOUR, "symbol": "diamond"},
+                textfont={"size": 15},
+            )
         )
         half = 0.8 * length
         fig.add_trace(
-            go.Scatter3d(**_segments(p - half * axes.T, p + half * axes.T), mode="lines",
-                         name="principal elastic axes", line={"color": ELASTIC_COLOUR, "width": 5, "dash": "dash"})
+            go.Scatter3d(
+                **_segments(p - half * axes.T, p + half * axes.T),
+                mode="lines",
+                name="principal elastic axes",
+                line={"color": ELASTIC_COLOUR, "width": 5, "dash": "dash"},
+            )
         )
     fig.update_layout(
-        scene=_scene("system"), margin={"l": 0, "r": 0, "t": 30, "b": 0}, legend={"font": {"size": 15}},
+        scene=_scene("system"),
+        margin={"l": 0, "r": 0, "t": 30, "b": 0},
+        legend={"font": {"size": 15}},
         font={"size": 15},
     )
     return fig
@@ -171,9 +218,17 @@ def mode_animation(system: Any, result: Any, div_id: str) -> tuple[Any, dict[str
     ghost_vertices, faces = _ellipsoid_mesh(system.body.mass, system.body.inertia)
     fig = go.Figure(
         go.Mesh3d(
-            x=ghost_vertices[:, 0], y=ghost_vertices[:, 1], z=ghost_vertices[:, 2],
-            i=faces[:, 0], j=faces[:, 1], k=faces[:, 2], color="#bbbbbb", opacity=0.15,
-            name="at rest", hoverinfo="skip", showlegend=True,
+            x=ghost_vertices[:, 0],
+            y=ghost_vertices[:, 1],
+            z=ghost_vertices[:, 2],
+            i=faces[:, 0],
+            j=faces[:, 1],
+            k=faces[:, 2],
+            color="#bbbbbb",
+            opacity=0.15,
+            name="at rest",
+            hoverinfo="skip",
+            showlegend=True,
         )
     )
     moving = _body_traces(system, 0.75)
@@ -194,12 +249,17 @@ def mode_animation(system: Any, result: Any, div_id: str) -> tuple[Any, dict[str
                 "im": [float(v) for v in np.imag(shapes[:, r])],
             }
         )
-    span = 1e3 * max(float(np.max(np.abs([m.position for m in system.mounts]))), 0.1) * 1.6
+    span = 1e3 * max(float(np.max(np.abs([m.position for m in system.mounts]))), 0.1) * 1.25
     scene = _scene("modes")
     for key in ("xaxis", "yaxis", "zaxis"):
         scene[key]["range"] = [-span, span]
     scene["aspectmode"] = "cube"
-    fig.update_layout(scene=scene, margin={"l": 0, "r": 0, "t": 30, "b": 0}, font={"size": 15},
-                      legend={"font": {"size": 15}}, uirevision="keep")
+    fig.update_layout(
+        scene=scene,
+        margin={"l": 0, "r": 0, "t": 30, "b": 0},
+        font={"size": 15},
+        legend={"font": {"size": 15}},
+        uirevision="keep",
+    )
     data = {"div": div_id, "traces": list(range(1, 1 + len(moving))), "bases": bases, "modes": modes}
     return fig, data

@@ -58,7 +58,9 @@ def table(headers: Sequence[str], rows: Iterable[Sequence[Cell]], caption: str =
     return f"<table>{cap}<thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>"
 
 
-def trace_meta(key: str, path: str, op: str = "value", scale: float = 1.0, x: str | None = None) -> dict[str, Any]:
+def trace_meta(
+    key: str, path: str, op: str = "value", scale: float = 1.0, x: str | None = None
+) -> dict[str, Any]:
     """``meta`` of a trace: y = op(value at ``key:path``) * scale; x from ``key:x`` when given.
 
     op: ``"value"`` (real series), ``"abs"`` (|re + j im| of a complex series), ``"phase_deg"`` (its phase

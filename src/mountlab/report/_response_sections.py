@@ -25,6 +25,8 @@ METHOD_NAMES = {
 METHOD_COLOURS = {"direct": "#1f77b4", "tf": "#d62728", "mechanical": "#2ca02c", "real": "#7f7f7f"}
 METHOD_DASH = {"direct": "solid", "tf": "dash", "mechanical": "dot", "real": "solid"}
 FONT = {"size": 15}
+# Colours of curves named by mount, point or dof (the same name has the same colour in every panel).
+PALETTE = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e377c2", "#17becf")
 
 
 def _mode_rows(doc: dict[str, Any], key: str, full: bool) -> list[list[str]]:
@@ -51,13 +53,24 @@ def _heat_map(doc: dict[str, Any], key: str) -> Any:
     labels = [f"{r + 1}: {m['frequency_hz']:.2f} Hz" for r, m in enumerate(doc["modes"])]
     fig = go.Figure(
         go.Heatmap(
-            z=z, x=list(DOFS), y=labels, colorscale="Blues", zmin=0, zmax=100, texttemplate="%{z:.1f}",
-            textfont={"size": 15}, colorbar={"title": {"text": "KE %"}},
+            z=z,
+            x=list(DOFS),
+            y=labels,
+            colorscale="Blues",
+            zmin=0,
+            zmax=100,
+            texttemplate="%{z:.1f}",
+            textfont={"size": 15},
+            colorbar={"title": {"text": "KE %"}},
             meta={"src": f"{key}:modes", "op": "ke_percent", "scale": 1.0},
         )
     )
-    fig.update_layout(font=FONT, yaxis={"autorange": "reversed", "title": {"text": "mode"}},
-                      xaxis={"title": {"text": "dof"}}, margin={"t": 30})
+    fig.update_layout(
+        font=FONT,
+        yaxis={"autorange": "reversed", "title": {"text": "mode"}},
+        xaxis={"title": {"text": "dof"}},
+        margin={"t": 30},
+    )
     return fig
 
 
@@ -71,16 +84,20 @@ def modes_section(inputs: Any, file: str) -> Section:
     key = f"modes.{richest}"
     parts = [
         f"<h3>{esc(METHOD_NAMES.get(richest, richest))}</h3>",
-        table(["mode", "f [Hz]", "ζ [%]", "kind", "dominant", *(f"KE {d} %" for d in DOFS)],
-              _mode_rows(docs[richest], key, True)),
+        table(
+            ["mode", "f [Hz]", "ζ [%]", "kind", "dominant", *(f"KE {d} %" for d in DOFS)],
+            _mode_rows(docs[richest], key, True),
+        ),
     ]
     heat = figure(_heat_map(docs[richest], key), "fig-ke", height_px=60 * len(docs[richest]["modes"]) + 160)
     parts.append("<h3>Kinetic-energy fractions</h3>" + heat.html())
-    parts.append("<h3>Methods side by side</h3><div class=\"side-by-side\">")
+    parts.append('<h3>Methods side by side</h3><div class="side-by-side">')
     for method, doc in docs.items():
         parts.append(
             f"<div><h4>{esc(METHOD_NAMES.get(method, method))}</h4>"
-            + table(["mode", "f [Hz]", "ζ [%]", "kind", "dominant"], _mode_rows(doc, f"modes.{method}", False))
+            + table(
+                ["mode", "f [Hz]", "ζ [%]", "kind", "dominant"], _mode_rows(doc, f"modes.{method}", False)
+            )
             + "</div>"
         )
     parts.append("</div>")
@@ -101,8 +118,14 @@ def modes_section(inputs: Any, file: str) -> Section:
         '<p class="note">Largest displacement of the body surface and mounts scaled to the amplitude; the grey '
         "ellipsoid is the body at rest. Complex shapes move with their phase (Re φ e<sup>jθ</sup>).</p>"
     )
-    return Section(id="modes", title="Modes", body_html="".join(parts), figures=(heat, view),
-                   data={f"modes.{m}": d for m, d in docs.items()}, sources=sources)
+    return Section(
+        id="modes",
+        title="Modes",
+        body_html="".join(parts),
+        figures=(heat, view),
+        data={f"modes.{m}": d for m, d in docs.items()},
+        sources=sources,
+    )
 
 
 def _excitation_unit(system: Any) -> str:
@@ -125,12 +148,17 @@ def frf_document(result: Any) -> dict[str, Any]:
     if result.point_names:
         pd = result.point_displacement
         data["points"] = {
-            n: {a: {"re": pd[:, p, k].real.tolist(), "im": pd[:, p, k].imag.tolist()} for k, a in enumerate("xyz")}
+            n: {
+                a: {"re": pd[:, p, k].real.tolist(), "im": pd[:, p, k].imag.tolist()}
+                for k, a in enumerate("xyz")
+            }
             for p, n in enumerate(result.point_names)
         }
     mf = result.mount_force
     data["mount_force"] = {
-        n: {a: {"re": mf[:, m, k].real.tolist(), "im": mf[:, m, k].imag.tolist()} for k, a in enumerate("xyz")}
+        n: {
+            a: {"re": mf[:, m, k].real.tolist(), "im": mf[:, m, k].imag.tolist()} for k, a in enumerate("xyz")
+        }
         for m, n in enumerate(result.mount_names)
     }
     return data
@@ -139,7 +167,9 @@ def frf_document(result: Any) -> dict[str, Any]:
 def _grid(rows: int, cols: int, titles: list[str]) -> Any:
     from plotly.subplots import make_subplots
 
-    fig = make_subplots(rows=rows, cols=cols, subplot_titles=titles, horizontal_spacing=0.07, vertical_spacing=0.14)
+    fig = make_subplots(
+        rows=rows, cols=cols, subplot_titles=titles, horizontal_spacing=0.07, vertical_spacing=0.14
+    )
     fig.update_layout(font=FONT, margin={"t": 50, "l": 60, "r": 20, "b": 50}, legend={"font": FONT})
     fig.update_annotations(font={"size": 16})
     return fig
@@ -161,25 +191,38 @@ def _series_figure(
     fig = _grid(rows, cols, [t for t, _ in panels])
     index = {t: i for i, (t, _) in enumerate(panels)}
     shown: set[str] = set()
+    names = list(dict.fromkeys(c[1] for c in curves))
     for panel, name, doc, key, path, scale, op in curves:
         i = index[panel]
         x_path = doc["_x_path"]
         x = np.asarray(doc[x_path], dtype=np.float32)
         method = name.split(" ")[0]
+        colour = METHOD_COLOURS.get(method, PALETTE[names.index(name) % len(PALETTE)])
         fig.add_trace(
             go.Scatter(
-                x=x, y=series(doc, path, op, scale), mode="lines", name=name, legendgroup=name,
+                x=x,
+                y=series(doc, path, op, scale),
+                mode="lines",
+                name=name.removeprefix(method + " ") if method in METHOD_COLOURS else name,
+                legendgroup=name,
                 showlegend=name not in shown,
-                line={"color": METHOD_COLOURS.get(method), "dash": METHOD_DASH.get(method, "solid"), "width": 2.5},
+                line={"color": colour, "dash": METHOD_DASH.get(method, "solid"), "width": 2.5},
                 meta=trace_meta(key, path, op, scale, x=x_path),
             ),
-            row=i // cols + 1, col=i % cols + 1,
+            row=i // cols + 1,
+            col=i % cols + 1,
         )
         shown.add(name)
     for i, (_, y_title) in enumerate(panels):
         r, c = i // cols + 1, i % cols + 1
         fig.update_xaxes(type="log" if log_x else "linear", title_text=x_title, row=r, col=c)
-        fig.update_yaxes(type="log" if log_y else "linear", title_text=y_title, row=r, col=c)
+        fig.update_yaxes(
+            type="log" if log_y else "linear",
+            title_text=y_title,
+            row=r,
+            col=c,
+            exponentformat="power" if log_y else "B",
+        )
     return fig
 
 
@@ -196,48 +239,85 @@ def frf_section(inputs: Any, file: str, point_args: tuple[str, ...] = ()) -> Sec
         doc = frf_document(result)
         doc["_x_path"] = "frequency_hz"
         docs[method] = doc
-        sources[key] = ("frf", file, "--fmin", repr(o.fmin_hz), "--fmax", repr(o.fmax_hz), "--points", str(o.points),
-                        "--spacing", "log", "--method", method, "--forces", *point_args)
+        sources[key] = (
+            "frf",
+            file,
+            "--fmin",
+            repr(o.fmin_hz),
+            "--fmax",
+            repr(o.fmax_hz),
+            "--points",
+            str(o.points),
+            "--spacing",
+            "log",
+            "--method",
+            method,
+            "--forces",
+            *point_args,
+        )
     mag, phase = [], []
     for d in DOFS:
-        scale, u = (1e3, "mm") if d in "xyz" else (1e3, "mrad")
+        scale = 1e3  # m -> mm, rad -> mrad
         for method, doc in docs.items():
-            name = METHOD_NAMES[method].split(" (")[0] if method != "direct" else "Method I"
-            label = f"{method} {name}"
+            label = f"{method} {METHOD_NAMES[method]}"
             mag.append((d, label, doc, f"frf.{method}", f"response/{d}", scale, "abs"))
             phase.append((d, label, doc, f"frf.{method}", f"response/{d}", 1.0, "phase_deg"))
     panels = [(d, f"|{d}| [{'mm' if d in 'xyz' else 'mrad'}{unit}]") for d in DOFS]
     figs = [
         figure(_series_figure(mag, panels, "f [Hz]", True, True, 3), "fig-frf-magnitude", height_px=700),
-        figure(_series_figure(phase, [(d, f"phase of {d} [deg]") for d in DOFS], "f [Hz]", True, False, 3),
-               "fig-frf-phase", height_px=700),
+        figure(
+            _series_figure(phase, [(d, f"phase of {d} [deg]") for d in DOFS], "f [Hz]", True, False, 3),
+            "fig-frf-phase",
+            height_px=700,
+        ),
     ]
     richest = list(docs)[-1]
     doc = docs[richest]
     forces = [
-        (a, n, doc, f"frf.{richest}", f"mount_force/{n}/{a}", 1.0, "abs")
-        for a in "xyz" for n in doc["mount_force"]
+        (a, f"mount {n}", doc, f"frf.{richest}", f"mount_force/{n}/{a}", 1.0, "abs")
+        for a in "xyz"
+        for n in doc["mount_force"]
     ]
     figs.append(
         figure(
-            _series_figure([(p, f"mount {n}", *rest) for p, n, *rest in forces],
-                           [(a, f"|F_{a}| [N{unit}]") for a in "xyz"], "f [Hz]", True, True, 3),
-            "fig-frf-forces", height_px=420,
+            _series_figure(
+                forces,
+                [(a, f"|F_{a}| [N{unit}]") for a in "xyz"],
+                "f [Hz]",
+                True,
+                True,
+                3,
+            ),
+            "fig-frf-forces",
+            height_px=420,
         )
     )
     if "points" in doc:
-        pts = [(a, f"point {n}", doc, f"frf.{richest}", f"points/{n}/{a}", 1e3, "abs") for a in "xyz" for n in doc["points"]]
-        figs.append(figure(_series_figure(pts, [(a, f"|{a}| [mm{unit}]") for a in "xyz"], "f [Hz]", True, True, 3),
-                           "fig-frf-points", height_px=420))
+        pts = [
+            (a, f"point {n}", doc, f"frf.{richest}", f"points/{n}/{a}", 1e3, "abs")
+            for a in "xyz"
+            for n in doc["points"]
+        ]
+        figs.append(
+            figure(
+                _series_figure(pts, [(a, f"|{a}| [mm{unit}]") for a in "xyz"], "f [Hz]", True, True, 3),
+                "fig-frf-points",
+                height_px=420,
+            )
+        )
     body = (
         f"<p>Response of the CG to the file's excitation, {o.points} log-spaced frequencies "
         f"{o.fmin_hz:g}-{o.fmax_hz:g} Hz, by {', '.join(METHOD_NAMES[m] for m in docs)}.</p>"
-        + figs[0].html() + figs[1].html()
-        + f"<h3>Mount forces ({esc(METHOD_NAMES[richest])})</h3><p class=\"note\">Force each mount transmits to the "
-        "base, global x, y, z.</p>" + figs[2].html()
+        + figs[0].html()
+        + figs[1].html()
+        + f'<h3>Mount forces ({esc(METHOD_NAMES[richest])})</h3><p class="note">Force each mount transmits to the '
+        "base, global x, y, z.</p>"
+        + figs[2].html()
         + ("<h3>Body points</h3>" + figs[3].html() if len(figs) > 3 else "")
     )
-    return Section(id="frf", title="Frequency responses", body_html=body, figures=tuple(figs), sources=sources)
+    return Section(
+        id="frf", title="Frequency responses", body_html=body, figures=tuple(figs), sources=sources
+    )
 
 
 def time_document(result: Any) -> dict[str, Any]:
@@ -262,24 +342,47 @@ def time_document(result: Any) -> dict[str, Any]:
 def _time_figures(result: Any, key: str, prefix: str) -> list[Figure]:
     doc = time_document(result)
     doc["_x_path"] = "time_s"
-    body = [
-        ("translations", d, doc, key, f"response/{d}", 1e3, "value") for d in ("x", "y", "z")
-    ] + [("rotations", d, doc, key, f"response/{d}", 1e3, "value") for d in ("rx", "ry", "rz")]
-    figs = [
-        figure(_series_figure(body, [("translations", "[mm]"), ("rotations", "[mrad]")], "t [s]", False, False, 2),
-               f"fig-{prefix}-body", height_px=420),
+    body = [("translations", d, doc, key, f"response/{d}", 1e3, "value") for d in ("x", "y", "z")] + [
+        ("rotations", d, doc, key, f"response/{d}", 1e3, "value") for d in ("rx", "ry", "rz")
     ]
-    forces = [(a, f"mount {n}", doc, key, f"mount_force/{n}/{a}", 1.0, "value") for a in "xyz" for n in doc["mount_force"]]
-    figs.append(figure(_series_figure(forces, [(a, f"F_{a} [N]") for a in "xyz"], "t [s]", False, False, 3),
-                       f"fig-{prefix}-forces", height_px=420))
+    figs = [
+        figure(
+            _series_figure(
+                body, [("translations", "[mm]"), ("rotations", "[mrad]")], "t [s]", False, False, 2
+            ),
+            f"fig-{prefix}-body",
+            height_px=420,
+        ),
+    ]
+    forces = [
+        (a, f"mount {n}", doc, key, f"mount_force/{n}/{a}", 1.0, "value")
+        for a in "xyz"
+        for n in doc["mount_force"]
+    ]
+    figs.append(
+        figure(
+            _series_figure(forces, [(a, f"F_{a} [N]") for a in "xyz"], "t [s]", False, False, 3),
+            f"fig-{prefix}-forces",
+            height_px=420,
+        )
+    )
     if "points" in doc:
-        pts = [(a, f"point {n}", doc, key, f"points/{n}/{a}", 1e3, "value") for a in "xyz" for n in doc["points"]]
-        figs.append(figure(_series_figure(pts, [(a, f"{a} [mm]") for a in "xyz"], "t [s]", False, False, 3),
-                           f"fig-{prefix}-points", height_px=420))
+        pts = [
+            (a, f"point {n}", doc, key, f"points/{n}/{a}", 1e3, "value") for a in "xyz" for n in doc["points"]
+        ]
+        figs.append(
+            figure(
+                _series_figure(pts, [(a, f"{a} [mm]") for a in "xyz"], "t [s]", False, False, 3),
+                f"fig-{prefix}-points",
+                height_px=420,
+            )
+        )
     return figs
 
 
-def time_section(inputs: Any, file: str, point_args: tuple[str, ...] = (), input_csv: str | None = None) -> Section:
+def time_section(
+    inputs: Any, file: str, point_args: tuple[str, ...] = (), input_csv: str | None = None
+) -> Section:
     """The impulse response (body, mount forces, points) and, with a load history, the transient."""
     figs: list[Figure] = []
     sources: dict[str, tuple[str, ...]] = {}
@@ -287,22 +390,45 @@ def time_section(inputs: Any, file: str, point_args: tuple[str, ...] = (), input
     o = inputs.options
     if inputs.impulse is not None:
         r = inputs.impulse
-        sources["impulse"] = ("impulse", file, "--duration", repr(o.duration_s), "--dt", repr(o.dt_s), "--method",
-                              r.method, "--forces", *point_args)
+        sources["impulse"] = (
+            "impulse",
+            file,
+            "--duration",
+            repr(o.duration_s),
+            "--dt",
+            repr(o.dt_s),
+            "--method",
+            r.method,
+            "--forces",
+            *point_args,
+        )
         new = _time_figures(r, "impulse", "impulse")
-        parts.append(f"<h3>Impulse response (method {esc(r.method)})</h3><p class=\"note\">Response to a unit "
-                     "impulse of the file's excitation (N·s or N·m·s).</p>" + "".join(f.html() for f in new))
+        parts.append(
+            f'<h3>Impulse response (method {esc(r.method)})</h3><p class="note">Response to a unit '
+            "impulse of the file's excitation (N·s or N·m·s).</p>" + "".join(f.html() for f in new)
+        )
         figs += new
     else:
         parts.append("<p>No impulse response: no element has a time-domain model.</p>")
     if inputs.transient is not None:
         r = inputs.transient
         if input_csv is not None:
-            sources["transient"] = ("transient", file, "--input", input_csv, "--method", r.method, "--forces", *point_args)
+            sources["transient"] = (
+                "transient",
+                file,
+                "--input",
+                input_csv,
+                "--method",
+                r.method,
+                "--forces",
+                *point_args,
+            )
         new = _time_figures(r, "transient", "transient")
         parts.append(f"<h3>Transient response (method {esc(r.method)})</h3>" + "".join(f.html() for f in new))
         figs += new
-    return Section(id="time", title="Time responses", body_html="".join(parts), figures=tuple(figs), sources=sources)
+    return Section(
+        id="time", title="Time responses", body_html="".join(parts), figures=tuple(figs), sources=sources
+    )
 
 
 def fits_section(inputs: Any) -> Section | None:
@@ -319,12 +445,32 @@ def fits_section(inputs: Any) -> Section | None:
         f = np.asarray(result.f_hz, dtype=np.float32)
         for name, k, dash in (("data", result.K_data, "solid"), ("fit", result.K_fit, "dash")):
             mode = "markers" if name == "data" else "lines"
-            common = {"x": f, "mode": mode, "legendgroup": name, "line": {"dash": dash, "width": 2.5}, "marker": {"size": 5}}
+            common = {
+                "x": f,
+                "mode": mode,
+                "legendgroup": name,
+                "line": {"dash": dash, "width": 2.5},
+                "marker": {"size": 5},
+            }
             fig.add_trace(go.Scatter(y=np.abs(k).astype(np.float32) / 1e3, name=name, **common), row=1, col=1)
-            fig.add_trace(go.Scatter(y=np.degrees(np.angle(k)).astype(np.float32), name=name, showlegend=False, **common),
-                          row=1, col=2)
-        fig.add_trace(go.Scatter(x=f, y=(100 * np.asarray(result.error)).astype(np.float32), name="residual", mode="lines",
-                                 meta=trace_meta(key, "error", "value", 100.0, x="frequency_hz")), row=1, col=3)
+            fig.add_trace(
+                go.Scatter(
+                    y=np.degrees(np.angle(k)).astype(np.float32), name=name, showlegend=False, **common
+                ),
+                row=1,
+                col=2,
+            )
+        fig.add_trace(
+            go.Scatter(
+                x=f,
+                y=(100 * np.asarray(result.error)).astype(np.float32),
+                name="residual",
+                mode="lines",
+                meta=trace_meta(key, "error", "value", 100.0, x="frequency_hz"),
+            ),
+            row=1,
+            col=3,
+        )
         fig.update_xaxes(type="log", title_text="f [Hz]")
         fig.update_yaxes(type="log", row=1, col=1)
         fig.update_yaxes(type="log", row=1, col=3)
@@ -334,19 +480,35 @@ def fits_section(inputs: Any) -> Section | None:
         if kk is None:
             verdict, cls = "Kramers-Kronig check not possible (too few or unordered points)", "verdict-bad"
         else:
-            verdict = (f"Kramers-Kronig: {'consistent (causal)' if kk.causal else 'NOT consistent'}, residual "
-                       f"{kk.residual:.3g} against threshold {kk.threshold:.3g}"
-                       + ("" if kk.conclusive else " (inconclusive: the band is too narrow)"))
+            verdict = (
+                f"Kramers-Kronig: {'consistent (causal)' if kk.causal else 'NOT consistent'}, residual "
+                f"{kk.residual:.3g} against threshold {kk.threshold:.3g}"
+                + ("" if kk.conclusive else " (inconclusive: the band is too narrow)")
+            )
             cls = "verdict-ok" if kk.causal else "verdict-bad"
-        params = table(["parameter", "value", "unit"],
-                       [[plain(p), plain(f"{v:.6g}", numeric=True), plain(u)] for p, (v, u) in result.parameters.items()])
+        params = table(
+            ["parameter", "value", "unit"],
+            [
+                [plain(p), plain(f"{v:.6g}", numeric=True), plain(u)]
+                for p, (v, u) in result.parameters.items()
+            ],
+        )
         parts.append(
             f"<h3>{esc(label)}: {esc(result.model)} fit to {esc(result.source)}</h3>"
             f'<p class="{cls}">{esc(verdict)}</p>'
-            + table(["rms error %", "max error %", "passivity margin"],
-                    [[num(data[key], key, "rms_error", scale=100.0, fmt=".3g"),
-                      num(data[key], key, "max_error", scale=100.0, fmt=".3g"),
-                      num(data[key], key, "passivity_margin", fmt=".3g")]])
-            + params + view.html()
+            + table(
+                ["rms error %", "max error %", "passivity margin"],
+                [
+                    [
+                        num(data[key], key, "rms_error", scale=100.0, fmt=".3g"),
+                        num(data[key], key, "max_error", scale=100.0, fmt=".3g"),
+                        num(data[key], key, "passivity_margin", fmt=".3g"),
+                    ]
+                ],
+            )
+            + params
+            + view.html()
         )
-    return Section(id="fits", title="Fitted elements", body_html="".join(parts), figures=tuple(figs), data=data)
+    return Section(
+        id="fits", title="Fitted elements", body_html="".join(parts), figures=tuple(figs), data=data
+    )

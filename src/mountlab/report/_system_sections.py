@@ -47,14 +47,17 @@ def header_section(inputs: Any, argv: tuple[str, ...] = ()) -> Section:
         ("file", inputs.file or "(built in Python)"),
         ("SHA-256", inputs.sha256 or "-"),
         ("date", datetime.now(UTC).strftime("%Y-%m-%d %H:%M:%S UTC")),
-        ("versions", ", ".join(f"{n} {_version(n)}" for n in VERSIONED) + f", Python {platform.python_version()}"),
+        (
+            "versions",
+            ", ".join(f"{n} {_version(n)}" for n in VERSIONED) + f", Python {platform.python_version()}",
+        ),
         *((f"methods: {k}", v) for k, v in methods.items()),
     ]
     if argv:
         facts.append(("command", " ".join(argv)))
     body = '<dl class="facts">' + "".join(f"<dt>{esc(k)}</dt><dd>{esc(v)}</dd>" for k, v in facts) + "</dl>"
     if inputs.notes:
-        body += "<ul class=\"note\">" + "".join(f"<li>{esc(n)}</li>" for n in inputs.notes) + "</ul>"
+        body += '<ul class="note">' + "".join(f"<li>{esc(n)}</li>" for n in inputs.notes) + "</ul>"
     return Section(id="header", title="Report", body_html=body)
 
 
@@ -113,7 +116,9 @@ def system_section(inputs: Any) -> Section:
         ]
         for a in range(3):
             cells.append(plain(m["elements"][a]["describe"]))
-            cells.append(num(doc, "system", f"mounts/{i}/elements/{a}/static_rate_n_per_m", scale=1e-3, fmt=".4g"))
+            cells.append(
+                num(doc, "system", f"mounts/{i}/elements/{a}/static_rate_n_per_m", scale=1e-3, fmt=".4g")
+            )
         rows.append(cells)
     headers = ["mount", "x [mm]", "y [mm]", "z [mm]", "w axis (global)"]
     for axis in "uvw":
@@ -131,15 +136,28 @@ def system_section(inputs: Any) -> Section:
             table(
                 ["", "x", "y", "z", "note"],
                 [
-                    [plain("TRA direction"), *(num(cd, "coupling", f"tra/direction/{a}", fmt=".4f") for a in range(3)),
-                     plain("through the CG")],
-                    [plain("elastic centre [mm]"),
-                     *(num(cd, "coupling", f"elastic_centre/position_m/{a}", scale=1e3, fmt=".2f") for a in range(3)),
-                     plain("exact" if c.elastic_centre.exact else "least-squares best point")],
+                    [
+                        plain("TRA direction"),
+                        *(num(cd, "coupling", f"tra/direction/{a}", fmt=".4f") for a in range(3)),
+                        plain("through the CG"),
+                    ],
+                    [
+                        plain("elastic centre [mm]"),
+                        *(
+                            num(cd, "coupling", f"elastic_centre/position_m/{a}", scale=1e3, fmt=".2f")
+                            for a in range(3)
+                        ),
+                        plain("exact" if c.elastic_centre.exact else "least-squares best point"),
+                    ],
                     *(
-                        [plain(f"elastic axis {k + 1}"),
-                         *(num(cd, "coupling", f"elastic_centre/principal_axes/{k}/{a}", fmt=".4f") for a in range(3)),
-                         plain("through the elastic centre")]
+                        [
+                            plain(f"elastic axis {k + 1}"),
+                            *(
+                                num(cd, "coupling", f"elastic_centre/principal_axes/{k}/{a}", fmt=".4f")
+                                for a in range(3)
+                            ),
+                            plain("through the elastic centre"),
+                        ]
                         for k in range(len(cd["elastic_centre"]["principal_axes"]))
                     ),
                 ],
@@ -148,29 +166,39 @@ def system_section(inputs: Any) -> Section:
         parts.append(
             table(
                 ["TRA angle to x [deg]", "EC distance to TRA [mm]", "coupling at EC", "coupling at CG"],
-                [[
-                    num(cd, "coupling", "tra/angle_to_x_rad", scale=float(np.degrees(1.0)), fmt=".2f"),
-                    num(cd, "coupling", "elastic_centre/distance_to_tra_m", scale=1e3, fmt=".2f"),
-                    num(cd, "coupling", "elastic_centre/coupling", fmt=".3g"),
-                    num(cd, "coupling", "elastic_centre/coupling_at_cg", fmt=".3g"),
-                ]],
+                [
+                    [
+                        num(cd, "coupling", "tra/angle_to_x_rad", scale=float(np.degrees(1.0)), fmt=".2f"),
+                        num(cd, "coupling", "elastic_centre/distance_to_tra_m", scale=1e3, fmt=".2f"),
+                        num(cd, "coupling", "elastic_centre/coupling", fmt=".3g"),
+                        num(cd, "coupling", "elastic_centre/coupling_at_cg", fmt=".3g"),
+                    ]
+                ],
             )
         )
     view = figure(system_view(system, c), "fig-system", height_px=640)
     figures.append(view)
     parts.append(
-        "<h3>3-D view</h3><p class=\"note\">Drag to rotate, scroll to zoom. The body is drawn as its inertia "
+        '<h3>3-D view</h3><p class="note">Drag to rotate, scroll to zoom. The body is drawn as its inertia '
         "ellipsoid (the uniform solid ellipsoid with its mass and principal moments); mount axes u, v, w in "
         "red, green, blue; lengths in mm.</p>" + view.html()
     )
-    return Section(id="system", title="System", body_html="".join(parts), figures=tuple(figures), data=data,
-                   sources=sources)
+    return Section(
+        id="system",
+        title="System",
+        body_html="".join(parts),
+        figures=tuple(figures),
+        data=data,
+        sources=sources,
+    )
 
 
 def static_section(inputs: Any) -> Section:
     """Static response to the file's excitation: body displacement and mount deflections and forces."""
     if inputs.static is None:
-        return Section(id="static", title="Static response", body_html="<p>No excitation: no static response.</p>")
+        return Section(
+            id="static", title="Static response", body_html="<p>No excitation: no static response.</p>"
+        )
     doc = inputs.static.to_dict()
     key = "static"
     body = table(
@@ -179,7 +207,7 @@ def static_section(inputs: Any) -> Section:
         caption="static body displacement at the CG under the file's excitation",
     )
     rows = []
-    for i, m in enumerate(doc["mounts"]):
+    for i in range(len(doc["mounts"])):
         rows.append(
             [text_cell(doc, key, f"mounts/{i}/name")]
             + [num(doc, key, f"mounts/{i}/deflection/{a}", scale=1e3, fmt=".4g") for a in "uvw"]
@@ -190,8 +218,13 @@ def static_section(inputs: Any) -> Section:
         rows,
         caption="mount deflection and force along local u, v, w",
     )
-    return Section(id="static", title="Static response", body_html=body, data={key: doc},
-                   sources={key: ("static", inputs.file)})
+    return Section(
+        id="static",
+        title="Static response",
+        body_html=body,
+        data={key: doc},
+        sources={key: ("static", inputs.file)},
+    )
 
 
 def coupling_section(inputs: Any) -> Section:
@@ -208,20 +241,32 @@ def coupling_section(inputs: Any) -> Section:
         for r in range(len(result.natural_frequencies_hz)):
             base = f"{name}/modes/{r}"
             rows.append(
-                [plain(r + 1, numeric=True), num(cd, key, f"{base}/frequency_hz", fmt=".3f"),
-                 text_cell(cd, key, f"{base}/kind")]
+                [
+                    plain(r + 1, numeric=True),
+                    num(cd, key, f"{base}/frequency_hz", fmt=".3f"),
+                    text_cell(cd, key, f"{base}/kind"),
+                ]
                 + [num(cd, key, f"{base}/ke_fraction/{d}", scale=100.0, fmt=".1f") for d in DOFS]
                 + [num(cd, key, f"{base}/tra_alignment", fmt=".4f")]
             )
         parts.append(
-            table(["mode", "f [Hz]", "kind", *(f"KE {d} %" for d in DOFS), "TRA alignment"], rows,
-                  caption=f"{result.method} modes: kinetic-energy fractions and alignment with the TRA")
+            table(
+                ["mode", "f [Hz]", "kind", *(f"KE {d} %" for d in DOFS), "TRA alignment"],
+                rows,
+                caption=f"{result.method} modes: kinetic-energy fractions and alignment with the TRA",
+            )
         )
         parts.append(
-            table(["roll mode", "roll purity (right) %", "roll purity (adjoint) %"],
-                  [[plain(result.roll_mode + 1, numeric=True),
-                    num(cd, key, f"{name}/roll_purity", scale=100.0, fmt=".2f"),
-                    num(cd, key, f"{name}/roll_purity_adjoint", scale=100.0, fmt=".2f")]])
+            table(
+                ["roll mode", "roll purity (right) %", "roll purity (adjoint) %"],
+                [
+                    [
+                        plain(result.roll_mode + 1, numeric=True),
+                        num(cd, key, f"{name}/roll_purity", scale=100.0, fmt=".2f"),
+                        num(cd, key, f"{name}/roll_purity_adjoint", scale=100.0, fmt=".2f"),
+                    ]
+                ],
+            )
         )
     check = c.decoupling
     verdict = "decoupled" if check.decoupled else "not decoupled"
@@ -229,12 +274,28 @@ def coupling_section(inputs: Any) -> Section:
         f"<h3>TRA decoupling check ({esc(check.method)})</h3>"
         f'<p class="{"verdict-ok" if check.decoupled else "verdict-bad"}">{esc(verdict)}</p>'
         + table(
-            ["best-aligned mode", "f [Hz]", "off-TRA energy (right)", "off-TRA energy (adjoint)", "tolerance"],
-            [[plain(check.mode + 1, numeric=True), num(cd, key, "decoupling/frequency_hz", fmt=".3f"),
-              num(cd, key, "decoupling/off_axis_energy", fmt=".3g"),
-              num(cd, key, "decoupling/off_axis_energy_adjoint", fmt=".3g"),
-              num(cd, key, "decoupling/tolerance", fmt=".3g")]],
+            [
+                "best-aligned mode",
+                "f [Hz]",
+                "off-TRA energy (right)",
+                "off-TRA energy (adjoint)",
+                "tolerance",
+            ],
+            [
+                [
+                    plain(check.mode + 1, numeric=True),
+                    num(cd, key, "decoupling/frequency_hz", fmt=".3f"),
+                    num(cd, key, "decoupling/off_axis_energy", fmt=".3g"),
+                    num(cd, key, "decoupling/off_axis_energy_adjoint", fmt=".3g"),
+                    num(cd, key, "decoupling/tolerance", fmt=".3g"),
+                ]
+            ],
         )
     )
-    return Section(id="coupling", title="Coupling", body_html="".join(parts), data={key: cd},
-                   sources={key: ("coupling", inputs.file)})
+    return Section(
+        id="coupling",
+        title="Coupling",
+        body_html="".join(parts),
+        data={key: cd},
+        sources={key: ("coupling", inputs.file)},
+    )
