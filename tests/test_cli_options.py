@@ -41,6 +41,7 @@ BASE: dict[str, list[str]] = {
         str(EXAMPLES / "optimize_coupled_hydraulic.spec.yaml"),
     ],
     "fit": [str(EXAMPLES / "measured_hydromount.csv")],
+    "report": [str(RUBBER), "-o", "never-written.html"],  # every refusal comes before any output
 }
 COMMANDS = get_command(app).commands  # type: ignore[attr-defined]
 

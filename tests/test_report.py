@@ -184,6 +184,9 @@ def test_fitted_elements_section(tmp_path: Path, examples_dir: Path) -> None:
         _run("fit", str(examples_dir / "measured_hydromount.csv"), "--model", "hydraulic", "--json").stdout
     )
     cli.pop("warnings", None)
+    # The fit behind a loaded element is cached by the data file's SHA-256, so its "source" is the path
+    # by which the file was first read in this process (another test may have named it differently).
+    assert Path(shown.pop("source")).resolve() == Path(cli.pop("source")).resolve()
     assert shown == cli
 
 
