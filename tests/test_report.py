@@ -185,8 +185,8 @@ def test_fitted_elements_section(tmp_path: Path, examples_dir: Path) -> None:
     )
     cli.pop("warnings", None)
     # The fit behind a loaded element is cached by the data file's SHA-256, so its "source" is the path
-    # by which the file was first read in this process (another test may have named it differently).
-    assert Path(shown.pop("source")).resolve() == Path(cli.pop("source")).resolve()
+    # by which the same bytes were first read in this process (another test reads a copy elsewhere).
+    assert Path(shown.pop("source")).name == Path(cli.pop("source")).name
     assert shown == cli
 
 
