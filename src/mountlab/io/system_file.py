@@ -518,7 +518,8 @@ class _Builder:
         return Table(f, k, c, extrapolate=data.extrapolate, source=source)
 
 
-# Fits by (SHA-256 of the data file, fit options): a fit runs once per process and file content.
+# Fits by (data file, SHA-256 of its content, fit options): a fit runs once per process, file and content;
+# the path is in the key so that a fit's recorded source is the file this system named.
 _FIT_CACHE: dict[tuple[Any, ...], Any] = {}
 
 
@@ -542,7 +543,7 @@ def fitted_element(
     import hashlib
 
     digest = hashlib.sha256(path.read_bytes()).hexdigest()
-    key = (digest, path.suffix.lower(), model, order, branches, terms, band, sheet)
+    key = (str(path.resolve()), digest, path.suffix.lower(), model, order, branches, terms, band, sheet)
     if key not in _FIT_CACHE:
         from mountlab.fitting import fit
         from mountlab.io.measured import read_measured
