@@ -32,13 +32,28 @@ def _emit_json(data: Any) -> None:
     sys.stdout.write(json.dumps(data, indent=2, allow_nan=False) + "\n")
 
 
-FileArg = Annotated[Path, typer.Argument(help="System file (.yaml, .json or .toml).", show_default=False)]
+FileArg = Annotated[
+    Path,
+    typer.Argument(
+        help="System file (.yaml, .json or .toml) or Nastran deck (.bdf, .dat, .nas; give --units).",
+        show_default=False,
+    ),
+]
 JsonOpt = Annotated[bool, typer.Option("--json", help="Print only JSON (SI units, fractions 0..1).")]
 AllowOutsideOpt = Annotated[
     bool,
     typer.Option(
         "--allow-outside",
         help="Let the system file name data files (tables, fits) outside its own folder tree.",
+    ),
+]
+
+DeckUnitsOpt = Annotated[
+    str | None,
+    typer.Option(
+        "--units",
+        help="Unit system of a Nastran deck (SI, mm-t-s, mm-kg-ms, mm-kg-s, mm-g-ms, m-t-s, cm-g-s, "
+        "in-lbf-s, ft-lbf-s); required for decks, refused for system files.",
     ),
 ]
 

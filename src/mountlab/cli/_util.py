@@ -6,7 +6,7 @@ Kept apart from the command modules of :mod:`mountlab.cli` and free of heavy imp
 Every command is wrapped by :func:`guard`, which
 
 1. rejects every non-finite float option (``nan``, ``inf``) with one ``error:`` line naming the option;
-2. checks every output target (``--csv``, ``--plot``, ``--out``, ``--output``) before any work: a regular
+2. checks every output target (``--csv``, ``--plot``, ``--out``, ``--output``, ``--uff``) before any work: a regular
    file or a new name in an existing, writable folder, not a symlink (unless ``--force``), not one of the
    command's inputs (the positional file, ``--input``, ``--spec``, the data file); and
 3. runs the command inside an :class:`~mountlab.io.results.OutputSet`, so that all of its outputs are
@@ -71,7 +71,7 @@ MAX_OPTION_MAGNITUDE = 1e12
 
 # Parameters of a command that name its input files, and those that name its outputs.
 INPUT_PARAMS = ("file", "data", "input_csv", "spec")
-OUTPUT_PARAMS = ("csv", "plot", "out", "output")
+OUTPUT_PARAMS = ("csv", "plot", "out", "output", "uff")
 
 
 def console(stderr: bool = False) -> Any:

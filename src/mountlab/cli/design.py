@@ -10,6 +10,7 @@ import typer
 
 from mountlab.cli._app import (
     AllowOutsideOpt,
+    DeckUnitsOpt,
     FileArg,
     ForceOpt,
     JsonOpt,
@@ -37,6 +38,7 @@ RESPONSE_INDEX_OMITTED = (
 def coupling_command(
     file: FileArg,
     allow_outside: AllowOutsideOpt = False,
+    units: DeckUnitsOpt = None,
     method: Annotated[
         ModesMethodChoice, typer.Option(help="Modes method for the complex indices and the decoupling check.")
     ] = ModesMethodChoice.auto,
@@ -63,7 +65,7 @@ def coupling_command(
 
     check_frequency_count(points)
     f_hz = None if fmin is None else frequency_grid(fmin, fmax, points, "lin")
-    system = load(file, allow_outside=allow_outside)
+    system = load(file, allow_outside=allow_outside, units=units)
     report = coupling(system, method.value, f_hz=f_hz)
     if json_out:
         data = report.to_dict()
@@ -219,6 +221,7 @@ def decouple(
     force: ForceOpt = False,
     json_out: JsonOpt = False,
     allow_outside: AllowOutsideOpt = False,
+    units: DeckUnitsOpt = None,
 ) -> None:
     """Find mount positions, orientations or rates that decouple the roll mode of the complex system."""
     from mountlab.analysis._design import decouple as decouple_fn
@@ -230,7 +233,7 @@ def decouple(
         raise InputError(
             f"--goal is {goal:g}; give a kinetic-energy fraction above 0 and at most 1, e.g. 0.999"
         )
-    system = load(file, allow_outside=allow_outside)
+    system = load(file, allow_outside=allow_outside, units=units)
     note_inputs(system)
     variables = [parse_vary(text, system) for text in vary]
     result = decouple_fn(system, variables, method.value, target, starts=starts, seed=seed, purity_goal=goal)
@@ -278,6 +281,7 @@ def optimize(
     force: ForceOpt = False,
     json_out: JsonOpt = False,
     allow_outside: AllowOutsideOpt = False,
+    units: DeckUnitsOpt = None,
 ) -> None:
     """Optimise mount positions, orientations and rates against a spec; prints a before/after table."""
     import dataclasses
@@ -286,7 +290,7 @@ def optimize(
     from mountlab.io.spec_file import load_spec
     from mountlab.io.system_file import load
 
-    system = load(file, allow_outside=allow_outside)
+    system = load(file, allow_outside=allow_outside, units=units)
     note_inputs(system)
     design = load_spec(spec, system)
     overrides: dict[str, Any] = {}

@@ -12,6 +12,7 @@ import typer
 from mountlab.cli._app import (
     AllowOutsideOpt,
     CsvOpt,
+    DeckUnitsOpt,
     FileArg,
     ForceOpt,
     ForcesOpt,
@@ -46,6 +47,7 @@ from mountlab.cli._util import guard as _guard
 def frf(
     file: FileArg,
     allow_outside: AllowOutsideOpt = False,
+    units: DeckUnitsOpt = None,
     fmin: Annotated[float, typer.Option("--fmin", help="Lowest frequency [Hz].")] = 0.5,
     fmax: Annotated[float, typer.Option("--fmax", help="Highest frequency [Hz].")] = 100.0,
     points: Annotated[
@@ -57,6 +59,12 @@ def frf(
     point: PointOpt = None,
     csv: CsvOpt = None,
     plot: PlotOpt = None,
+    uff: Annotated[
+        Path | None,
+        typer.Option(
+            "--uff", help="Write the CG, point and mount-force responses as UFF 58 (binary) records."
+        ),
+    ] = None,
     force: ForceOpt = False,
     json_out: JsonOpt = False,
 ) -> None:
@@ -69,7 +77,7 @@ def frf(
     check_frequency_count(points)
     f_hz = frequency_grid(fmin, fmax, points, spacing.value)
     body_points = parse_points(point)
-    system = load(file, allow_outside=allow_outside)
+    system = load(file, allow_outside=allow_outside, units=units)
     note_inputs(system)
     result = frf_fn(system, f_hz, method.value, points=body_points)
     if csv is not None:
@@ -84,6 +92,10 @@ def frf(
         assert figure is not None
         figure.suptitle(f"{system.name or file}: response to the file's excitation")
         save_figure(figure, plot)
+    if uff is not None:
+        from mountlab.io._uff_write import write_uff
+
+        write_uff(uff, result, system)
     commit_outputs()
     if json_out:
         data = {"method": result.method, "frequency_hz": result.f_hz.tolist()}
@@ -104,7 +116,7 @@ def frf(
         f"{len(result.f_hz)} frequencies {f_hz[0]:g}-{f_hz[-1]:g} Hz, method {result.method}", markup=False
     )
     console.print("peak of |response| per dof: " + ", ".join(peaks), markup=False)
-    _wrote(csv, plot)
+    _wrote(csv, plot, uff)
 
 
 class TimeMethodChoice(str, Enum):
@@ -193,6 +205,7 @@ def _time_outputs(
 def impulse(
     file: FileArg,
     allow_outside: AllowOutsideOpt = False,
+    units: DeckUnitsOpt = None,
     duration: Annotated[float, typer.Option("--duration", help="Length of the response [s].")] = 1.0,
     dt: Annotated[
         float, typer.Option("--dt", help=f"Time step [s] (at most {MAX_TIME_SAMPLES} samples in all).")
@@ -212,7 +225,7 @@ def impulse(
 
     check_sample_count(duration, dt)
     body_points = parse_points(point)
-    system = load(file, allow_outside=allow_outside)
+    system = load(file, allow_outside=allow_outside, units=units)
     note_inputs(system)
     result = impulse_fn(system, duration, dt, method.value, points=body_points)
     _time_outputs(result, system, file, (csv, plot), (forces, body_points is not None), plot_units, json_out)
@@ -248,6 +261,7 @@ def _input_history(input_csv: Path, system: Any, duration: float | None, dt: flo
 def transient(
     file: FileArg,
     allow_outside: AllowOutsideOpt = False,
+    units: DeckUnitsOpt = None,
     input_csv: Annotated[
         Path | None, typer.Option("--input", help="CSV of t and any of fx, fy, fz [N], tx, ty, tz [N*m].")
     ] = None,
@@ -307,7 +321,7 @@ def transient(
         check_sample_count(duration, dt)
     amplitudes = parse_numbers(harmonics, "--harmonics", "150,40,10")
     body_points = parse_points(point)
-    system = load(file, allow_outside=allow_outside)
+    system = load(file, allow_outside=allow_outside, units=units)
     note_inputs(system)
     if input_csv is not None:
         history = _input_history(input_csv, system, duration, dt)

@@ -8,6 +8,7 @@ import typer
 
 from mountlab.cli._app import (
     AllowOutsideOpt,
+    DeckUnitsOpt,
     FileArg,
     JsonOpt,
     ModesMethodChoice,
@@ -20,11 +21,16 @@ from mountlab.cli._util import guard as _guard
 
 @app.command()
 @_guard
-def validate(file: FileArg, json_out: JsonOpt = False, allow_outside: AllowOutsideOpt = False) -> None:
+def validate(
+    file: FileArg,
+    json_out: JsonOpt = False,
+    allow_outside: AllowOutsideOpt = False,
+    units: DeckUnitsOpt = None,
+) -> None:
     """Check a system file: units, ranges, restraint. Exit code 2 on the first problem."""
     from mountlab.io.system_file import load
 
-    system = load(file, allow_outside=allow_outside)
+    system = load(file, allow_outside=allow_outside, units=units)
     noncausal = [f"{m.name}.{a}" for m, a, e in system.elements() if not e.causal]
     if json_out:
         _emit_json(
@@ -60,6 +66,7 @@ def schema_command() -> None:
 def modes(
     file: FileArg,
     allow_outside: AllowOutsideOpt = False,
+    units: DeckUnitsOpt = None,
     method: Annotated[
         ModesMethodChoice,
         typer.Option(
@@ -83,7 +90,7 @@ def modes(
 
     if reference_frequency < 0:
         raise InputError(f"--reference-frequency is {reference_frequency:g} Hz; give a frequency >= 0 Hz")
-    system = load(file, allow_outside=allow_outside)
+    system = load(file, allow_outside=allow_outside, units=units)
     result = modes_fn(system, method.value, reference_frequency_hz=reference_frequency)
     if json_out:
         _emit_json(result.to_dict())
@@ -151,6 +158,7 @@ def with_gravity(system: Any) -> Any:
 def static(
     file: FileArg,
     allow_outside: AllowOutsideOpt = False,
+    units: DeckUnitsOpt = None,
     gravity: Annotated[
         bool,
         typer.Option(
@@ -165,7 +173,7 @@ def static(
     from mountlab.analysis._static import static as static_fn
     from mountlab.io.system_file import load
 
-    system = load(file, allow_outside=allow_outside)
+    system = load(file, allow_outside=allow_outside, units=units)
     result = static_fn(with_gravity(system) if gravity else system)
     if json_out:
         _emit_json(result.to_dict())

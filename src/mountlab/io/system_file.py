@@ -81,8 +81,10 @@ def schema() -> dict[str, Any]:
     return SystemSpec.model_json_schema()
 
 
-def load(path: str | Path, *, allow_outside: bool = False) -> System:
-    """Read, validate and build a system from a file (``.yaml``/``.yml``, ``.json`` or ``.toml``).
+def load(path: str | Path, *, allow_outside: bool = False, units: str | None = None) -> System:
+    """Read, validate and build a system from a file (``.yaml``/``.yml``, ``.json`` or ``.toml``), or
+    from a Nastran deck (``.bdf``, ``.dat``, ``.nas``; ``units`` names its unit system, see
+    :func:`mountlab.io.nastran.read_bdf`).
 
     Data files it names (tables, fits) are read relative to it and must lie inside its folder tree
     unless ``allow_outside``. The file is refused before reading if it is not a regular file or is
@@ -95,6 +97,14 @@ def load(path: str | Path, *, allow_outside: bool = False) -> System:
     """
     p = Path(path)
     shown = str(path)
+    if p.suffix.lower() in (".bdf", ".dat", ".nas"):
+        from mountlab.io.nastran import read_bdf
+
+        return read_bdf(p, units=units, allow_outside=allow_outside)
+    if units is not None:
+        raise InputError(
+            f"--units {units} is for Nastran decks (.bdf, .dat, .nas); {shown} carries its own units"
+        )
     text = read_input_text(p, SYSTEM_FILE_LIMIT, shown, what="system file")
     fmt = "toml" if p.suffix.lower() == ".toml" else "yaml"
     system = loads(text, fmt=fmt, file=shown, base_dir=p.parent, allow_outside=allow_outside)

@@ -1,0 +1,18 @@
+"""Ids of the grids, elements and sets of decks mountlab writes (and of the nodes of its UFF files)."""
+
+from __future__ import annotations
+
+CG_GRID = 1  # the CG: CONM2, the RBE2's independent grid, the torque's DAREA
+EXCITATION_GRID = 2  # where the excitation force acts, when not at the CG
+BODY_GRID = 1000  # + mount number (1-based): the mount's point on the body
+GROUND_GRID = 2000  # + mount number: the mount's base (fixed); mount forces in UFF files
+POINT_GRID = 3000  # + point number: body points of a response (UFF files)
+ELEMENT = 1000  # + mount number: CBUSH, PBUSH, PBUSHT and CORD2R
+TABLE = 10000  # + 10 * mount number + 0-2 (k of u, v, w) or 3-5 (c of u, v, w)
+RIGID = 1
+SPC = 1
+EIGRL = 10
+FREQ = 20
+RLOAD = 30
+DAREA = 31
+LOAD_TABLE = 32
