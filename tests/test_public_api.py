@@ -64,6 +64,7 @@ PUBLIC = [
     "coupling",
     "decouple",
     "decoupling_check",
+    "dump_bdf",
     "dump_system",
     "elastic_centre",
     "elastic_centre_height",
@@ -78,6 +79,7 @@ PUBLIC = [
     "modal_coupling",
     "modes",
     "optimize",
+    "read_bdf",
     "read_measured",
     "real_modes",
     "response_coupling",
@@ -86,7 +88,9 @@ PUBLIC = [
     "static",
     "torque_roll_axis",
     "transient",
+    "write_bdf",
     "write_system",
+    "write_uff",
 ]
 
 HEAVY = ("numpy", "scipy", "pint", "matplotlib")

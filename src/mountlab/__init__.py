@@ -59,6 +59,10 @@ _EXPORTS: dict[str, str] = {
     "load_spec": "mountlab.io.spec_file",
     "dump_system": "mountlab.io.write_system",
     "write_system": "mountlab.io.write_system",
+    "read_bdf": "mountlab.io.nastran",
+    "dump_bdf": "mountlab.io.nastran",
+    "write_bdf": "mountlab.io.nastran",
+    "write_uff": "mountlab.io._uff_write",
     "elastic_centre_height": "mountlab.analysis._focalize",
     "Focalization": "mountlab.analysis._focalize",
     "FocalSolution": "mountlab.analysis._focalize",
@@ -147,7 +151,9 @@ if TYPE_CHECKING:
     )
     from mountlab.extended import ExtendedSystem, extended_system
     from mountlab.fitting import FitResult, check_data, fit
+    from mountlab.io._uff_write import write_uff
     from mountlab.io.measured import MeasuredData, read_measured
+    from mountlab.io.nastran import dump_bdf, read_bdf, write_bdf
     from mountlab.io.spec_file import load_spec
     from mountlab.io.system_file import load, loads, schema
     from mountlab.io.write_system import dump_system, write_system

@@ -16,6 +16,7 @@ excitation gives function type 0 (general) with the response itself, reference d
 
 from __future__ import annotations
 
+import warnings
 from pathlib import Path
 from typing import Any, Protocol
 
@@ -183,4 +184,8 @@ def write_uff(path: str | Path, result: _Response, system: System) -> None:
     with atomic_path(path) as temp:
         temp.unlink(missing_ok=True)  # pyuff appends in "add" mode; start from an empty file
         writer = pyuff.UFF(str(temp))
-        writer.write_sets(records, mode="overwrite")
+        # pyuff's binary writer reopens the file and leaves the new handles to be closed when they go out
+        # of scope (CPython closes them at once, flushing the data) with a ResourceWarning each.
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", ResourceWarning)
+            writer.write_sets(records, mode="overwrite")

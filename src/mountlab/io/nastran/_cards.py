@@ -23,7 +23,7 @@ from pathlib import Path
 from mountlab.errors import InputError, SourceLocation
 from mountlab.io._files import read_input_text
 
-__all__ = ["DECK_LIMIT", "MAX_INCLUDE_DEPTH", "Card", "Deck", "read_deck", "real_value"]
+__all__ = ["DECK_LIMIT", "MAX_INCLUDE_DEPTH", "Card", "Deck", "components", "read_deck", "real_value"]
 
 # Largest total size [bytes] of a deck with its INCLUDE files: a powertrain mount deck is a few kB; a
 # deck of this size would be a vehicle model, which mountlab cannot represent anyway.
@@ -112,6 +112,14 @@ class Card:
         if value != value or value in (float("inf"), float("-inf")):
             raise self.error(f"{text!r} is not a finite number", what)
         return value
+
+
+def components(card: Card, index: int, what: str) -> str:
+    """The sorted digits 1-6 of a component field (blank or 0: none)."""
+    text = card.text(index) or "0"
+    if not text.isdigit() or any(ch not in "0123456" for ch in text):
+        raise card.error(f"{text!r} is not a component list (digits 1-6)", what)
+    return "".join(sorted(set(text) - {"0"}))
 
 
 @dataclass

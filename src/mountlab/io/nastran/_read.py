@@ -22,13 +22,14 @@ import numpy as np
 from numpy.typing import NDArray
 
 from mountlab.errors import InputError, SourceLocation, UnrestrainedError
-from mountlab.io.nastran._cards import Card, Deck, read_deck, real_value
+from mountlab.io.nastran._cards import Card, Deck, components, read_deck
 from mountlab.io.nastran._geometry import DEGENERATE, Geometry
+from mountlab.io.nastran._loads import Loads
 from mountlab.io.nastran._springs import PropertyReader
 from mountlab.io.nastran._units import UnitSystem, unit_system
 from mountlab.model import limits
 from mountlab.model.body import Body
-from mountlab.model.system import DOF_NAMES, Excitation, Mount, System
+from mountlab.model.system import DOF_NAMES, Mount, System
 
 __all__ = ["NASTRAN_SUFFIXES", "read_bdf"]
 
@@ -55,7 +56,18 @@ _WHY = {
     "CMASS": "a scalar mass; give the body's mass as CONM2",
     "TABDMP1": "modal damping; mountlab's damping is in the mounts",
 }
-_FLEXIBLE: tuple[str, ...] = ("CQUAD", "CTRIA", "CHEXA", "CPENTA", "CTETRA", "CBAR", "CBEAM", "CROD", "CONROD", "CSHEAR")
+_FLEXIBLE: tuple[str, ...] = (
+    "CQUAD",
+    "CTRIA",
+    "CHEXA",
+    "CPENTA",
+    "CTETRA",
+    "CBAR",
+    "CBEAM",
+    "CROD",
+    "CONROD",
+    "CSHEAR",
+)
 _FLEXIBLE += ("PSHELL", "PSOLID", "PBAR", "PBEAM", "PROD", "MAT")
 # A grid within this distance of the CG (relative to the body's size) counts as at the CG.
 AT_CG = 1e-9
@@ -91,13 +103,6 @@ def _selected(cc: dict[str, tuple[str, str, int]], key: str) -> int | None:
     if not text.strip().isdigit():
         raise InputError(f"{key} = {text!r}: give a set id (an integer)", SourceLocation(file, line, key))
     return int(text)
-
-
-def _components(card: Card, index: int, what: str) -> str:
-    text = card.text(index) or "0"
-    if not text.isdigit() or any(ch not in "0123456" for ch in text):
-        raise card.error(f"{text!r} is not a component list (digits 1-6)", what)
-    return "".join(sorted(set(text) - {"0"}))
 
 
 class _Builder:
@@ -150,7 +155,7 @@ class _Builder:
             found[gid] = ("".join(sorted(set(old) | set(comps))), card)
 
         for gid, grid in self.geometry.grids.items():
-            comps = _components(grid, 6, "PS")
+            comps = components(grid, 6, "PS")
             if comps:
                 add(gid, comps, grid)
         for card in self.by_name["SPC"]:
@@ -161,11 +166,11 @@ class _Builder:
                 if card.text(base):
                     if card.real(base + 2, f"D{slot + 1}", 0.0) != 0:
                         raise card.error("enforced displacements are not supported; D must be 0", "D")
-                    add(card.integer(base, f"G{slot + 1}"), _components(card, base + 1, f"C{slot + 1}"), card)
+                    add(card.integer(base, f"G{slot + 1}"), components(card, base + 1, f"C{slot + 1}"), card)
         for card in self.by_name["SPC1"]:
             if chosen is not None and card.integer(0, "SID") != chosen:
                 continue
-            comps = _components(card, 1, "C")
+            comps = components(card, 1, "C")
             texts = [t for t in card.fields[2:] if t]
             if len(texts) == 3 and texts[1].upper() == "THRU":
                 first, last = card.integer(2, "G1"), card.integer(4, "G2")
@@ -191,7 +196,7 @@ class _Builder:
         for card in self.by_name["RBE2"]:
             gn = card.integer(1, "GN")
             self.geometry.grid(gn, card, "GN")
-            if _components(card, 2, "CM") != "123456":
+            if components(card, 2, "CM") != "123456":
                 raise card.error(
                     f"CM = {card.text(2)!r}: only a fully rigid RBE2 (CM = 123456) makes a rigid body"
                 )
@@ -399,129 +404,6 @@ class _Builder:
         z = z / norm
         return np.column_stack([x, np.cross(z, x), z])
 
-    # -- excitation ------------------------------------------------------------------------------
-    def excitation(self, body: set[int], cg: FloatArray) -> Excitation:
-        dloads = self._unique("DLOAD")
-        rloads: dict[int, list[Card]] = defaultdict(list)
-        for card in self.by_name["RLOAD1"]:
-            rloads[card.integer(0, "SID")].append(card)
-        chosen = _selected(self.cc, "DLOAD")
-        if chosen is None:
-            candidates = set(dloads) or set(rloads)
-            if not candidates:
-                return Excitation()
-            if len(candidates) > 1:
-                card = (list(dloads.values()) or [c for cs in rloads.values() for c in cs])[1]
-                raise card.error(
-                    "the deck has several load sets and no case control DLOAD = n to choose one; keep one"
-                )
-            chosen = candidates.pop()
-        terms: list[tuple[float, Card]] = []
-        if chosen in dloads:
-            card = dloads[chosen]
-            scale = card.real(1, "S")
-            for i in range(2, len(card.fields) - 1, 2):
-                if card.text(i):
-                    sid = card.integer(i + 1, f"L{i // 2}")
-                    terms += [(scale * card.real(i, f"S{i // 2}"), r) for r in rloads.get(sid, [])]
-        else:
-            terms = [(1.0, r) for r in rloads.get(chosen, [])]
-        force, moment = np.zeros(3), np.zeros(3)
-        points: list[FloatArray] = []
-        for scale, rload in terms:
-            factor = scale * self._rload_factor(rload)
-            f, m, p = self._loads(rload.integer(1, "EXCITEID"), rload, body, cg)
-            force, moment = force + factor * f, moment + factor * m
-            points += p
-        length = self.units.length
-        if len({tuple(p) for p in points}) == 1 and np.any(force):
-            point = points[0]
-            moment = moment - np.cross(point - cg, force)
-            return Excitation(
-                torque=moment * self.units.moment, force=force * self.units.force, point=(point - cg) * length
-            )
-        return Excitation(torque=moment * self.units.moment, force=force * self.units.force)
-
-    def _rload_factor(self, card: Card) -> float:
-        for index, what in ((2, "DELAY"), (3, "DPHASE")):
-            text = card.text(index)
-            if text and (real_value(text) or 0.0) == 0.0 and text.strip("+-0.") == "":
-                continue
-            if text:
-                raise card.error(f"{what} is not supported; leave it blank", what)
-        kind = card.text(6).upper()
-        if kind not in ("", "0", "L", "LO", "LOA", "LOAD"):
-            raise card.error(f"TYPE {kind!r}: only applied loads (TYPE 0, LOAD) are supported", "TYPE")
-        tc, td = card.integer(4, "TC", 0), card.integer(5, "TD", 0)
-        if td and np.any(self._constant(td, card, "TD")):
-            raise card.error("an imaginary part (TD) is not supported; leave TD blank", "TD")
-        if not tc:
-            return 0.0
-        return float(self._constant(tc, card, "TC"))
-
-    def _constant(self, tid: int, owner: Card, what: str) -> float:
-        table = self.springs.tables.get(tid)
-        if table is None:
-            raise owner.error(f"table {tid} is not defined (no TABLED1 {tid})", what)
-        ys = [
-            table.real(i + 1, "y")
-            for i in range(8, len(table.fields) - 1, 2)
-            if table.text(i) and table.text(i).upper() != "ENDT"
-        ]
-        if not ys or max(ys) != min(ys):
-            raise owner.error(
-                f"TABLED1 {tid} varies with frequency; mountlab's excitation is the same at every "
-                "frequency: use a constant table",
-                what,
-            )
-        return ys[0]
-
-    def _loads(
-        self, sid: int, owner: Card, body: set[int], cg: FloatArray
-    ) -> tuple[FloatArray, FloatArray, list[FloatArray]]:
-        """Total force, total moment about the CG and the force points of load set ``sid`` (deck units)."""
-        force, moment = np.zeros(3), np.zeros(3)
-        points: list[FloatArray] = []
-        found = False
-
-        def apply(gid: int, card: Card, vector: FloatArray, is_moment: bool) -> None:
-            nonlocal force, moment
-            if gid not in body:
-                raise card.error(f"grid {gid} is not on the body; loads must act on the body's grids")
-            at = self.at(gid, card, "G")
-            if is_moment:
-                moment = moment + vector
-            elif np.any(vector):
-                force = force + vector
-                moment = moment + np.cross(at - cg, vector)
-                points.append(at)
-
-        for card in self.by_name["DAREA"]:
-            if card.integer(0, "SID") != sid:
-                continue
-            found = True
-            for slot in (0, 1):
-                base = 1 + 3 * slot
-                if not card.text(base):
-                    continue
-                gid = card.integer(base, "P")
-                axes = self.geometry.displacement_axes(gid, card, "P")
-                amount = card.real(base + 2, "A")
-                for comp in _components(card, base + 1, "C"):
-                    c = int(comp) - 1
-                    apply(gid, card, axes[:, c % 3] * amount, c >= 3)
-        for name in ("FORCE", "MOMENT"):
-            for card in self.by_name[name]:
-                if card.integer(0, "SID") != sid:
-                    continue
-                found = True
-                axes = self.geometry.frame(card.integer(2, "CID", 0), card, "CID")[1]
-                n = np.array([card.real(4 + j, f"N{j + 1}", 0.0) for j in range(3)])
-                apply(card.integer(1, "G"), card, axes @ n * card.real(3, "F"), name == "MOMENT")
-        if not found:
-            raise owner.error(f"load set {sid} has no DAREA, FORCE or MOMENT", "EXCITEID")
-        return force, moment, points
-
     # -- held dofs -----------------------------------------------------------------------------------
     def dofs(self, body: set[int], fixed: dict[int, tuple[str, Card]], cg: FloatArray) -> tuple[str, ...]:
         held = ""
@@ -581,7 +463,8 @@ def read_bdf(
     sets = builder.rigid_sets()
     body, cg, members = builder.body(sets)
     mounts = builder.mounts(members, fixed, cg)
-    excitation = builder.excitation(members, cg)
+    loads = Loads(builder.by_name, builder.geometry, builder.springs.tables, system_units)
+    excitation = loads.excitation(_selected(builder.cc, "DLOAD"), members, cg)
     dofs = builder.dofs(members, fixed, cg)
     if not dofs:
         raise InputError("the SPCs hold every body dof; leave at least one free", SourceLocation(shown))

@@ -118,7 +118,7 @@ class PropertyReader:
             names = ", ".join(name for name, _ in dropped)
             raise card.error(
                 f"rotational rates ({names}) cannot be represented: a mountlab mount has three "
-                "translational elements; remove them or drop them with --ignore-rotational"
+                "translational elements; remove them, or drop them with --ignore-rotational (convert, export)"
             )
         translational = max(values["K"][:3])
         k_rot = [v for name, v in dropped if name.startswith("K")]
@@ -186,7 +186,7 @@ class PropertyReader:
                 if not self.ignore_rotational:
                     raise card.error(
                         f"rotational tables (T{key}ID4-6) cannot be represented: a mountlab mount has three "
-                        "translational elements; remove them or drop them with --ignore-rotational"
+                        "translational elements; remove them, or drop them with --ignore-rotational (convert, export)"
                     )
                 warnings.warn(
                     f"{card.file}:{card.line}: {card.label()}: dropped the rotational {key} tables "
