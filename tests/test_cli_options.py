@@ -41,6 +41,8 @@ BASE: dict[str, list[str]] = {
         str(EXAMPLES / "optimize_coupled_hydraulic.spec.yaml"),
     ],
     "fit": [str(EXAMPLES / "measured_hydromount.csv")],
+    "convert": [str(EXAMPLES / "park_singh_sec52_rubber.bdf"), "--units", "mm-t-s"],
+    "export": [str(RUBBER)],
 }
 COMMANDS = get_command(app).commands  # type: ignore[attr-defined]
 

@@ -219,8 +219,8 @@ def test_files_the_system_read_are_never_outputs(cli_system: Path, monkeypatch: 
     table.write_text(SENTINEL, encoding="utf-8")
     real_load = mountlab.io.system_file.load
 
-    def load(path: object, *, allow_outside: bool = False) -> object:
-        system = real_load(path, allow_outside=allow_outside)
+    def load(path: object, *, allow_outside: bool = False, units: str | None = None) -> object:
+        system = real_load(path, allow_outside=allow_outside, units=units)
         object.__setattr__(system, "input_files", (str(cli_system.resolve()), str(table.resolve())))
         return system
 
