@@ -312,3 +312,46 @@ def test_include_outside_the_folder_is_refused(tmp_path: Path) -> None:
     deck = _write(inner, "BEGIN BULK\nINCLUDE '../outside.bdf'\nENDDATA\n")
     with pytest.raises(InputError, match=r"deck.bdf:2: INCLUDE: '../outside.bdf' is outside"):
         read_bdf(deck, units="SI")
+
+
+def test_pbusht_tables_by_hand(tmp_path: Path) -> None:
+    # Direction 1: TKID 101 (k at 1, 10, 100 Hz: 100, 120, 200 N/mm) and TBID 102 (b at 1 and 100 Hz:
+    # 0.2 and 0.1 N s/mm). mountlab's table takes the union of the points, 1, 10, 100 Hz, with Nastran's
+    # linear interpolation for b at 10 Hz: 0.2 + (10 - 1)/(100 - 1) (0.1 - 0.2) = 0.19090909... N s/mm.
+    # Direction 3: TGEID 103 (GE 0.1 at 5 Hz, 0.3 at 50 Hz) with the PBUSH K3 = 300 N/mm: c = GE k / ω.
+    tables = (
+        "PBUSHT,9,K,101\n,B,102\n,GE,,,103\n"
+        "TABLED1,101\n,1.,100.,10.,120.,100.,200.,ENDT\n"
+        "TABLED1,102\n,1.,.2,100.,.1,ENDT\n"
+        "TABLED1,103\n,5.,.1,50.,.3,ENDT\n"
+    )
+    deck = _body_deck(
+        "GRID,1,,0.,0.,0.\nCONM2,1,1,,.001\n,1000.,0.,1000.,0.,0.,1000.\n", "\n" + tables.rstrip()
+    )
+    deck = deck.replace("PBUSH,9,K,1.+5,1.+5,1.+5", "PBUSH,9,K,100.,100.,300.")
+    system = read_bdf(_write(tmp_path, deck), units="mm-t-s")
+    u, v, w = system.mounts[0].elements
+    assert isinstance(u, mountlab.Table) and isinstance(w, mountlab.Table)
+    assert isinstance(v, mountlab.KelvinVoigt) and v.k == pytest.approx(1e5)
+    np.testing.assert_allclose(u.f_hz, [1.0, 10.0, 100.0])
+    np.testing.assert_allclose(u.k, [1e5, 1.2e5, 2e5], rtol=1e-15)
+    np.testing.assert_allclose(u.c, [200.0, 200.0 - 100.0 * 9.0 / 99.0, 100.0], rtol=1e-14)
+    np.testing.assert_allclose(w.f_hz, [5.0, 50.0])
+    np.testing.assert_allclose(
+        w.c, [0.1 * 3e5 / (2 * np.pi * 5.0), 0.3 * 3e5 / (2 * np.pi * 50.0)], rtol=1e-14
+    )
+
+
+def test_x_vector_in_the_displacement_system_of_ga(tmp_path: Path, reference: mountlab.System) -> None:
+    # Mount 1's GA gets CD = CORD2R 8, basic turned 90 deg about x (x' = x, y' = z, z' = -y: A = 0,
+    # B = (0, -1, 0), C = (1, 0, 0)); its X vector (0, cos 30, -sin 30) in basic is (0, -sin 30, -cos 30)
+    # in CD 8 (v_y' = v . z = -0.5, v_z' = v . (-y) = -cos 30).
+    deck = DECK_XVECTOR.replace(
+        "GRID,11,,313.,-198.,-94.", "GRID,11,,313.,-198.,-94.,8\nCORD2R,8,,0.,0.,0.,0.,-1.,0.\n,1.,0.,0."
+    )
+    deck = deck.replace(
+        "CBUSH,1,41,11,21,0.,.8660254037844386,-.5", "CBUSH,1,41,11,21,0.,-.5,-.8660254037844386"
+    )
+    system = read_bdf(_write(tmp_path, deck), units="mm-t-s")
+    # 1e-15: one exact rotation of 16-digit numbers.
+    np.testing.assert_allclose(system.mounts[0].rotation, reference.mounts[0].rotation, atol=1e-15)

@@ -267,8 +267,13 @@ class _Reader:
         self.flush()
         name = first.rstrip("*").strip().upper()
         if not re.match(r"^[A-Z][A-Z0-9]*$", name):
+            hint = (
+                "; executive and case control (SOL, CEND, TITLE = ...) must come before a BEGIN BULK line"
+                if " " in first.strip() or "=" in first or first.strip().upper() in ("CEND", "SOL")
+                else ""
+            )
             raise InputError(
-                f"{first!r} is not a bulk data card name", SourceLocation(file=shown, line=number)
+                f"{first!r} is not a bulk data card name{hint}", SourceLocation(file=shown, line=number)
             )
         self.current = (name, list(data), shown, number, tuple(self.pending))
         self.pending = []
