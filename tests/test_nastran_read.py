@@ -252,7 +252,7 @@ def test_rotational_rates_refused_or_dropped_with_a_warning(tmp_path: Path) -> N
         system = read_bdf(deck, units="mm-kg-s", ignore_rotational=True)
     (warning,) = [w for w in caught if issubclass(w.category, RotationalRatesWarning)]
     # K4 = 4e9 kg mm^2/s^2 per rad over K1 = 1e5 kg/s^2: the lever sqrt(4e9 / 1e5) = 200 mm.
-    assert "K4=4e+09" in str(warning.message) and "lever of 200 mm" in str(warning.message)
+    assert "K4=4e+09" in str(warning.message) and "rate 100000 times (200 mm)^2" in str(warning.message)
     assert system.mounts[0].elements[0].reference_stiffness() == pytest.approx(1e5)
 
 

@@ -75,9 +75,12 @@ def export(
     ] = ExportFormat.nastran,
     output: Annotated[Path | None, typer.Option("--output", "-o", help="The deck to write.")] = None,
     units: Annotated[
-        str,
-        typer.Option("--units", help="Unit system of the deck written (and of FILE if it is a deck)."),
-    ] = "mm-t-s",
+        str | None,
+        typer.Option(
+            "--units",
+            help="Unit system of the deck written, default mm-t-s (and of FILE if it is a deck: then required).",
+        ),
+    ] = None,
     sol: Annotated[Sol, typer.Option("--sol", help="103: modes; 111: modal frequency response.")] = Sol.modes,
     fmin: Annotated[
         float | None, typer.Option("--fmin", help="Lowest frequency [Hz] (SOL 111, sampled tables).")
@@ -96,7 +99,10 @@ def export(
     from mountlab.io.nastran import NASTRAN_SUFFIXES, dump_bdf, read_bdf, unit_system, write_bdf
     from mountlab.io.system_file import load
 
-    unit_system(units)
+    if file.suffix.lower() not in NASTRAN_SUFFIXES:
+        units = units or "mm-t-s"
+    unit_system(units)  # a deck's units are required: refused here, before any work
+    assert units is not None
     band = (fmin, fmax, points)
     f_hz = None
     if any(v is not None for v in band):

@@ -126,7 +126,10 @@ class PropertyReader:
             # A rotational rate [force*length/rad] over a translational one [force/length] is a length
             # squared: its square root is the lever at which the rotational rate equals the translational.
             lever = np.sqrt(max(k_rot) / translational) * self.units.length
-            size = f"the largest, {max(k_rot):g}, equals the largest translational rate at a lever of {1e3 * lever:.4g} mm"
+            size = (
+                f"the largest, {max(k_rot):g}, equals the largest translational rate {translational:g} "
+                f"times ({1e3 * lever:.4g} mm)^2"
+            )
         else:
             size = "no translational stiffness to compare them with"
         warnings.warn(
