@@ -16,7 +16,7 @@ from mountlab.io.nastran import read_bdf
 
 DECK = Path(__file__).resolve().parents[1] / "examples" / "park_singh_sec52_rubber.bdf"
 CASES = int(os.environ.get("MOUNTLAB_NASTRAN_FUZZ_CASES", "400"))
-CHARACTERS = list("0189.-+ ,*$Ex\t") + ["ENDT", "THRU", "123456", "1.+40", "-1."]
+CHARACTERS = [*"0189.-+ ,*$Ex\t", "ENDT", "THRU", "123456", "1.+40", "-1."]
 
 
 def _mutate(lines: list[str], rng: np.random.Generator) -> list[str]:
@@ -57,6 +57,6 @@ def test_mutated_decks_end_in_a_result_or_a_mountlab_error(tmp_path: Path, block
             assert np.all(np.isfinite(result.natural_frequencies_hz))
         except MountlabError as exc:
             assert str(exc).count("\n") == 0, str(exc)
-        except Exception as exc:  # noqa: BLE001 - the point of the test
+        except Exception as exc:  # the point of the test: any other exception is a failure
             failures.append(f"{type(exc).__name__}: {exc}\n{text}")
     assert not failures, failures[0]
