@@ -480,7 +480,7 @@ def read_bdf(
         dofs=dofs,
         input_files=tuple(deck.files),
     )
-    from mountlab.analysis import free_motions
+    from mountlab.assembly._checks import free_motions
 
     free = free_motions(system)
     if free:
