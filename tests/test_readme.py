@@ -14,10 +14,13 @@ ROOT = Path(__file__).resolve().parents[1]
 README = (ROOT / "README.md").read_text(encoding="utf-8")
 
 
-def test_python_example_runs(monkeypatch) -> None:  # type: ignore[no-untyped-def]
+def test_python_example_runs(monkeypatch, tmp_path) -> None:  # type: ignore[no-untyped-def]
     blocks = re.findall(r"```python\n(.*?)```", README, flags=re.S)
     assert blocks, "README has no python example"
-    monkeypatch.chdir(ROOT)
+    # As from a fresh clone: the examples at hand, an empty out/, nothing written into the repository.
+    (tmp_path / "examples").symlink_to(ROOT / "examples")
+    (tmp_path / "out").mkdir()
+    monkeypatch.chdir(tmp_path)
     for block in blocks:
         exec(compile(block, "README.md", "exec"), {})
 
