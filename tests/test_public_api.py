@@ -69,6 +69,7 @@ PUBLIC = [
     "coupling",
     "decouple",
     "decoupling_check",
+    "dump_bdf",
     "dump_system",
     "elastic_centre",
     "elastic_centre_height",
@@ -84,6 +85,7 @@ PUBLIC = [
     "modes",
     "operating_point",
     "optimize",
+    "read_bdf",
     "read_measured",
     "real_modes",
     "response_coupling",
@@ -92,7 +94,9 @@ PUBLIC = [
     "static",
     "torque_roll_axis",
     "transient",
+    "write_bdf",
     "write_system",
+    "write_uff",
 ]
 
 HEAVY = ("numpy", "scipy", "pint", "matplotlib")

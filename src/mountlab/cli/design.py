@@ -12,6 +12,7 @@ from mountlab.cli._app import (
     NO_GEOMETRIC,
     AllowOutsideOpt,
     CaseOpt,
+    DeckUnitsOpt,
     FileArg,
     ForceOpt,
     GeometricOpt,
@@ -41,6 +42,7 @@ RESPONSE_INDEX_OMITTED = (
 def coupling_command(
     file: FileArg,
     allow_outside: AllowOutsideOpt = False,
+    units: DeckUnitsOpt = None,
     method: Annotated[
         ModesMethodChoice, typer.Option(help="Modes method for the complex indices and the decoupling check.")
     ] = ModesMethodChoice.auto,
@@ -69,7 +71,8 @@ def coupling_command(
 
     check_frequency_count(points)
     f_hz = None if fmin is None else frequency_grid(fmin, fmax, points, "lin")
-    system = at_case(load(file, allow_outside=allow_outside), case, geometric_stiffness, NO_GEOMETRIC)
+    system = load(file, allow_outside=allow_outside, units=units)
+    system = at_case(system, case, geometric_stiffness, NO_GEOMETRIC)
     report = coupling(system, method.value, f_hz=f_hz)
     if json_out:
         data = report.to_dict()
@@ -234,6 +237,7 @@ def decouple(
         ),
     ] = None,
     geometric_stiffness: GeometricOpt = False,
+    units: DeckUnitsOpt = None,
 ) -> None:
     """Find mount positions, orientations or rates that decouple the roll mode of the complex system."""
     from mountlab.design._decouple import decouple as decouple_fn
@@ -245,7 +249,7 @@ def decouple(
         raise InputError(
             f"--goal is {goal:g}; give a kinetic-energy fraction above 0 and at most 1, e.g. 0.999"
         )
-    system = load(file, allow_outside=allow_outside)
+    system = load(file, allow_outside=allow_outside, units=units)
     note_inputs(system)
     at_case(system, None, geometric_stiffness, NO_GEOMETRIC)
     if case is not None:
@@ -307,6 +311,7 @@ def optimize(
         ),
     ] = None,
     geometric_stiffness: GeometricOpt = False,
+    units: DeckUnitsOpt = None,
 ) -> None:
     """Optimise mount positions, orientations and rates against a spec; prints a before/after table."""
     import dataclasses
@@ -315,7 +320,7 @@ def optimize(
     from mountlab.io.spec_file import load_spec
     from mountlab.io.system_file import load
 
-    system = load(file, allow_outside=allow_outside)
+    system = load(file, allow_outside=allow_outside, units=units)
     note_inputs(system)
     at_case(system, None, geometric_stiffness, NO_GEOMETRIC)
     design = load_spec(spec, system)

@@ -9,6 +9,7 @@ import typer
 from mountlab.cli._app import (
     AllowOutsideOpt,
     CaseOpt,
+    DeckUnitsOpt,
     FileArg,
     GeometricOpt,
     JsonOpt,
@@ -23,11 +24,16 @@ from mountlab.cli._util import guard as _guard
 
 @app.command()
 @_guard
-def validate(file: FileArg, json_out: JsonOpt = False, allow_outside: AllowOutsideOpt = False) -> None:
+def validate(
+    file: FileArg,
+    json_out: JsonOpt = False,
+    allow_outside: AllowOutsideOpt = False,
+    units: DeckUnitsOpt = None,
+) -> None:
     """Check a system file: units, ranges, restraint. Exit code 2 on the first problem."""
     from mountlab.io.system_file import load
 
-    system = load(file, allow_outside=allow_outside)
+    system = load(file, allow_outside=allow_outside, units=units)
     noncausal = [f"{m.name}.{a}" for m, a, e in system.elements() if not e.causal]
     if system.load_cases:  # every load case must have an equilibrium
         from mountlab.analysis._operating import operating_point
@@ -72,6 +78,7 @@ def schema_command() -> None:
 def modes(
     file: FileArg,
     allow_outside: AllowOutsideOpt = False,
+    units: DeckUnitsOpt = None,
     method: Annotated[
         ModesMethodChoice,
         typer.Option(
@@ -97,7 +104,7 @@ def modes(
 
     if reference_frequency < 0:
         raise InputError(f"--reference-frequency is {reference_frequency:g} Hz; give a frequency >= 0 Hz")
-    system = load(file, allow_outside=allow_outside)
+    system = load(file, allow_outside=allow_outside, units=units)
     real = "real modes need a symmetric stiffness; use --method mechanical, tf or tf-paper"
     system = at_case(system, case, geometric_stiffness, real if method.value == "real" else None)
     result = modes_fn(system, method.value, reference_frequency_hz=reference_frequency)
@@ -172,6 +179,7 @@ def with_gravity(system: Any) -> Any:
 def static(
     file: FileArg,
     allow_outside: AllowOutsideOpt = False,
+    units: DeckUnitsOpt = None,
     gravity: Annotated[
         bool,
         typer.Option(
@@ -198,7 +206,7 @@ def static(
     from mountlab.analysis._static import static as static_fn
     from mountlab.io.system_file import load
 
-    system = load(file, allow_outside=allow_outside)
+    system = load(file, allow_outside=allow_outside, units=units)
     if case is not None or all_cases:
         from mountlab.cli._cases import static_cases
 

@@ -17,6 +17,7 @@ import numpy as np
 from mountlab._units import short_repr
 from mountlab.errors import InputError, NumericalError, SourceLocation, UnrestrainedError
 from mountlab.io._files import DATA_FILE_LIMIT, SYSTEM_FILE_LIMIT, check_input_file, read_input_text
+from mountlab.io._fits import _FIT_CACHE, fit_results, fitted_element  # noqa: F401 (re-exported)
 from mountlab.io._locate import Locator
 from mountlab.io._operating_file import axis_curves, load_cases
 from mountlab.io._schema import (
@@ -82,8 +83,10 @@ def schema() -> dict[str, Any]:
     return SystemSpec.model_json_schema()
 
 
-def load(path: str | Path, *, allow_outside: bool = False) -> System:
-    """Read, validate and build a system from a file (``.yaml``/``.yml``, ``.json`` or ``.toml``).
+def load(path: str | Path, *, allow_outside: bool = False, units: str | None = None) -> System:
+    """Read, validate and build a system from a file (``.yaml``/``.yml``, ``.json`` or ``.toml``), or
+    from a Nastran deck (``.bdf``, ``.dat``, ``.nas``; ``units`` names its unit system, see
+    :func:`mountlab.io.nastran.read_bdf`).
 
     Data files it names (tables, fits) are read relative to it and must lie inside its folder tree
     unless ``allow_outside``. The file is refused before reading if it is not a regular file or is
@@ -96,6 +99,14 @@ def load(path: str | Path, *, allow_outside: bool = False) -> System:
     """
     p = Path(path)
     shown = str(path)
+    if p.suffix.lower() in (".bdf", ".dat", ".nas"):
+        from mountlab.io.nastran import read_bdf
+
+        return read_bdf(p, units=units, allow_outside=allow_outside)
+    if units is not None:
+        raise InputError(
+            f"--units {units} is for Nastran decks (.bdf, .dat, .nas); {shown} carries its own units"
+        )
     text = read_input_text(p, SYSTEM_FILE_LIMIT, shown, what="system file")
     fmt = "toml" if p.suffix.lower() == ".toml" else "yaml"
     system = loads(text, fmt=fmt, file=shown, base_dir=p.parent, allow_outside=allow_outside)
@@ -517,34 +528,6 @@ class _Builder:
         where = self.locator.locate((*at, "table"), skip=_SKIP)
         source = f"{where.prefix()}" if where.file else "inline table"
         return Table(f, k, c, extrapolate=data.extrapolate, source=source)
-
-
-# Fitted elements by (SHA-256 of the data file, fit options): a fit runs once per process and file content.
-_FIT_CACHE: dict[tuple[Any, ...], Element] = {}
-
-
-def fitted_element(
-    path: Path,
-    model: str,
-    order: int | None,
-    branches: int | None,
-    terms: str,
-    band: tuple[float, float] | None,
-    sheet: str | None,
-) -> Element:
-    """Fit (or take from the cache) the element for measured data in ``path``."""
-    import hashlib
-
-    digest = hashlib.sha256(path.read_bytes()).hexdigest()
-    key = (digest, path.suffix.lower(), model, order, branches, terms, band, sheet)
-    if key not in _FIT_CACHE:
-        from mountlab.fitting import fit
-        from mountlab.io.measured import read_measured
-
-        data = read_measured(path, sheet=sheet)
-        result = fit(data, model, order=order, branches=branches, terms=terms, f_range_hz=band)  # type: ignore[arg-type]
-        _FIT_CACHE[key] = result.element
-    return _FIT_CACHE[key]
 
 
 def _fmt(values: np.ndarray) -> str:
