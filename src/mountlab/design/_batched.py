@@ -1,0 +1,397 @@
+"""Batched kernels: the matrices of a chunk of variants as stacked arrays, and their eigensolutions.
+
+Two ways to assemble a chunk, both giving stacks of the same shapes:
+
+* **stacked** (Method III and real modes, for parameters that scale elements, move mounts or change the
+  body's mass and inertia): the element axis vectors t_j = [d_j, r_m × d_j] (paper notes item 2) and the
+  extended matrices M_e, C_e, K_e (Eqs. 27-28) are built for the whole chunk with array arithmetic, no
+  Python loop over variants;
+* **per variant** (every other method or parameter): each variant is a new ``System``
+  (``dataclasses.replace``) assembled by :func:`mountlab.assembly.extended_system`, then stacked.
+
+The eigenproblems are then solved together with numpy's stacked LAPACK calls: for Methods II/III
+C = −A⁻¹B, ``numpy.linalg.eig`` over the stack, adjoint vectors V = A⁻ᵀ (U⁻¹)ᵀ (so Vᵀ A U = I, also within
+clusters, as :func:`mountlab.analysis._complex.eigensolution` does); for real modes Cholesky of M and
+``numpy.linalg.eigh``. Every variant is independent of the others in the stack, so the results do not
+depend on how the variants are chunked.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from mountlab.assembly import extended_system, mass_matrix, stiffness_matrix
+from mountlab.design._variants import apply_values
+from mountlab.errors import NumericalError
+from mountlab.model.study_spec import Parameter
+from mountlab.model.system import System
+
+__all__ = ["STACKED_METHODS", "STACKED_TARGETS", "AssemblyPlan", "Stack", "assemble", "assembly_plan", "solve"]
+
+FloatArray = NDArray[np.float64]
+ComplexArray = NDArray[np.complex128]
+
+STACKED_METHODS = ("mechanical", "real")
+STACKED_TARGETS = frozenset({"element", "position", "mass", "inertia"})
+_INERTIA = {"xx": (0, 0), "yy": (1, 1), "zz": (2, 2), "xy": (0, 1), "xz": (0, 2), "yz": (1, 2)}
+
+
+@dataclass(frozen=True, eq=False)
+class AssemblyPlan:
+    """What a chunk's assembly needs, built once per study from the nominal system (picklable).
+
+    Attributes
+    ----------
+    system : System
+        The nominal system.
+    method : str
+    reference_omega : float [rad/s]
+        Real modes: the frequency of the mount stiffness.
+    parameters : tuple of Parameter
+    stacked : bool
+        True: array assembly; False: one ``System`` per variant.
+    n_states : int
+        Size of the state vector (Methods II/III) or of the kept body dofs (real).
+    body_rows, velocity_rows : ndarray of int
+        State rows of the kept body displacements and velocities.
+    basis : ndarray, shape (6, n_body)
+    directions, positions : ndarray, shape (n_elements, 3), (n_mounts, 3)
+        Element axes and mount positions of the nominal system [m].
+    element_mount : ndarray of int, shape (n_elements,)
+    local : tuple of ndarray, shape (n_elements, 3, n_local, n_local)
+        Method III: each element's (mass, damping, stiffness) on [x, z_1 ...], zero padded.
+    internal : tuple of ndarray of int
+        Method III: extended coordinates of each element's internal dofs.
+    real_k : ndarray, shape (n_elements,)
+        Real modes: Re K_j(jω_ref) [N/m].
+    n_second : int
+        Method III: size of M_e.
+    massless : ndarray of int
+        Method III: massless internal coordinates (first-order rows).
+    """
+
+    system: System
+    method: str
+    reference_omega: float
+    parameters: tuple[Parameter, ...]
+    stacked: bool
+    n_states: int
+    body_rows: NDArray[np.int_]
+    velocity_rows: NDArray[np.int_]
+    basis: FloatArray
+    directions: FloatArray
+    positions: FloatArray
+    element_mount: NDArray[np.int_]
+    local: FloatArray
+    internal: tuple[NDArray[np.int_], ...]
+    real_k: FloatArray
+    n_second: int
+    massless: NDArray[np.int_]
+
+
+@dataclass(frozen=True, eq=False)
+class Stack:
+    """The assembled chunk.
+
+    Attributes
+    ----------
+    a, b : ndarray, shape (n, n_s, n_s)
+        Methods II/III: the pencils; real modes: K and M over the kept dofs.
+    forcing : ndarray, shape (n, n_orders, n_s)
+        g(ω) = Σ_i (jω)^i forcing[:, i] for the file's excitation (Methods II/III).
+    mass : ndarray, shape (n, 6, 6)
+        Each variant's body mass matrix.
+    """
+
+    a: FloatArray
+    b: FloatArray
+    forcing: FloatArray
+    mass: FloatArray
+
+
+def assembly_plan(
+    system: System, method: str, parameters: tuple[Parameter, ...], reference_frequency_hz: float = 0.0
+) -> AssemblyPlan:
+    """Prepare the assembly of ``method`` for variants of ``system`` under ``parameters``."""
+    kinds = {t.kind for p in parameters for t in p.targets}
+    stacked = method in STACKED_METHODS and kinds <= STACKED_TARGETS
+    elements = system.elements()
+    n_el = len(elements)
+    directions = np.vstack([m.rotation.T for m in system.mounts])
+    positions = np.array([m.position for m in system.mounts], dtype=float).reshape(-1, 3)
+    element_mount = np.repeat(np.arange(len(system.mounts)), 3)
+    basis = system.body_basis
+    nb = basis.shape[1]
+    omega_ref = 2.0 * np.pi * reference_frequency_hz
+    local = np.zeros((n_el, 3, 1, 1))
+    internal: list[NDArray[np.int_]] = []
+    real_k = np.zeros(n_el)
+    n_second, massless = nb, np.zeros(0, dtype=int)
+    if method == "real":
+        n_states = nb
+        body_rows = velocity_rows = np.arange(nb)
+        real_k = np.array([e.dynamic_stiffness(np.array([omega_ref]))[0].real for _, _, e in elements])
+    else:
+        ext = extended_system(system, method)
+        n_states = ext.n_states
+        body_rows = ext.body_rows
+        velocity_rows = body_rows - ext.n_second_order
+        if method == "mechanical":
+            models = [e.mechanical_model() for _, _, e in elements]
+            size = 1 + max(mm.n_internal for mm in models if mm is not None)
+            local = np.zeros((n_el, 3, size, size))
+            offset = nb
+            for j, mm in enumerate(models):
+                assert mm is not None
+                k = 1 + mm.n_internal
+                for i, mat in enumerate((mm.mass, mm.damping, mm.stiffness)):
+                    local[j, i, :k, :k] = mat
+                internal.append(np.arange(offset, offset + mm.n_internal))
+                offset += mm.n_internal
+            n_second = offset
+            m_nominal = _mechanical_matrices(
+                local, internal, n_second, _axis_vectors(directions, positions[element_mount], basis)[None],
+                np.ones((1, n_el)), (basis.T @ mass_matrix(system) @ basis)[None],
+            )[0][0]
+            massless = np.flatnonzero(~np.any(m_nominal[nb:] != 0, axis=1)) + nb
+    return AssemblyPlan(
+        system=system,
+        method=method,
+        reference_omega=omega_ref,
+        parameters=parameters,
+        stacked=stacked,
+        n_states=int(n_states),
+        body_rows=np.asarray(body_rows, dtype=int),
+        velocity_rows=np.asarray(velocity_rows, dtype=int),
+        basis=basis,
+        directions=directions,
+        positions=positions,
+        element_mount=element_mount,
+        local=local,
+        internal=tuple(internal),
+        real_k=real_k,
+        n_second=n_second,
+        massless=massless,
+    )
+
+
+def _axis_vectors(directions: FloatArray, positions: FloatArray, basis: FloatArray) -> FloatArray:
+    """t_j = [d_j, r_j × d_j] reduced to the kept dofs, shape (n, n_el, n_body): dᵀ L(r) = r × d."""
+    d = np.broadcast_to(directions, positions.shape)
+    t = np.concatenate([d, np.cross(positions, d)], axis=-1)
+    return np.asarray(t @ basis, dtype=float)
+
+
+def _chunk_inputs(
+    plan: AssemblyPlan, values: FloatArray
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """Per variant: element factors (n, n_el), mount positions (n, n_mounts, 3), mass (n,), inertia (n, 3, 3)."""
+    n = values.shape[0]
+    n_el = plan.element_mount.size
+    factors = np.ones((n, n_el))
+    positions = np.broadcast_to(plan.positions, (n, *plan.positions.shape)).copy()
+    mass = np.full(n, plan.system.body.mass)
+    inertia = np.broadcast_to(plan.system.body.inertia, (n, 3, 3)).copy()
+    for p, x in zip(plan.parameters, values.T, strict=True):
+        scale = p.kind == "scale"
+        for t in p.targets:
+            if t.kind == "element":
+                factors[:, 3 * t.mount + t.axis] *= x
+            elif t.kind == "position":
+                column = positions[:, t.mount, t.axis]
+                positions[:, t.mount, t.axis] = column * x if scale else column + x
+            elif t.kind == "mass":
+                mass = mass * x if scale else mass + x
+            else:
+                i, j = _INERTIA[t.name]
+                inertia[:, i, j] = inertia[:, i, j] * x if scale else inertia[:, i, j] + x
+                inertia[:, j, i] = inertia[:, i, j]
+    return factors, positions, mass, inertia
+
+
+def _body_mass(mass: FloatArray, inertia: FloatArray) -> FloatArray:
+    m = np.zeros((mass.size, 6, 6))
+    for i in range(3):
+        m[:, i, i] = mass
+    m[:, 3:, 3:] = inertia
+    return m
+
+
+def _mechanical_matrices(
+    local: FloatArray,
+    internal: list[NDArray[np.int_]] | tuple[NDArray[np.int_], ...],
+    n_second: int,
+    t: FloatArray,
+    factors: FloatArray,
+    body_mass: FloatArray,
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """M_e, C_e, K_e of Method III for a stack (Eqs. 27-28), each shape (n, n_second, n_second)."""
+    n, n_el, nb = t.shape
+    mats = [np.zeros((n, n_second, n_second)) for _ in range(3)]
+    mats[0][:, :nb, :nb] = body_mass
+    outer = t[:, :, :, None] * t[:, :, None, :]  # (n, n_el, nb, nb)
+    for j in range(n_el):
+        idx = internal[j]
+        ni = idx.size
+        f = factors[:, j]
+        for i, target in enumerate(mats):
+            block = local[j, i]
+            target[:, :nb, :nb] += (f * block[0, 0])[:, None, None] * outer[:, j]
+            if ni:
+                coupling = f[:, None, None] * t[:, j, :, None] * block[0, 1 : 1 + ni][None, None, :]
+                target[:, :nb, idx] += coupling
+                target[:, idx, :nb] += np.swapaxes(coupling, 1, 2)
+                target[:, idx[:, None], idx[None, :]] += f[:, None, None] * block[1 : 1 + ni, 1 : 1 + ni]
+    m, c, k = (0.5 * (x + np.swapaxes(x, 1, 2)) for x in mats)
+    return m, c, k
+
+
+def _state_space(plan: AssemblyPlan, m: FloatArray, c: FloatArray, k: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """A, B of Eq. 30 (or of the massless form, see ``assembly._extended._mechanical_massless``)."""
+    n, size = m.shape[0], m.shape[1]
+    if plan.massless.size == 0:
+        ns = 2 * size
+        a = np.zeros((n, ns, ns))
+        b = np.zeros((n, ns, ns))
+        a[:, :size, :size] = m
+        a[:, size:, size:] = -k
+        b[:, :size, :size] = c
+        b[:, :size, size:] = k
+        b[:, size:, :size] = k
+        return a, b
+    light = plan.massless
+    heavy = np.setdiff1d(np.arange(size), light)
+    n2, n1 = heavy.size, light.size
+    ns = 2 * n2 + n1
+
+    def part(x: FloatArray, rows: NDArray[np.int_], cols: NDArray[np.int_]) -> FloatArray:
+        return x[:, rows[:, None], cols[None, :]]
+
+    a = np.zeros((n, ns, ns))
+    b = np.zeros((n, ns, ns))
+    a[:, :n2, :n2] = part(m, heavy, heavy)
+    a[:, :n2, 2 * n2 :] = part(c, heavy, light)
+    a[:, n2 : 2 * n2, n2 : 2 * n2] = np.eye(n2)
+    a[:, 2 * n2 :, 2 * n2 :] = part(c, light, light)
+    b[:, :n2, :n2] = part(c, heavy, heavy)
+    b[:, :n2, n2 : 2 * n2] = part(k, heavy, heavy)
+    b[:, :n2, 2 * n2 :] = part(k, heavy, light)
+    b[:, n2 : 2 * n2, :n2] = -np.eye(n2)
+    b[:, 2 * n2 :, :n2] = part(c, light, heavy)
+    b[:, 2 * n2 :, n2 : 2 * n2] = part(k, light, heavy)
+    b[:, 2 * n2 :, 2 * n2 :] = part(k, light, light)
+    return a, b
+
+
+def assemble(plan: AssemblyPlan, values: FloatArray) -> Stack:
+    """The stacked matrices of the variants with parameter values ``values``, shape (n, n_parameters)."""
+    values = np.asarray(values, dtype=float).reshape(-1, len(plan.parameters))
+    if not plan.stacked:
+        return _assemble_each(plan, values)
+    factors, positions, mass, inertia = _chunk_inputs(plan, values)
+    body = _body_mass(mass, inertia)
+    basis = plan.basis
+    t = _axis_vectors(plan.directions, positions[:, plan.element_mount], basis)
+    reduced_mass = basis.T @ body @ basis
+    load = plan.system.excitation.generalized @ basis
+    n = values.shape[0]
+    if plan.method == "real":
+        weights = factors * plan.real_k
+        k = np.einsum("nj,nja,njb->nab", weights, t, t)
+        k = 0.5 * (k + np.swapaxes(k, 1, 2))
+        return Stack(a=k, b=reduced_mass, forcing=np.zeros((n, 1, basis.shape[1])), mass=body)
+    m, c, kk = _mechanical_matrices(plan.local, plan.internal, plan.n_second, t, factors, reduced_mass)
+    a, b = _state_space(plan, m, c, kk)
+    forcing = np.zeros((n, 1, a.shape[1]))
+    forcing[:, 0, : basis.shape[1]] = load
+    return Stack(a=a, b=b, forcing=forcing, mass=body)
+
+
+def _assemble_each(plan: AssemblyPlan, values: FloatArray) -> Stack:
+    n, ns = values.shape[0], plan.n_states
+    a = np.empty((n, ns, ns))
+    b = np.empty((n, ns, ns))
+    body = np.empty((n, 6, 6))
+    forcing: FloatArray | None = None
+    for i in range(n):
+        variant = apply_values(plan.system, plan.parameters, values[i])
+        body[i] = mass_matrix(variant)
+        keep = variant.dof_indices
+        if plan.method == "real":
+            k = stiffness_matrix(variant, plan.reference_omega)
+            a[i] = k[np.ix_(keep, keep)]
+            b[i] = body[i][np.ix_(keep, keep)]
+            continue
+        ext = extended_system(variant, plan.method)
+        if ext.n_states != ns:
+            raise NumericalError(
+                f"variant {i} of the chunk has {ext.n_states} states, the nominal system {ns}: a parameter "
+                "changed the structure of the extended system (a mass or damping reached zero?)"
+            )
+        a[i], b[i] = ext.A, ext.B
+        f = variant.excitation.generalized
+        orders = np.stack([g @ f for g in ext.forcing])
+        if forcing is None:
+            forcing = np.zeros((n, orders.shape[0], ns))
+        forcing[i] = orders
+    if forcing is None:
+        forcing = np.zeros((n, 1, ns))
+    return Stack(a=a, b=b, forcing=forcing, mass=body)
+
+
+@dataclass(frozen=True, eq=False)
+class Solution:
+    """Eigensolutions of a stack.
+
+    Attributes
+    ----------
+    eigenvalues : ndarray, shape (n, n_s) complex [rad/s]
+        Real modes: ω_r (real, ascending).
+    right : ndarray, shape (n, n_s, n_s) complex
+        Columns U_r (real modes: mass-normalised φ over the kept dofs).
+    left : ndarray, shape (n, n_s, n_s) complex or None
+        Columns V_r with Vᵀ A U = I (Methods II/III).
+    """
+
+    eigenvalues: ComplexArray
+    right: ComplexArray
+    left: ComplexArray | None
+
+
+def solve(plan: AssemblyPlan, stack: Stack) -> Solution:
+    """Solve every eigenproblem of the stack.
+
+    Raises
+    ------
+    NumericalError
+        A singular A (or M), or eigenvalues that are not finite, naming the chunk-relative variant.
+    """
+    if plan.method == "real":
+        try:
+            lower = np.linalg.cholesky(stack.b)
+        except np.linalg.LinAlgError:
+            raise NumericalError("a variant's mass matrix is not positive definite; check mass and inertia") from None
+        inv = np.linalg.inv(lower)
+        kt = inv @ stack.a @ np.swapaxes(inv, 1, 2)
+        values, w = np.linalg.eigh(0.5 * (kt + np.swapaxes(kt, 1, 2)))
+        omega = np.sqrt(np.clip(values, 0.0, None))
+        return Solution(eigenvalues=omega.astype(complex), right=(np.swapaxes(inv, 1, 2) @ w).astype(complex), left=None)
+    cond = np.linalg.cond(stack.a)
+    bad = np.flatnonzero(~(cond <= 1.0 / np.finfo(float).eps))
+    if bad.size:
+        raise NumericalError(
+            f"variant {int(bad[0])} of the chunk: the extended system's A matrix is singular (a massless "
+            "internal coordinate or a zero stiffness); modal analysis is not possible"
+        )
+    a_inv = np.linalg.inv(stack.a)
+    values, vr = np.linalg.eig(-(a_inv @ stack.b))
+    if not np.all(np.isfinite(values)):
+        bad = np.flatnonzero(~np.all(np.isfinite(values), axis=1))
+        raise NumericalError(f"variant {int(bad[0])} of the chunk: eigenvalues are not finite")
+    u = vr / np.linalg.norm(vr, axis=1, keepdims=True)
+    w_inv = np.linalg.inv(u)
+    v = np.swapaxes(a_inv, 1, 2) @ np.swapaxes(w_inv, 1, 2)
+    return Solution(eigenvalues=values.astype(complex), right=u.astype(complex), left=v.astype(complex))

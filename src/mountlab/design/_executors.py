@@ -1,0 +1,105 @@
+"""Executors behind one ``concurrent.futures.Executor`` seam: serial, processes and Dask.
+
+``serial`` runs each chunk when it is submitted; ``processes`` is a ``ProcessPoolExecutor`` (spawned
+workers); ``dask`` is ``distributed.Client.get_executor()`` on an embedded ``LocalCluster`` (one thread
+per worker process) or on an existing scheduler. Dask's scheduler reruns the chunk of a worker that is
+lost; nothing here schedules.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import logging
+from collections.abc import Callable, Iterator
+from concurrent.futures import Executor, Future, ProcessPoolExecutor
+from typing import Any, Literal
+
+from mountlab.errors import InputError, SourceLocation
+
+__all__ = ["EXECUTORS", "SCHEDULER_TIMEOUT_S", "ExecutorKind", "SerialExecutor", "open_executor"]
+
+ExecutorKind = Literal["serial", "processes", "dask"]
+EXECUTORS: tuple[str, ...] = ("serial", "processes", "dask")
+# How long to try to reach a Dask scheduler before giving up [s].
+SCHEDULER_TIMEOUT_S = 10.0
+# Default worker count of ``processes`` and of the embedded Dask cluster.
+DEFAULT_WORKERS = 2
+MAX_WORKERS = 1024
+
+
+class SerialExecutor(Executor):
+    """Runs every call at submission, in this process (the reference for the other executors)."""
+
+    def submit(self, fn: Callable[..., Any], /, *args: Any, **kwargs: Any) -> Future[Any]:
+        future: Future[Any] = Future()
+        try:
+            future.set_result(fn(*args, **kwargs))
+        except BaseException as exc:
+            future.set_exception(exc)
+        return future
+
+
+@contextlib.contextmanager
+def open_executor(
+    kind: ExecutorKind | str,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    *,
+    timeout_s: float = SCHEDULER_TIMEOUT_S,
+) -> Iterator[Executor]:
+    """An executor of ``kind``, shut down on exit.
+
+    Raises
+    ------
+    InputError
+        Unknown kind, a worker count out of range, ``scheduler`` without ``dask``, the ``dask`` extra
+        missing, or a scheduler that cannot be reached within ``timeout_s``.
+    """
+    where = SourceLocation(field="--executor")
+    if kind not in EXECUTORS:
+        raise InputError(f"unknown executor {kind!r}; use one of {', '.join(EXECUTORS)}", where)
+    if workers is not None and not 1 <= workers <= MAX_WORKERS:
+        raise InputError(f"--workers must be 1 to {MAX_WORKERS}, got {workers}", SourceLocation(field="--workers"))
+    if scheduler is not None and kind != "dask":
+        raise InputError("--scheduler needs --executor dask", SourceLocation(field="--scheduler"))
+    if kind == "serial":
+        yield SerialExecutor()
+        return
+    if kind == "processes":
+        import multiprocessing
+
+        pool = ProcessPoolExecutor(workers or DEFAULT_WORKERS, mp_context=multiprocessing.get_context("spawn"))
+        try:
+            yield pool
+        finally:
+            pool.shutdown(wait=True, cancel_futures=True)
+        return
+    try:
+        from distributed import Client, LocalCluster
+    except ImportError:
+        raise InputError(
+            "the dask executor needs the 'dask' extra: pip install 'mountlab[dask]'", where
+        ) from None
+    with contextlib.ExitStack() as stack:
+        if scheduler is None:
+            cluster = stack.enter_context(
+                LocalCluster(
+                    n_workers=workers or DEFAULT_WORKERS,
+                    threads_per_worker=1,
+                    processes=True,
+                    dashboard_address=None,
+                    silence_logs=logging.ERROR,
+                )
+            )
+            client = stack.enter_context(Client(cluster))
+        else:
+            try:
+                client = Client(scheduler, timeout=f"{timeout_s}s")
+            except (OSError, TimeoutError, ValueError) as exc:
+                raise InputError(
+                    f"cannot reach the Dask scheduler at {scheduler} within {timeout_s:g} s ({type(exc).__name__}); "
+                    "check the address (tcp://HOST:8786) and that the scheduler runs",
+                    SourceLocation(field="--scheduler"),
+                ) from None
+            stack.enter_context(client)
+        yield client.get_executor(pure=False)

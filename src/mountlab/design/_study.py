@@ -1,0 +1,275 @@
+"""``study(spec)``: evaluate every variant of a study in chunks on an executor, then summarise.
+
+The samples are drawn up front (:mod:`mountlab.design._sampling`); chunk ``i`` is the variants
+``[i·chunk, (i+1)·chunk)``. Each chunk is assembled and solved as a stack (:mod:`._batched`), its modes
+tracked to the nominal modes (:mod:`._tracking`) and returned as columns; a ``sink`` (e.g.
+:class:`mountlab.io.study_output.ParquetStore`) stores each chunk as it finishes, and chunks it already
+holds are skipped (resume).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from concurrent.futures import FIRST_COMPLETED, Future, wait
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, Protocol
+
+import numpy as np
+from numpy.typing import NDArray
+
+from mountlab.design._batched import AssemblyPlan, assemble, assembly_plan, solve
+from mountlab.design._executors import ExecutorKind, open_executor
+from mountlab.design._sampling import sample_values
+from mountlab.design._statistics import StudySummary, summarize
+from mountlab.design._tracking import NominalModes, chunk_columns, nominal_modes
+from mountlab.errors import InputError, NumericalError, SourceLocation
+from mountlab.model.study_spec import FrfPeakOutput, StudySpec
+
+if TYPE_CHECKING:
+    import pandas as pd
+
+__all__ = ["DEFAULT_CHUNK", "MAX_CHUNK", "ChunkSink", "StudyKernel", "StudyResult", "evaluate_chunk", "study"]
+
+Columns = dict[str, NDArray[Any]]
+DEFAULT_CHUNK = 4096
+# Largest chunk: the stacked pencils of 65,536 Method III variants take about 0.5 GB.
+MAX_CHUNK = 65_536
+# Chunks in flight per worker: enough to keep the workers busy, few enough to bound memory.
+IN_FLIGHT_PER_WORKER = 4
+
+
+class ChunkSink(Protocol):
+    """Where finished chunks go (``mountlab.io.study_output.ParquetStore`` writes Parquet)."""
+
+    def completed(self) -> set[int]:
+        """Indices of the chunks already stored (skipped)."""
+        ...
+
+    def write(self, index: int, columns: Columns) -> None:
+        """Store chunk ``index``."""
+        ...
+
+    def read(self) -> Columns:
+        """All stored chunks, concatenated in chunk order."""
+        ...
+
+
+@dataclass(frozen=True, eq=False)
+class StudyKernel:
+    """Everything a worker needs to evaluate a chunk (sent with each task; picklable)."""
+
+    plan: AssemblyPlan
+    nominal: NominalModes
+    outputs: tuple[str, ...]
+    peaks: tuple[FrfPeakOutput, ...]
+    parameter_names: tuple[str, ...]
+
+
+def evaluate_chunk(kernel: StudyKernel, start: int, values: NDArray[np.float64]) -> Columns:
+    """The rows of variants ``start, start + 1, ...`` with parameter values ``values`` (n, n_parameters).
+
+    Raises
+    ------
+    NumericalError
+        A variant whose modes cannot be computed or give non-finite outputs (its index and values named).
+    """
+    try:
+        stack = assemble(kernel.plan, values)
+        solution = solve(kernel.plan, stack)
+        outputs = chunk_columns(kernel.plan, kernel.nominal, stack, solution, outputs=kernel.outputs, peaks=kernel.peaks)
+    except NumericalError as exc:
+        raise NumericalError(f"variants {start}-{start + values.shape[0] - 1}: {exc}") from None
+    for name, column in outputs.items():
+        if column.dtype.kind == "f" and not np.all(np.isfinite(column)):
+            i = int(np.flatnonzero(~np.isfinite(column))[0])
+            shown = ", ".join(f"{p}={v:.6g}" for p, v in zip(kernel.parameter_names, values[i], strict=True))
+            raise NumericalError(f"variant {start + i} ({shown}): {name} is not finite")
+    columns: Columns = {"variant": np.arange(start, start + values.shape[0], dtype=np.int64)}
+    for j, name in enumerate(kernel.parameter_names):
+        columns[name] = np.ascontiguousarray(values[:, j])
+    columns.update(outputs)
+    return columns
+
+
+@dataclass(frozen=True, eq=False)
+class StudyResult:
+    """A finished study.
+
+    Attributes
+    ----------
+    variants : pandas.DataFrame
+        One row per variant: ``variant``, the parameter columns, the output columns, ``tracking_ambiguous``.
+    summary : StudySummary
+    mode_names : tuple of str
+        The tracked modes (``mode[NAME]...`` columns).
+    parameter_names, output_names : tuple of str
+    method : str
+    chunks : int
+        Number of chunks; ``chunks_skipped`` of them were already stored (resume).
+    chunks_skipped : int
+    """
+
+    variants: pd.DataFrame
+    summary: StudySummary
+    mode_names: tuple[str, ...]
+    parameter_names: tuple[str, ...]
+    output_names: tuple[str, ...]
+    method: str
+    chunks: int
+    chunks_skipped: int
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "method": self.method,
+            "modes": list(self.mode_names),
+            "parameters": list(self.parameter_names),
+            "chunks": self.chunks,
+            "chunks_skipped": self.chunks_skipped,
+            "summary": self.summary.to_dict(),
+        }
+
+
+def output_names(kernel_outputs: tuple[str, ...], nominal: NominalModes, peaks: tuple[FrfPeakOutput, ...]) -> tuple[str, ...]:
+    """The numeric output columns, in table order."""
+    names: list[str] = []
+    for mode in nominal.names:
+        stem = f"mode[{mode}]"
+        if "modes" in kernel_outputs:
+            names += [f"{stem}.{q}" for q in ("frequency_hz", "damping_ratio", "ke_fraction", "mac")]
+        if "ke_fractions" in kernel_outputs:
+            names += [f"{stem}.ke_{d}" for d in ("x", "y", "z", "rx", "ry", "rz")]
+    if "roll_purity" in kernel_outputs:
+        names.append("roll_purity")
+    for p in peaks:
+        names += [f"frf_peak[{p.name}].frequency_hz", f"frf_peak[{p.name}].magnitude"]
+    return tuple(names)
+
+
+def prepare(spec: StudySpec) -> tuple[StudyKernel, tuple[str, ...]]:
+    """The kernel of a study and its output column names; requirements are checked against the columns."""
+    if spec.case is not None:
+        raise InputError("load cases are not available in this version; remove 'case' from the study file")
+    plan = assembly_plan(spec.system, spec.method, spec.parameters, spec.reference_frequency_hz)
+    nominal = nominal_modes(spec.system, spec.method, spec.reference_frequency_hz)
+    outputs = spec.outputs
+    if any(r.output.startswith("mode[") for r in spec.requirements) and "modes" not in outputs:
+        outputs = ("modes", *outputs)
+    if any(r.output == "roll_purity" for r in spec.requirements) and "roll_purity" not in outputs:
+        outputs = (*outputs, "roll_purity")
+    if "roll_purity" in outputs and spec.method == "tf-paper":
+        raise InputError(
+            "roll_purity needs the modes' body participation, which a study computes for methods mechanical, "
+            "tf and real; use method tf (the same modes as tf-paper)",
+            SourceLocation(file=spec.source, field="outputs"),
+        )
+    names = output_names(outputs, nominal, spec.frf_peaks)
+    for req in spec.requirements:
+        if req.output not in names:
+            import difflib
+
+            close = difflib.get_close_matches(req.output, names, n=1)
+            hint = f"did you mean {close[0]!r}? " if close else ""
+            modes = ", ".join(nominal.names)
+            raise InputError(
+                f"no output column {req.output!r}; {hint}the tracked modes are {modes}",
+                req.location or SourceLocation(file=spec.source, field="requirements"),
+            )
+    kernel = StudyKernel(
+        plan=plan,
+        nominal=nominal,
+        outputs=outputs,
+        peaks=spec.frf_peaks,
+        parameter_names=tuple(p.field for p in spec.parameters),
+    )
+    return kernel, names
+
+
+def _concatenate(parts: list[Columns]) -> Columns:
+    return {name: np.concatenate([p[name] for p in parts]) for name in parts[0]}
+
+
+def study(
+    spec: StudySpec,
+    *,
+    executor: ExecutorKind | str = "serial",
+    workers: int | None = None,
+    scheduler: str | None = None,
+    chunk: int = DEFAULT_CHUNK,
+    sink: ChunkSink | None = None,
+    progress: Callable[[int, int], None] | None = None,
+) -> StudyResult:
+    """Run a study (see the module docstring).
+
+    Parameters
+    ----------
+    spec : StudySpec
+        From :func:`mountlab.load_study`.
+    executor : {"serial", "processes", "dask"}
+    workers : int, optional
+        Worker processes (default 2); for ``dask`` without ``scheduler``, the workers of the embedded
+        ``LocalCluster``.
+    scheduler : str, optional
+        ``tcp://HOST:8786`` of an existing Dask scheduler.
+    chunk : int
+        Variants per chunk (1 to ``MAX_CHUNK``).
+    sink : ChunkSink, optional
+        Stores chunks as they finish (and says which exist already); without one, results stay in memory.
+    progress : callable(done, total), optional
+        Called with the number of variants done after every chunk.
+    """
+    import pandas as pd
+
+    if not 1 <= chunk <= MAX_CHUNK:
+        raise InputError(f"--chunk must be 1 to {MAX_CHUNK}, got {chunk}", SourceLocation(field="--chunk"))
+    kernel, names = prepare(spec)
+    values = sample_values(spec.sampler, spec.parameters)
+    total = values.shape[0]
+    starts = list(range(0, total, chunk))
+    skip = sink.completed() if sink is not None else set()
+    pending = [i for i in range(len(starts)) if i not in skip]
+    done_rows = sum(min(chunk, total - starts[i]) for i in skip if i < len(starts))
+    kept: dict[int, Columns] = {}
+    if progress is not None:
+        progress(done_rows, total)
+    if pending:
+        with open_executor(executor, workers, scheduler) as pool:
+            limit = max(1, (workers or 2) * IN_FLIGHT_PER_WORKER)
+            queue = list(pending)
+            running: dict[Future[Columns], int] = {}
+            while queue or running:
+                while queue and len(running) < limit:
+                    i = queue.pop(0)
+                    lo = starts[i]
+                    running[pool.submit(evaluate_chunk, kernel, lo, values[lo : lo + chunk])] = i
+                finished, _ = wait(list(running), return_when=FIRST_COMPLETED)
+                for future in finished:
+                    i = running.pop(future)
+                    columns = future.result()
+                    if sink is not None:
+                        sink.write(i, columns)
+                    else:
+                        kept[i] = columns
+                    done_rows += columns["variant"].size
+                    if progress is not None:
+                        progress(done_rows, total)
+    table = sink.read() if sink is not None else _concatenate([kept[i] for i in sorted(kept)])
+    if table["variant"].size != total:
+        raise NumericalError(f"the study holds {table['variant'].size} variants, expected {total}")
+    summary = summarize(
+        table,
+        kernel.parameter_names,
+        names,
+        spec.requirements,
+        saltelli_base=spec.sampler.samples if spec.sampler.kind == "saltelli" else None,
+        seed=spec.sampler.seed,
+    )
+    return StudyResult(
+        variants=pd.DataFrame(table, copy=False),
+        summary=summary,
+        mode_names=kernel.nominal.names,
+        parameter_names=kernel.parameter_names,
+        output_names=names,
+        method=spec.method,
+        chunks=len(starts),
+        chunks_skipped=len(skip & set(range(len(starts)))),
+    )

@@ -1,0 +1,645 @@
+"""Read a study file (YAML) into a :class:`~mountlab.model.study_spec.StudySpec`.
+
+::
+
+    system: park_singh_sec52_hydraulic.yaml     # relative to the study file
+    method: mechanical                          # a modes method, as for `modes` (default auto)
+    sampler: {kind: sobol, samples: 65536, seed: 7}   # random | lhs | sobol | halton | grid | corners | saltelli
+    parameters:
+      - {field: "mounts[0].w", kind: scale, distribution: normal, sigma: 0.08}
+      - {field: "mounts[*].u", kind: scale, distribution: uniform, low: 0.85, high: 1.15, common: true}
+      - {field: "mounts[2].position.z", kind: offset, distribution: uniform, low: -3 mm, high: 3 mm}
+      - {field: "body.mass", kind: scale, distribution: uniform, low: 0.97, high: 1.03}
+    outputs: [modes, roll_purity, {frf_peak: {dof: rx, band: [5 Hz, 60 Hz]}}]
+    requirements:
+      - {output: "mode[rx].frequency", within: [18 Hz, 26 Hz]}
+      - {output: "roll_purity", above: 0.9}
+
+Fields: ``mounts[SEL].AXIS`` (the whole element, scale only), ``mounts[SEL].AXIS.PARAM`` (one element
+parameter such as ``k``, ``c``, ``k_r``, ``m_M``), ``mounts[SEL].position.X``,
+``mounts[SEL].orientation.X`` (offset only), ``body.mass``, ``body.inertia.XX``; SEL is a 0-based index,
+a quoted mount name (``mounts['front']``) or ``*``; AXIS is u, v, w or ``*``; X is x, y, z (or ``*``
+for positions). Scales are bare factors; offsets, uniform bounds and normal means of an offset carry
+units like the system file (a bare number is an error unless ``units: SI``).
+Every problem is an :class:`~mountlab.errors.InputError` naming the file, line and field.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import difflib
+import hashlib
+import math
+import re
+from pathlib import Path
+from typing import Annotated, Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, WithJsonSchema
+
+from mountlab._units import FILE_OPT_IN_HINT, QuantityError, parse_quantity, short_repr
+from mountlab.errors import InputError, SourceLocation
+from mountlab.io._files import SYSTEM_FILE_LIMIT, read_input_text
+from mountlab.io._locate import Locator
+from mountlab.io._yaml import parse_document, plain
+from mountlab.model.study_spec import (
+    MAX_GRID_LEVELS,
+    MAX_VARIANTS,
+    NORMAL_TRUNCATION_SIGMA,
+    FrfPeakOutput,
+    Parameter,
+    Requirement,
+    Sampler,
+    StudySpec,
+    Target,
+)
+from mountlab.model.system import AXES, DOF_NAMES, System
+
+__all__ = ["load_study", "loads_study", "study_schema"]
+
+# Most parameters of one study, and most frequencies of one FRF peak output.
+MAX_PARAMETERS = 100
+MAX_PEAK_POINTS = 20_000
+# Physical dimension of each element parameter that a study can vary.
+ELEMENT_FIELDS: dict[str, str] = {
+    "k": "stiffness",
+    "c": "damping",
+    "loss_factor": "dimensionless",
+    "k_r": "stiffness",
+    "c_r": "damping",
+    "m_M": "mass",
+    "c_M": "damping",
+    "k_M": "stiffness",
+    "k0": "stiffness",
+}
+INERTIA_COMPONENTS = ("xx", "yy", "zz", "xy", "xz", "yz")
+SIMPLE_OUTPUTS = ("modes", "ke_fractions", "roll_purity")
+
+Quantity = Annotated[
+    Any,
+    WithJsonSchema(
+        {
+            "anyOf": [{"type": "string"}, {"type": "number"}],
+            "description": "a quantity with its unit, e.g. '3 mm', '18 Hz'; scale factors are bare numbers",
+        }
+    ),
+]
+Pair = Annotated[list[Quantity], Field(min_length=2, max_length=2)]
+
+
+class _Frozen(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class SamplerSpec(_Frozen):
+    kind: Literal["random", "lhs", "sobol", "halton", "grid", "corners", "saltelli"]
+    samples: int | None = Field(default=None, description="sample count (saltelli: base samples)")
+    seed: int = 0
+    levels: int = Field(default=3, description="grid levels of every parameter without its own")
+
+
+class ParameterSpec(_Frozen):
+    field: str
+    kind: Literal["scale", "offset"]
+    distribution: Literal["uniform", "normal"]
+    low: Quantity = None
+    high: Quantity = None
+    mean: Quantity = None
+    sigma: Quantity = None
+    levels: int | None = None
+    common: bool = False
+
+
+class PeakSpec(_Frozen):
+    dof: str
+    band: Pair
+    points: int = 400
+    name: str | None = None
+
+
+class PeakOutput(_Frozen):
+    frf_peak: PeakSpec
+
+
+class RequirementSpec(_Frozen):
+    output: str
+    within: Pair | None = None
+    above: Quantity = None
+    below: Quantity = None
+
+
+class StudyFile(_Frozen):
+    """A study for ``mountlab study``."""
+
+    units: Literal["SI"] | None = None
+    system: str
+    case: str | None = Field(default=None, description="load case (refused until load cases exist)")
+    method: Literal["auto", "real", "mechanical", "tf", "tf-paper", "III", "II", "II-paper"] = "auto"
+    reference_frequency: Quantity = 0.0
+    sampler: SamplerSpec
+    parameters: Annotated[list[ParameterSpec], Field(min_length=1)]
+    outputs: list[Literal["modes", "ke_fractions", "roll_purity"] | PeakOutput] = Field(
+        default_factory=lambda: ["modes"]
+    )
+    requirements: list[RequirementSpec] = Field(default_factory=list)
+
+
+_MODELS: dict[str, type[BaseModel]] = {
+    "sampler": SamplerSpec,
+    "parameters": ParameterSpec,
+    "requirements": RequirementSpec,
+}
+
+
+def study_schema() -> dict[str, Any]:
+    """JSON Schema of the study file."""
+    return StudyFile.model_json_schema()
+
+
+def load_study(
+    path: str | Path, *, samples: int | None = None, allow_outside: bool = False
+) -> StudySpec:
+    """Read and check a study file and the system file it names.
+
+    Parameters
+    ----------
+    path : path
+    samples : int, optional
+        Replaces the sampler's ``samples`` (e.g. a smaller run of the same study).
+    allow_outside : bool
+        Let the system file (and its data files) lie outside the study file's folder tree.
+
+    Raises
+    ------
+    InputError
+        With file, line and field of the first problem found.
+    """
+    shown = str(path)
+    text = read_input_text(path, SYSTEM_FILE_LIMIT, shown, what="study file")
+    return loads_study(text, file=shown, folder=Path(path).parent, samples=samples, allow_outside=allow_outside)
+
+
+def loads_study(
+    text: str,
+    *,
+    file: str | None = None,
+    folder: str | Path = ".",
+    samples: int | None = None,
+    allow_outside: bool = False,
+) -> StudySpec:
+    """Build a :class:`StudySpec` from the text of a study file; ``system`` is relative to ``folder``."""
+    document = parse_document(text, "yaml", file)
+    locator = Locator(document, file)
+    if not isinstance(document, dict):
+        raise InputError(
+            "the study file must hold a mapping with 'system', 'sampler' and 'parameters' at the top level",
+            SourceLocation(file=file, line=1),
+        )
+    spec = _validate(document, locator)
+    return _Builder(locator, file, Path(folder), allow_outside).build(spec, text, samples)
+
+
+def _validate(document: Any, locator: Locator) -> StudyFile:
+    from pydantic import ValidationError
+
+    try:
+        return StudyFile.model_validate(plain(document))
+    except ValidationError as exc:
+        errors = exc.errors(include_url=False)
+        error = next((e for e in errors if e["type"] == "extra_forbidden"), errors[0])
+        loc = tuple(error["loc"])
+        if loc and loc[0] == "outputs" and len(loc) > 2:
+            loc = loc[:2]  # a union member's tag: point at the output
+            return_msg = (
+                f"an output is one of {', '.join(SIMPLE_OUTPUTS)} or "
+                "{frf_peak: {dof: DOF, band: [LOW, HIGH], points: N}}"
+            )
+            raise InputError(return_msg, locator.locate(loc)) from None
+        raise InputError(_message(error, loc), locator.locate(loc)) from None
+
+
+def _message(error: Any, loc: tuple[Any, ...]) -> str:
+    kind = error["type"]
+    if kind == "extra_forbidden":
+        key = str(loc[-1])
+        model: type[BaseModel] = StudyFile
+        if len(loc) > 1 and str(loc[0]) in _MODELS:
+            model = _MODELS[str(loc[0])]
+        allowed = sorted(model.model_fields)
+        close = difflib.get_close_matches(key, allowed, n=1)
+        hint = f"did you mean {close[0]!r}? " if close else ""
+        return f"unknown key {short_repr(key)}; {hint}allowed here: {', '.join(allowed)}"
+    if kind == "missing":
+        return f"missing required key {str(loc[-1])!r}"
+    return str(error["msg"]).removeprefix("Value error, ")
+
+
+_MOUNT_FIELD = re.compile(
+    r"^mounts\[\s*(\*|\d+|'[^']*'|\"[^\"]*\")\s*\]\.(u|v|w|\*|position|orientation)(?:\.([A-Za-z_][A-Za-z_0-9]*|\*))?$"
+)
+_BODY_FIELD = re.compile(r"^body\.(mass|inertia\.(xx|yy|zz|xy|xz|yz))$")
+_FORMS = (
+    "mounts[I].u|v|w|*, mounts[I].AXIS.PARAM (k, c, k_r, c_r, m_M, c_M, k_M, k0, loss_factor), "
+    "mounts[I].position.x|y|z|*, mounts[I].orientation.x|y|z, body.mass or body.inertia.xx..yz "
+    "(I: a 0-based index, a quoted name or *)"
+)
+_OUTPUT_NAME = re.compile(r"^(mode\[[^\]]+\]|frf_peak\[[^\]]+\])\.([a-z_]+)$|^(roll_purity)$")
+
+
+class _Builder:
+    def __init__(self, locator: Locator, file: str | None, folder: Path, allow_outside: bool) -> None:
+        self.si = False
+        self.locator = locator
+        self.file = file
+        self.folder = folder
+        self.allow_outside = allow_outside
+
+    def error(self, message: str, *loc: str | int) -> InputError:
+        return InputError(message, self.locator.locate(loc))
+
+    def quantity(self, value: Any, kind: str, *loc: str | int) -> float:
+        try:
+            return parse_quantity(value, kind, si=self.si, hint=FILE_OPT_IN_HINT)
+        except QuantityError as exc:
+            raise self.error(str(exc), *loc) from None
+
+    # -- system -------------------------------------------------------------------------------------
+    def system(self, name: str) -> tuple[System, list[str]]:
+        from mountlab.io.system_file import load
+
+        if not name.strip():
+            raise self.error("the system file name is empty; give the path of a system file", "system")
+        path = (self.folder / name).resolve()
+        if not self.allow_outside:
+            root = self.folder.resolve()
+            if root not in path.parents and path != root:
+                raise self.error(
+                    f"the system file {name!r} lies outside the study file's folder; move it there or "
+                    "pass --allow-outside",
+                    "system",
+                )
+        if not path.is_file():
+            raise self.error(f"no system file {name!r} beside the study file (looked for {path})", "system")
+        system = load(path, allow_outside=self.allow_outside)
+        return system, list(system.input_files) or [str(path)]
+
+    # -- parameters ---------------------------------------------------------------------------------
+    def mounts(self, selector: str, system: System, at: tuple[str | int, ...]) -> list[int]:
+        n = len(system.mounts)
+        if selector == "*":
+            return list(range(n))
+        if selector[0] in "'\"":
+            name = selector[1:-1]
+            names = [m.name for m in system.mounts]
+            if name not in names:
+                close = difflib.get_close_matches(name, names, n=1)
+                hint = f"did you mean {close[0]!r}? " if close else ""
+                raise self.error(
+                    f"no mount named {name!r}; {hint}the mounts are {', '.join(repr(x) for x in names)}",
+                    *at,
+                )
+            return [names.index(name)]
+        index = int(selector)
+        if not 0 <= index < n:
+            raise self.error(
+                f"mount index {index} matches nothing: the system has {n} mounts, mounts[0] to mounts[{n - 1}]",
+                *at,
+            )
+        return [index]
+
+    def targets(self, spec: ParameterSpec, system: System, i: int) -> tuple[list[tuple[str, Target]], str]:
+        """The (column name, target) pairs a field matches, and the dimension of an offset."""
+        at = ("parameters", i, "field")
+        text = spec.field.strip()
+        body = _BODY_FIELD.match(text)
+        if body:
+            if body.group(1) == "mass":
+                return [(text, Target("mass"))], "mass"
+            return [(text, Target("inertia", name=str(body.group(2))))], "inertia"
+        match = _MOUNT_FIELD.match(text)
+        if not match:
+            raise self.error(f"cannot read the field {short_repr(text)}; write one of {_FORMS}", *at)
+        selector, part, sub = match.group(1), match.group(2), match.group(3)
+        indices = self.mounts(selector, system, at)
+
+        def column(m: int, rest: str) -> str:
+            return f"mounts[{m}].{rest}"
+
+        if part in ("position", "orientation"):
+            if sub is None or sub not in ("x", "y", "z", "*") or (part == "orientation" and sub == "*"):
+                allowed = "x, y or z" + (" (or *)" if part == "position" else "")
+                raise self.error(f"a {part} field ends in .{allowed}, e.g. mounts[0].{part}.z", *at)
+            comps = [0, 1, 2] if sub == "*" else ["xyz".index(sub)]
+            pairs = [(column(m, f"{part}.{'xyz'[c]}"), Target(part, m, c)) for m in indices for c in comps]
+            return pairs, "length" if part == "position" else "angle"
+        axes = [0, 1, 2] if part == "*" else [AXES.index(part)]
+        if sub is None:
+            pairs = [(column(m, AXES[a]), Target("element", m, a)) for m in indices for a in axes]
+            return pairs, ""
+        if sub not in ELEMENT_FIELDS:
+            close = difflib.get_close_matches(sub, list(ELEMENT_FIELDS), n=1)
+            hint = f"did you mean {close[0]!r}? " if close else ""
+            raise self.error(
+                f"unknown element parameter {sub!r}; {hint}use one of {', '.join(ELEMENT_FIELDS)}", *at
+            )
+        pairs = []
+        for m in indices:
+            for a in axes:
+                element = system.mounts[m].elements[a]
+                names = {f.name for f in dataclasses.fields(element)} if dataclasses.is_dataclass(element) else set()
+                if sub in names:
+                    pairs.append((column(m, f"{AXES[a]}.{sub}"), Target("element_field", m, a, sub)))
+        if not pairs:
+            kinds = sorted({system.mounts[m].elements[a].kind for m in indices for a in axes})
+            raise self.error(
+                f"the field matches nothing: no {', '.join(kinds)} element it names has a parameter {sub!r}",
+                *at,
+            )
+        return pairs, ELEMENT_FIELDS[sub]
+
+    def parameter(self, spec: ParameterSpec, system: System, i: int, default_levels: int) -> list[Parameter]:
+        at: tuple[str | int, ...] = ("parameters", i)
+        pairs, dimension = self.targets(spec, system, i)
+        kinds = {t.kind for _, t in pairs}
+        if spec.kind == "offset" and kinds & {"element"}:
+            raise self.error(
+                "a whole element can only be scaled (kind: scale); to offset one of its parameters name "
+                "it, e.g. mounts[0].w.k",
+                *at,
+                "kind",
+            )
+        if spec.kind == "scale" and kinds & {"orientation"}:
+            raise self.error("an orientation angle can only be offset (kind: offset)", *at, "kind")
+        unit_kind = "dimensionless" if spec.kind == "scale" else dimension
+        given = {k for k in ("low", "high", "mean", "sigma") if getattr(spec, k) is not None}
+        if spec.distribution == "uniform":
+            for key in ("low", "high"):
+                if key not in given:
+                    raise self.error(f"a uniform distribution needs 'low' and 'high'; '{key}' is missing", *at)
+            extra = given - {"low", "high"}
+            if extra:
+                raise self.error(
+                    f"'{sorted(extra)[0]}' belongs to a normal distribution; a uniform one takes low and high",
+                    *at,
+                    sorted(extra)[0],
+                )
+            low = self.quantity(spec.low, unit_kind, *at, "low")
+            high = self.quantity(spec.high, unit_kind, *at, "high")
+            if not low < high:
+                raise self.error(f"'low' must be below 'high', got {low:g} and {high:g} (SI)", *at, "high")
+            mean, sigma = 0.5 * (low + high), (high - low) / math.sqrt(12.0)
+            grid_low, grid_high = low, high
+        else:
+            if "sigma" not in given:
+                raise self.error("a normal distribution needs 'sigma' (and optionally 'mean')", *at)
+            extra = given & {"low", "high"}
+            if extra:
+                raise self.error(
+                    f"'{sorted(extra)[0]}' belongs to a uniform distribution; a normal one takes mean and sigma",
+                    *at,
+                    sorted(extra)[0],
+                )
+            default_mean = 1.0 if spec.kind == "scale" else 0.0
+            mean = default_mean if spec.mean is None else self.quantity(spec.mean, unit_kind, *at, "mean")
+            sigma = self.quantity(spec.sigma, unit_kind, *at, "sigma")
+            if not sigma > 0:
+                raise self.error(f"sigma must be positive, got {sigma:g}", *at, "sigma")
+            low = mean - NORMAL_TRUNCATION_SIGMA * sigma
+            high = mean + NORMAL_TRUNCATION_SIGMA * sigma
+            grid_low, grid_high = mean - 2.0 * sigma, mean + 2.0 * sigma
+        self.positive_result(spec, pairs, system, low, at)
+        levels = default_levels if spec.levels is None else spec.levels
+        if not 2 <= levels <= MAX_GRID_LEVELS:
+            raise self.error(f"levels must be 2 to {MAX_GRID_LEVELS}, got {levels}", *at, "levels")
+        groups = [pairs] if spec.common or len(pairs) == 1 else [[p] for p in pairs]
+        return [
+            Parameter(
+                field=spec.field.strip() if len(groups) == 1 else group[0][0],
+                kind=spec.kind,
+                distribution=spec.distribution,
+                low=low,
+                high=high,
+                mean=mean,
+                sigma=sigma,
+                levels=levels,
+                grid_low=grid_low,
+                grid_high=grid_high,
+                targets=tuple(t for _, t in group),
+            )
+            for group in groups
+        ]
+
+    def positive_result(
+        self,
+        spec: ParameterSpec,
+        pairs: list[tuple[str, Target]],
+        system: System,
+        low: float,
+        at: tuple[str | int, ...],
+    ) -> None:
+        """A scale or offset that could make a rate, a mass or an inertia non-positive is refused."""
+        truncated = " (normal distributions are truncated at mean - 6 sigma)" if spec.distribution == "normal" else ""
+        key = "low" if spec.distribution == "uniform" else "sigma"
+        if spec.kind == "scale":
+            if any(t.kind in ("element", "element_field", "mass", "inertia") for _, t in pairs) and not low > 0:
+                raise self.error(
+                    f"the scale reaches {low:g}{truncated}, which makes a rate, mass or inertia negative "
+                    "or zero; keep every factor above 0",
+                    *at,
+                    key,
+                )
+            return
+        for name, target in pairs:
+            nominal: float | None = None
+            if target.kind == "mass":
+                nominal = system.body.mass
+            elif target.kind == "inertia" and target.name in ("xx", "yy", "zz"):
+                j = "xyz".index(target.name[0])
+                nominal = float(system.body.inertia[j, j])
+            elif target.kind == "element_field":
+                nominal = float(getattr(system.mounts[target.mount].elements[target.axis], target.name))
+            if nominal is not None and nominal > 0 and not nominal + low > 0:
+                raise self.error(
+                    f"{name}: the offset reaches {low:g}{truncated}, which takes the nominal {nominal:g} "
+                    "(SI) to zero or below; narrow the distribution",
+                    *at,
+                    key,
+                )
+
+    # -- outputs and requirements -------------------------------------------------------------------
+    def peak(self, spec: PeakSpec, i: int) -> FrfPeakOutput:
+        at = ("outputs", i, "frf_peak")
+        if spec.dof not in DOF_NAMES:
+            raise self.error(f"unknown dof {spec.dof!r}; use one of {', '.join(DOF_NAMES)}", *at, "dof")
+        lo, hi = (self.quantity(v, "frequency", *at, "band", j) for j, v in enumerate(spec.band))
+        if not 0 < lo < hi:
+            raise self.error(f"a band needs 0 < low < high, got [{lo:g} Hz, {hi:g} Hz]", *at, "band")
+        if not 3 <= spec.points <= MAX_PEAK_POINTS:
+            raise self.error(f"points must be 3 to {MAX_PEAK_POINTS}, got {spec.points}", *at, "points")
+        name = spec.dof if spec.name is None else spec.name
+        if not re.fullmatch(r"[A-Za-z0-9_\-]+", name):
+            raise self.error(f"a peak name is letters, digits, _ and -, got {short_repr(name)}", *at, "name")
+        return FrfPeakOutput(name=name, dof=DOF_NAMES.index(spec.dof), f_low_hz=lo, f_high_hz=hi, points=spec.points)
+
+    def requirement(self, spec: RequirementSpec, i: int) -> Requirement:
+        at = ("requirements", i)
+        text = spec.output.strip()
+        match = _OUTPUT_NAME.match(text)
+        if not match:
+            raise self.error(
+                f"cannot read the output {short_repr(text)}; name a column such as 'mode[rx].frequency_hz', "
+                "'roll_purity' or 'frf_peak[rx].magnitude'",
+                *at,
+                "output",
+            )
+        stem, quantity = (match.group(1), match.group(2)) if match.group(1) else ("roll_purity", "")
+        aliases = {"frequency": "frequency_hz", "damping": "damping_ratio"}
+        quantity = aliases.get(quantity, quantity)
+        output = stem if not quantity else f"{stem}.{quantity}"
+        if quantity == "frequency_hz":
+            kind = "frequency"
+        elif quantity == "magnitude":
+            dof = stem[len("frf_peak[") : -1]
+            kind = "angle" if dof.startswith("r") else "length"
+        else:
+            kind = "dimensionless"
+        modes = sum(x is not None for x in (spec.within, spec.above, spec.below))
+        if modes != 1:
+            raise self.error("give exactly one of within: [LOW, HIGH], above: LOW or below: HIGH", *at)
+        low, high = -math.inf, math.inf
+        if spec.within is not None:
+            low, high = (self.quantity(v, kind, *at, "within", j) for j, v in enumerate(spec.within))
+            if not low < high:
+                raise self.error(f"within needs low < high, got [{low:g}, {high:g}] (SI)", *at, "within")
+        elif spec.above is not None:
+            low = self.quantity(spec.above, kind, *at, "above")
+        else:
+            high = self.quantity(spec.below, kind, *at, "below")
+        described = (
+            f"{output} in [{low:g}, {high:g}]"
+            if spec.within is not None
+            else (f"{output} >= {low:g}" if spec.above is not None else f"{output} <= {high:g}")
+        )
+        return Requirement(output=output, low=low, high=high, text=described, location=self.locator.locate(at))
+
+    # -- the whole file -----------------------------------------------------------------------------
+    def build(self, spec: StudyFile, text: str, samples: int | None) -> StudySpec:
+        self.si = spec.units == "SI"
+        if spec.case is not None:
+            raise self.error(
+                f"load case {short_repr(spec.case)}: load cases (operating points) are not available in "
+                "this version of mountlab, so a study cannot use them yet; remove the field",
+                "case",
+            )
+        system, inputs = self.system(spec.system)
+        method = self.method(spec.method, system)
+        reference = self.quantity(spec.reference_frequency, "frequency", "reference_frequency")
+        if not 0 <= reference <= 1e6:
+            raise self.error(
+                f"the reference frequency must be 0 to 1e6 Hz, got {reference:g} Hz", "reference_frequency"
+            )
+        if len(spec.parameters) > MAX_PARAMETERS:
+            raise self.error(f"at most {MAX_PARAMETERS} parameters, got {len(spec.parameters)}", "parameters")
+        if not 2 <= spec.sampler.levels <= MAX_GRID_LEVELS:
+            raise self.error(f"levels must be 2 to {MAX_GRID_LEVELS}", "sampler", "levels")
+        parameters: list[Parameter] = []
+        for i, p in enumerate(spec.parameters):
+            parameters += self.parameter(p, system, i, spec.sampler.levels)
+        self.distinct(parameters)
+        sampler = self.sampler(spec.sampler, parameters, samples)
+        outputs: list[str] = []
+        peaks: list[FrfPeakOutput] = []
+        for i, out in enumerate(spec.outputs):
+            if isinstance(out, str):
+                if out in outputs:
+                    raise self.error(f"output {out!r} is listed twice", "outputs", i)
+                outputs.append(out)
+            else:
+                if method == "real":
+                    raise self.error(
+                        "an FRF peak needs damping, which real modes have not; use method mechanical, tf or "
+                        "tf-paper",
+                        "outputs",
+                        i,
+                    )
+                peak = self.peak(out.frf_peak, i)
+                if peak.name in [p.name for p in peaks]:
+                    raise self.error(
+                        f"two FRF peaks named {peak.name!r}; give each a 'name'", "outputs", i, "frf_peak"
+                    )
+                peaks.append(peak)
+        requirements = tuple(self.requirement(r, i) for i, r in enumerate(spec.requirements))
+        digest = hashlib.sha256(text.encode())
+        for name in inputs:
+            digest.update(Path(name).read_bytes())
+        if samples is not None:
+            digest.update(f"samples={samples}".encode())
+        from mountlab import __version__
+
+        digest.update(__version__.encode())
+        return StudySpec(
+            system=system,
+            method=method,
+            reference_frequency_hz=reference,
+            sampler=sampler,
+            parameters=tuple(parameters),
+            outputs=tuple(outputs),
+            frf_peaks=tuple(peaks),
+            requirements=requirements,
+            source=self.file,
+            identity=digest.hexdigest(),
+        )
+
+    def method(self, method: str, system: System) -> str:
+        from mountlab.assembly import METHOD_ALIASES, methods_supported
+
+        name = METHOD_ALIASES.get(method, method)
+        supported = methods_supported(system)
+        if name == "auto":
+            return next((m for m in ("mechanical", "tf") if m in supported), "real")
+        if name != "real" and name not in supported:
+            ok = ", ".join(["real", *[m for m in supported if m != "direct"]])
+            raise self.error(f"method {name!r} does not suit every element of the system; use one of {ok}", "method")
+        return name
+
+    def distinct(self, parameters: list[Parameter]) -> None:
+        seen: dict[Target, str] = {}
+        for p in parameters:
+            for t in p.targets:
+                if t in seen:
+                    raise self.error(
+                        f"{p.field} and {seen[t]} change the same quantity; vary each quantity once",
+                        "parameters",
+                    )
+                seen[t] = p.field
+
+    def sampler(self, spec: SamplerSpec, parameters: list[Parameter], samples: int | None) -> Sampler:
+        at = ("sampler",)
+        if not 0 <= spec.seed < 2**63:
+            raise self.error(f"seed must be 0 to 2**63 - 1, got {spec.seed}", *at, "seed")
+        n_param = len(parameters)
+        count = spec.samples if samples is None else samples
+        if spec.kind == "grid":
+            total = math.prod(p.levels for p in parameters)
+        elif spec.kind == "corners":
+            total = 2**n_param if n_param < 64 else MAX_VARIANTS + 1
+        else:
+            if count is None:
+                raise self.error(f"the {spec.kind} sampler needs 'samples'", *at)
+            if count < 1:
+                raise self.error(f"samples must be at least 1, got {count}", *at, "samples")
+            if spec.kind in ("sobol", "saltelli") and count & (count - 1):
+                lower = 1 << (count.bit_length() - 1)
+                raise self.error(
+                    f"a Sobol sequence needs a power of 2 samples for its balance, got {count}; use "
+                    f"{lower} or {2 * lower}",
+                    *at,
+                    "samples",
+                )
+            total = count * (n_param + 2) if spec.kind == "saltelli" else count
+        if total > MAX_VARIANTS:
+            raise self.error(
+                f"the study would have {total:,} variants, more than the cap of {MAX_VARIANTS:,} "
+                f"(about {total * 60 * 8 / 1e9:.3g} GB of results); use fewer samples or levels",
+                *at,
+            )
+        return Sampler(kind=spec.kind, samples=int(total if count is None else count), seed=spec.seed)

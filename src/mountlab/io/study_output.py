@@ -1,0 +1,152 @@
+"""Study results on disk: one Parquet file per chunk, written atomically, and a manifest.
+
+Folder layout::
+
+    manifest.json          identity of the study, variant and chunk counts, columns
+    chunk-000000.parquet   variants 0 .. chunk-1
+    ...
+    summary.json           the summary, once every chunk is written
+
+A chunk file is written to a temporary file beside it and renamed, so a file that exists is complete; a
+study that stopped (a killed run) resumes with ``resume=True``, which keeps the chunks that exist. A
+folder that holds another study's manifest, or chunk files without a manifest, is refused.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from mountlab.errors import InputError, SourceLocation
+from mountlab.io.results import write_atomic
+
+__all__ = ["MANIFEST", "ParquetStore", "chunk_name"]
+
+MANIFEST = "manifest.json"
+SUMMARY = "summary.json"
+_CHUNK = re.compile(r"^chunk-(\d{6,})\.parquet$")
+
+
+def chunk_name(index: int) -> str:
+    return f"chunk-{index:06d}.parquet"
+
+
+class ParquetStore:
+    """A study's output folder (the ``ChunkSink`` of :func:`mountlab.design._study.study`).
+
+    Parameters
+    ----------
+    folder : path
+        Created if missing.
+    identity : str
+        Digest of the study (``StudySpec.identity``).
+    n_variants, chunk : int
+    resume : bool
+        Keep the chunks of a matching earlier run; without it a folder with a manifest is refused.
+
+    Raises
+    ------
+    InputError
+        The folder is a file, holds another study (or chunk files without a manifest), or is not writable.
+    """
+
+    def __init__(self, folder: str | Path, identity: str, n_variants: int, chunk: int, *, resume: bool = False) -> None:
+        self.folder = Path(folder)
+        where = SourceLocation(field="--out")
+        if self.folder.exists() and not self.folder.is_dir():
+            raise InputError(f"{self.folder} is not a folder; give a folder for the results", where)
+        self.manifest = {
+            "format": "mountlab-study-1",
+            "identity": identity,
+            "n_variants": int(n_variants),
+            "chunk": int(chunk),
+            "n_chunks": -(-int(n_variants) // int(chunk)),
+        }
+        path = self.folder / MANIFEST
+        chunks = self._chunk_files()
+        if path.exists():
+            try:
+                old = json.loads(path.read_text(encoding="utf-8"))
+            except (OSError, ValueError):
+                old = None
+            if not resume:
+                raise InputError(
+                    f"{self.folder} already holds a study ({MANIFEST}); pass --resume to continue it, or "
+                    "give another folder",
+                    where,
+                )
+            if not isinstance(old, dict) or any(old.get(k) != v for k, v in self.manifest.items()):
+                raise InputError(
+                    f"{self.folder} holds a different study (its manifest does not match this study file, "
+                    "system, sample count and chunk size); give another folder",
+                    where,
+                )
+        elif chunks:
+            raise InputError(
+                f"{self.folder} holds chunk files but no {MANIFEST}; give an empty or new folder", where
+            )
+        try:
+            self.folder.mkdir(parents=True, exist_ok=True)
+            if not path.exists():
+                write_atomic(path, json.dumps(self.manifest, indent=1) + "\n")
+        except OSError as exc:
+            raise InputError(f"cannot write in {self.folder}: {exc.strerror}", where) from None
+
+    def _chunk_files(self) -> dict[int, Path]:
+        if not self.folder.is_dir():
+            return {}
+        out = {}
+        for entry in self.folder.iterdir():
+            match = _CHUNK.match(entry.name)
+            if match and entry.is_file():
+                out[int(match.group(1))] = entry
+        return out
+
+    def completed(self) -> set[int]:
+        """Chunks whose file exists and holds the expected number of rows."""
+        import pyarrow.parquet as pq
+
+        done = set()
+        n, chunk = self.manifest["n_variants"], self.manifest["chunk"]
+        for index, path in self._chunk_files().items():
+            expected = min(chunk, n - index * chunk)
+            try:
+                rows = pq.ParquetFile(path).metadata.num_rows
+            except Exception:  # an unreadable file is recomputed
+                continue
+            if rows == expected:
+                done.add(index)
+        return done
+
+    def write(self, index: int, columns: dict[str, NDArray[Any]]) -> None:
+        """Write chunk ``index`` to a temporary file and rename it into place."""
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+
+        table = pa.table({name: pa.array(np.asarray(col)) for name, col in columns.items()})
+        final = self.folder / chunk_name(index)
+        temp = final.with_name(f".{final.name}.{os.getpid()}.tmp")
+        try:
+            pq.write_table(table, temp)
+            os.replace(temp, final)
+        finally:
+            temp.unlink(missing_ok=True)
+
+    def read(self) -> dict[str, NDArray[Any]]:
+        """Every chunk, concatenated in chunk order, as numpy columns."""
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+
+        files = self._chunk_files()
+        tables = [pq.read_table(files[i]) for i in sorted(files) if i < self.manifest["n_chunks"]]
+        table = pa.concat_tables(tables)
+        return {name: table.column(name).to_numpy() for name in table.column_names}
+
+    def write_summary(self, summary: dict[str, Any]) -> None:
+        write_atomic(self.folder / SUMMARY, json.dumps(summary, indent=1) + "\n")
