@@ -379,14 +379,19 @@ def solve(plan: AssemblyPlan, stack: Stack) -> Solution:
         values, w = np.linalg.eigh(0.5 * (kt + np.swapaxes(kt, 1, 2)))
         omega = np.sqrt(np.clip(values, 0.0, None))
         return Solution(eigenvalues=omega.astype(complex), right=(np.swapaxes(inv, 1, 2) @ w).astype(complex), left=None)
-    cond = np.linalg.cond(stack.a)
+    try:
+        a_inv = np.linalg.inv(stack.a)
+    except np.linalg.LinAlgError:
+        a_inv = np.full_like(stack.a, np.nan)
+    # 1-norm condition number from the inverse that is needed anyway (an SVD per variant costs as much
+    # as the eigensolution); the same bound as mountlab.modes, 1/eps.
+    cond = np.linalg.norm(stack.a, 1, axis=(1, 2)) * np.linalg.norm(a_inv, 1, axis=(1, 2))
     bad = np.flatnonzero(~(cond <= 1.0 / np.finfo(float).eps))
     if bad.size:
         raise NumericalError(
             f"variant {int(bad[0])} of the chunk: the extended system's A matrix is singular (a massless "
             "internal coordinate or a zero stiffness); modal analysis is not possible"
         )
-    a_inv = np.linalg.inv(stack.a)
     values, vr = np.linalg.eig(-(a_inv @ stack.b))
     if not np.all(np.isfinite(values)):
         bad = np.flatnonzero(~np.all(np.isfinite(values), axis=1))

@@ -1,0 +1,178 @@
+"""Studies: batched kernels against one ``mountlab.modes`` run per variant, sampling, statistics."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import mountlab
+from mountlab.design._sampling import sample_values, saltelli_rows
+from mountlab.design._statistics import summarize, wilson_interval
+from mountlab.design._study import study
+from mountlab.io.study_file import loads_study
+from mountlab.model.body import Body, rotation_xyz
+from mountlab.model.study_spec import Requirement, Sampler
+from mountlab.model.system import DOF_NAMES
+
+HYDRAULIC = "park_singh_sec52_hydraulic.yaml"
+
+GRID = """
+system: {system}
+method: {method}
+sampler: {{kind: grid, levels: 3}}
+parameters:
+  - {{field: "mounts[0].w", kind: scale, distribution: uniform, low: 0.8, high: 1.2}}
+  - {{field: "mounts[2].position.z", kind: offset, distribution: uniform, low: -20 mm, high: 20 mm}}
+  - {{field: "body.mass", kind: scale, distribution: normal, sigma: 0.05}}
+outputs: {outputs}
+"""
+
+
+def _variant(system: mountlab.System, w_scale: float, dz: float, mass_scale: float) -> mountlab.System:
+    """The variant built by hand, independently of the study's own variant code."""
+    mounts = list(system.mounts)
+    m0 = mounts[0]
+    mounts[0] = dataclasses.replace(m0, elements=(m0.elements[0], m0.elements[1], m0.elements[2].scaled(w_scale)))
+    m2 = mounts[2]
+    mounts[2] = dataclasses.replace(m2, position=m2.position + np.array([0.0, 0.0, dz]))
+    body = Body(mass=system.body.mass * mass_scale, inertia=system.body.inertia)
+    return dataclasses.replace(system, body=body, mounts=tuple(mounts))
+
+
+def _match(mass: np.ndarray, nominal: np.ndarray, shapes: np.ndarray, usable: np.ndarray) -> np.ndarray:
+    """For each nominal mode, the variant mode with the largest mass-weighted MAC (a plain loop)."""
+    out = []
+    for t in range(nominal.shape[1]):
+        best, best_mac = -1, -1.0
+        for r in range(shapes.shape[1]):
+            if not usable[r]:
+                continue
+            a, b = nominal[:, t], shapes[:, r]
+            mac = abs(np.vdot(a, mass @ b)) ** 2 / (np.vdot(a, mass @ a).real * np.vdot(b, mass @ b).real)
+            if mac > best_mac:
+                best, best_mac = r, mac
+        out.append(best)
+    return np.array(out)
+
+
+@pytest.mark.parametrize("method", ["mechanical", "tf", "real"])
+def test_grid_of_27_equals_27_modes_runs(examples_dir: Path, method: str) -> None:
+    # mechanical and real use the stacked assembly, tf the per-variant one; all must equal mountlab.modes.
+    peaks = "" if method == "real" else ", {frf_peak: {dof: rx, band: [5 Hz, 60 Hz], points: 100}}"
+    text = GRID.format(system=HYDRAULIC, method=method, outputs=f"[modes, roll_purity{peaks}]")
+    spec = loads_study(text, file="grid.yaml", folder=examples_dir)
+    result = study(spec, chunk=10)  # three chunks of 10, 10 and 7 variants
+    table = result.variants
+    assert len(table) == 27
+    system = spec.system
+    # Independent grid: 3 levels from low to high (normal: mean ± 2 sigma), last parameter fastest.
+    levels = [np.linspace(0.8, 1.2, 3), np.linspace(-0.02, 0.02, 3), np.linspace(0.9, 1.1, 3)]
+    grid = np.array([(a, b, c) for a in levels[0] for b in levels[1] for c in levels[2]])
+    np.testing.assert_allclose(table[["mounts[0].w", "mounts[2].position.z", "body.mass"]].to_numpy(), grid, rtol=1e-15, atol=1e-18)
+    nominal = mountlab.modes(system, method)
+    keep = [r for r in range(nominal.natural_frequencies_hz.size) if getattr(nominal, "kinds", ("body",) * 6)[r] != "overdamped"]
+    mass0 = system.body.mass_matrix
+    assert not table["tracking_ambiguous"].any()
+    for i, (ws, dz, ms) in enumerate(grid):
+        variant = _variant(system, ws, dz, ms)
+        ref = mountlab.modes(variant, method)
+        if method == "real":
+            usable = np.ones(ref.natural_frequencies_hz.size, dtype=bool)
+        else:
+            usable = np.array([k != "overdamped" for k in ref.kinds]) | True
+        match = _match(mass0, nominal.mode_shapes[:, keep].astype(complex), ref.mode_shapes.astype(complex), usable)
+        for t, name in enumerate(result.mode_names):
+            r = match[t]
+            dof = int(np.argmax(nominal.ke_fractions[keep[t]]))
+            # 1e-9 relative: the issue's bound; both solve the same eigenproblem with LAPACK (round-off
+            # is about 1e-13 here), assembled in different orders.
+            assert table[f"mode[{name}].frequency_hz"][i] == pytest.approx(ref.natural_frequencies_hz[r], rel=1e-9)
+            assert table[f"mode[{name}].damping_ratio"][i] == pytest.approx(ref.damping_ratios[r], rel=1e-9, abs=1e-12)
+            assert table[f"mode[{name}].ke_fraction"][i] == pytest.approx(ref.ke_fractions[r, dof], rel=1e-9, abs=1e-12)
+        assert table["roll_purity"][i] == pytest.approx(mountlab.roll_purity(ref), rel=1e-9)
+        if method != "real":
+            f_peak = table["frf_peak[rx].frequency_hz"][i]
+            h = mountlab.frf(variant, np.array([f_peak]), method="direct").response[0, DOF_NAMES.index("rx")]
+            # Method I at the study's peak frequency: same value to 1e-9 (Method I = III, round-off).
+            assert table["frf_peak[rx].magnitude"][i] == pytest.approx(abs(h), rel=1e-9)
+            dense = np.geomspace(5, 60, 4000)
+            top = np.abs(mountlab.frf(variant, dense, method="direct").response[:, 3]).max()
+            # The refined peak is at least the dense grid's largest value (less round-off).
+            assert table["frf_peak[rx].magnitude"][i] >= top * (1 - 1e-12)
+
+
+def test_per_variant_path_equals_stacked_path(examples_dir: Path) -> None:
+    # An orientation parameter forces the per-variant assembly for Method III; at its zero level (every
+    # second row) the variants equal the stacked ones to round-off (1e-10: different assembly order and
+    # the angles' round trip through the rotation matrix).
+    base = GRID.format(system=HYDRAULIC, method="mechanical", outputs="[modes, roll_purity]")
+    spec = loads_study(base, file="a.yaml", folder=examples_dir)
+    extra = base.replace(
+        "outputs:",
+        '  - {field: "mounts[1].orientation.x", kind: offset, distribution: uniform, low: 0 deg, high: 1 deg, '
+        "levels: 2}\noutputs:",
+    )
+    spec2 = loads_study(extra, file="b.yaml", folder=examples_dir)
+    a = study(spec).variants
+    b = study(spec2).variants.iloc[::2].reset_index(drop=True)
+    for name in a.columns:
+        if name.endswith(("frequency_hz", "damping_ratio", "ke_fraction")) or name == "roll_purity":
+            np.testing.assert_allclose(b[name], a[name], rtol=1e-10)
+
+
+def test_samples_are_reproducible_and_bounded() -> None:
+    from mountlab.model.study_spec import Parameter, Target
+
+    p = Parameter("x", "scale", "normal", 1 - 6 * 0.1, 1 + 6 * 0.1, 1.0, 0.1, 3, 0.8, 1.2, (Target("mass"),))
+    q = Parameter("y", "offset", "uniform", -1.0, 1.0, 0.0, 2 / math.sqrt(12), 3, -1.0, 1.0, (Target("mass"),))
+    for kind, n in (("random", 500), ("lhs", 500), ("sobol", 512), ("halton", 500)):
+        s = Sampler(kind, n, 3)  # type: ignore[arg-type]
+        a, b = sample_values(s, (p, q)), sample_values(s, (p, q))
+        assert np.array_equal(a, b) and a.shape == (n, 2)
+        assert np.all((a[:, 0] >= p.low) & (a[:, 0] <= p.high)) and np.all(np.abs(a[:, 1]) <= 1)
+        # mean of N(1, 0.1) within 5 standard errors (0.1/sqrt(n)); uniform on [-1, 1] likewise.
+        assert abs(a[:, 0].mean() - 1.0) < 5 * 0.1 / math.sqrt(n)
+        assert abs(a[:, 1].mean()) < 5 * 0.578 / math.sqrt(n)
+    corners = sample_values(Sampler("corners", 0, 0), (p, q))
+    np.testing.assert_allclose(corners, [[0.8, -1], [0.8, 1], [1.2, -1], [1.2, 1]])
+
+
+def test_wilson_interval_closed_forms() -> None:
+    # 0 of n: upper bound z²/(n + z²) (Wilson 1927, the score interval at p = 0).
+    z2 = 1.959963984540054**2
+    assert wilson_interval(0, 10) == pytest.approx((0.0, z2 / (10 + z2)), abs=1e-15)
+    # 50 of 100: symmetric about 0.5, half-width z sqrt(0.25/n + z²/4n²) / (1 + z²/n).
+    half = 1.959963984540054 * math.sqrt(0.25 / 100 + z2 / 40000) / (1 + z2 / 100)
+    assert wilson_interval(50, 100) == pytest.approx((0.5 - half, 0.5 + half), rel=1e-12)
+
+
+def test_sobol_indices_of_an_additive_function() -> None:
+    # Y = 2 x1 + x2 with x uniform on [0, 1]: S1 = ST = 4/5 and 1/5 (variances 4/12 and 1/12).
+    sampler = Sampler("saltelli", 4096, 5)
+    u = saltelli_rows(sampler, 2)
+    y = 2 * u[:, 0] + u[:, 1]
+    cols = {"a": u[:, 0], "b": u[:, 1], "y": y, "tracking_ambiguous": np.zeros(y.size, dtype=bool)}
+    req = Requirement("y", 1.0, math.inf, "y >= 1")
+    summary = summarize(cols, ("a", "b"), ("y",), (req,), saltelli_base=4096, seed=1)
+    assert summary.sensitivity_method == "sobol"
+    s = {x.parameter: x for x in summary.sensitivities}
+    # Saltelli/Jansen estimators with 4096 base samples: error about 1/sqrt(4096) ≈ 0.016; 0.05 allows 3σ.
+    assert s["a"].first == pytest.approx(0.8, abs=0.05) and s["a"].total == pytest.approx(0.8, abs=0.05)
+    assert s["b"].first == pytest.approx(0.2, abs=0.05) and s["b"].total == pytest.approx(0.2, abs=0.05)
+    # P(2 x1 + x2 >= 1) = 1 - 1/4 (the triangle x2 < 1 - 2 x1 has area 1/4); 4 standard errors.
+    r = summary.requirements[0]
+    assert r.probability == pytest.approx(0.75, abs=4 * math.sqrt(0.75 * 0.25 / y.size))
+    assert r.ci_low < r.probability < r.ci_high
+
+
+def test_rank_correlations_without_saltelli(examples_dir: Path) -> None:
+    text = GRID.format(system=HYDRAULIC, method="mechanical", outputs="[modes]")
+    result = study(loads_study(text, file="g.yaml", folder=examples_dir))
+    assert result.summary.sensitivity_method == "spearman"
+    rho = {(s.output, s.parameter): s.first for s in result.summary.sensitivities}
+    # A heavier body lowers the bounce frequency: a negative rank correlation.
+    assert rho[("mode[z].frequency_hz", "body.mass")] < 0
