@@ -44,7 +44,7 @@ def _run(spec, folder: Path, chunk: int, **kw):  # type: ignore[no-untyped-def]
 @pytest.fixture(scope="module")
 def cluster():  # type: ignore[no-untyped-def]
     cluster = distributed.LocalCluster(
-        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None, silence_logs=logging.ERROR
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0", silence_logs=logging.ERROR
     )
     yield cluster
     cluster.close()
@@ -80,7 +80,7 @@ def test_killed_dask_worker_loses_no_variant(examples_dir: Path, tmp_path: Path)
     spec = _spec(examples_dir, 3000)
     serial = study(spec, chunk=100).variants
     with distributed.LocalCluster(
-        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None, silence_logs=logging.CRITICAL
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0", silence_logs=logging.CRITICAL
     ) as cluster, distributed.Client(cluster) as client:
         pids = list(client.run(os.getpid).values())
         killed: list[int] = []

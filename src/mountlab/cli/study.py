@@ -47,7 +47,7 @@ def study_command(
     each requirement and sensitivities."""
     import sys
 
-    from mountlab.design._study import study
+    from mountlab.design._study import prepare, study
     from mountlab.io.study_file import load_study
     from mountlab.io.study_output import ParquetStore
     from mountlab.model.study_spec import MAX_VARIANTS
@@ -61,6 +61,7 @@ def study_command(
         from mountlab.errors import InputError, SourceLocation
 
         raise InputError(f"--chunk must be 1 to 65536, got {chunk}", SourceLocation(field="--chunk"))
+    prepare(spec)  # requirements against the output columns, before anything is written
     store = ParquetStore(out_dir, spec.identity, total, chunk, resume=resume)
     progress_bar: Any = None
     task: Any = None

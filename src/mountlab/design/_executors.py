@@ -87,7 +87,7 @@ def open_executor(
                     n_workers=workers or DEFAULT_WORKERS,
                     threads_per_worker=1,
                     processes=True,
-                    dashboard_address=None,
+                    dashboard_address=":0",
                     silence_logs=logging.ERROR,
                 )
             )

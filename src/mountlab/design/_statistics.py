@@ -52,7 +52,9 @@ def wilson_interval(met: int, n: int) -> tuple[float, float]:
     denom = 1.0 + z2 / n
     centre = (p + z2 / (2 * n)) / denom
     half = _Z * math.sqrt(p * (1.0 - p) / n + z2 / (4.0 * n * n)) / denom
-    return max(0.0, centre - half), min(1.0, centre + half)
+    low = 0.0 if met == 0 else max(0.0, centre - half)
+    high = 1.0 if met == n else min(1.0, centre + half)  # exact at the ends (no round-off below p = 1)
+    return low, high
 
 
 @dataclass(frozen=True)
