@@ -10,11 +10,11 @@ import numpy as np
 import pytest
 
 import mountlab
-from mountlab.design._sampling import sample_values, saltelli_rows
+from mountlab.design._sampling import saltelli_rows, sample_values
 from mountlab.design._statistics import summarize, wilson_interval
 from mountlab.design._study import study
 from mountlab.io.study_file import loads_study
-from mountlab.model.body import Body, rotation_xyz
+from mountlab.model.body import Body
 from mountlab.model.study_spec import Requirement, Sampler
 from mountlab.model.system import DOF_NAMES
 
@@ -36,7 +36,9 @@ def _variant(system: mountlab.System, w_scale: float, dz: float, mass_scale: flo
     """The variant built by hand, independently of the study's own variant code."""
     mounts = list(system.mounts)
     m0 = mounts[0]
-    mounts[0] = dataclasses.replace(m0, elements=(m0.elements[0], m0.elements[1], m0.elements[2].scaled(w_scale)))
+    mounts[0] = dataclasses.replace(
+        m0, elements=(m0.elements[0], m0.elements[1], m0.elements[2].scaled(w_scale))
+    )
     m2 = mounts[2]
     mounts[2] = dataclasses.replace(m2, position=m2.position + np.array([0.0, 0.0, dz]))
     body = Body(mass=system.body.mass * mass_scale, inertia=system.body.inertia)
@@ -72,9 +74,15 @@ def test_grid_of_27_equals_27_modes_runs(examples_dir: Path, method: str) -> Non
     # Independent grid: 3 levels from low to high (normal: mean ± 2 sigma), last parameter fastest.
     levels = [np.linspace(0.8, 1.2, 3), np.linspace(-0.02, 0.02, 3), np.linspace(0.9, 1.1, 3)]
     grid = np.array([(a, b, c) for a in levels[0] for b in levels[1] for c in levels[2]])
-    np.testing.assert_allclose(table[["mounts[0].w", "mounts[2].position.z", "body.mass"]].to_numpy(), grid, rtol=1e-15, atol=1e-18)
+    np.testing.assert_allclose(
+        table[["mounts[0].w", "mounts[2].position.z", "body.mass"]].to_numpy(), grid, rtol=1e-15, atol=1e-18
+    )
     nominal = mountlab.modes(system, method)
-    keep = [r for r in range(nominal.natural_frequencies_hz.size) if getattr(nominal, "kinds", ("body",) * 6)[r] != "overdamped"]
+    keep = [
+        r
+        for r in range(nominal.natural_frequencies_hz.size)
+        if getattr(nominal, "kinds", ("body",) * 6)[r] != "overdamped"
+    ]
     mass0 = system.body.mass_matrix
     assert not table["tracking_ambiguous"].any()
     for i, (ws, dz, ms) in enumerate(grid):
@@ -84,15 +92,23 @@ def test_grid_of_27_equals_27_modes_runs(examples_dir: Path, method: str) -> Non
             usable = np.ones(ref.natural_frequencies_hz.size, dtype=bool)
         else:
             usable = np.array([k != "overdamped" for k in ref.kinds]) | True
-        match = _match(mass0, nominal.mode_shapes[:, keep].astype(complex), ref.mode_shapes.astype(complex), usable)
+        match = _match(
+            mass0, nominal.mode_shapes[:, keep].astype(complex), ref.mode_shapes.astype(complex), usable
+        )
         for t, name in enumerate(result.mode_names):
             r = match[t]
             dof = int(np.argmax(nominal.ke_fractions[keep[t]]))
             # 1e-9 relative: the issue's bound; both solve the same eigenproblem with LAPACK (round-off
             # is about 1e-13 here), assembled in different orders.
-            assert table[f"mode[{name}].frequency_hz"][i] == pytest.approx(ref.natural_frequencies_hz[r], rel=1e-9)
-            assert table[f"mode[{name}].damping_ratio"][i] == pytest.approx(ref.damping_ratios[r], rel=1e-9, abs=1e-12)
-            assert table[f"mode[{name}].ke_fraction"][i] == pytest.approx(ref.ke_fractions[r, dof], rel=1e-9, abs=1e-12)
+            assert table[f"mode[{name}].frequency_hz"][i] == pytest.approx(
+                ref.natural_frequencies_hz[r], rel=1e-9
+            )
+            assert table[f"mode[{name}].damping_ratio"][i] == pytest.approx(
+                ref.damping_ratios[r], rel=1e-9, abs=1e-12
+            )
+            assert table[f"mode[{name}].ke_fraction"][i] == pytest.approx(
+                ref.ke_fractions[r, dof], rel=1e-9, abs=1e-12
+            )
         assert table["roll_purity"][i] == pytest.approx(mountlab.roll_purity(ref), rel=1e-9)
         if method != "real":
             f_peak = table["frf_peak[rx].frequency_hz"][i]
@@ -128,7 +144,9 @@ def test_samples_are_reproducible_and_bounded() -> None:
     from mountlab.model.study_spec import Parameter, Target
 
     p = Parameter("x", "scale", "normal", 1 - 6 * 0.1, 1 + 6 * 0.1, 1.0, 0.1, 3, 0.8, 1.2, (Target("mass"),))
-    q = Parameter("y", "offset", "uniform", -1.0, 1.0, 0.0, 2 / math.sqrt(12), 3, -1.0, 1.0, (Target("mass"),))
+    q = Parameter(
+        "y", "offset", "uniform", -1.0, 1.0, 0.0, 2 / math.sqrt(12), 3, -1.0, 1.0, (Target("mass"),)
+    )
     for kind, n in (("random", 500), ("lhs", 500), ("sobol", 512), ("halton", 500)):
         s = Sampler(kind, n, 3)  # type: ignore[arg-type]
         a, b = sample_values(s, (p, q)), sample_values(s, (p, q))

@@ -7,9 +7,9 @@ import shutil
 from pathlib import Path
 
 import pytest
-from conftest import cli_refused_check
 from typer.testing import CliRunner
 
+from conftest import cli_refused_check
 from mountlab.cli import app
 
 pytest.importorskip("pyarrow")
@@ -44,7 +44,9 @@ def write(folder: Path, **changes: str) -> Path:
 
 def test_example_study_runs(examples_dir: Path, tmp_path: Path) -> None:
     out = tmp_path / "results"
-    result = invoke("study", examples_dir / "tolerance_study.yaml", "--out", out, "--samples", "256", "--json")
+    result = invoke(
+        "study", examples_dir / "tolerance_study.yaml", "--out", out, "--samples", "256", "--json"
+    )
     assert result.exit_code == 0, result.stdout + result.stderr
     data = json.loads(result.stdout)
     assert data["summary"]["n_variants"] == 256
@@ -56,8 +58,14 @@ def test_example_study_runs(examples_dir: Path, tmp_path: Path) -> None:
     for r in data["summary"]["requirements"]:
         assert 0 <= r["ci_low"] <= r["probability"] <= r["ci_high"] <= 1
     assert (out / "manifest.json").is_file() and (out / "summary.json").is_file()
-    text = invoke("study", examples_dir / "tolerance_study.yaml", "--out", tmp_path / "r2", "--samples", "256")
-    assert text.exit_code == 0 and "P(roll_purity >= 0.78)" in text.stdout and "mode[rx].frequency_hz" in text.stdout
+    text = invoke(
+        "study", examples_dir / "tolerance_study.yaml", "--out", tmp_path / "r2", "--samples", "256"
+    )
+    assert (
+        text.exit_code == 0
+        and "P(roll_purity >= 0.78)" in text.stdout
+        and "mode[rx].frequency_hz" in text.stdout
+    )
 
 
 def test_resume_keeps_chunks_and_refuses_other_studies(folder: Path) -> None:
@@ -80,18 +88,49 @@ def test_resume_keeps_chunks_and_refuses_other_studies(folder: Path) -> None:
 @pytest.mark.parametrize(
     ("changes", "needles"),
     [
-        ({"parameters": '\n  - {field: "mounts[9].w", kind: scale, distribution: normal, sigma: 0.1}'}, ("study.yaml:5", "parameters[0].field", "matches nothing")),
-        ({"parameters": '\n  - {field: "mounts[0].q", kind: scale, distribution: normal, sigma: 0.1}'}, ("cannot read the field",)),
-        ({"parameters": '\n  - {field: "mounts[1].w.m_M", kind: scale, distribution: normal, sigma: 0.1}'}, ("matches nothing", "m_M")),
-        ({"parameters": '\n  - {field: "mounts[0].w", kind: scale, distribution: normal}'}, ("needs 'sigma'",)),
-        ({"parameters": '\n  - {field: "mounts[0].w", kind: scale, distribution: uniform, low: 0.9}'}, ("'high' is missing",)),
-        ({"parameters": '\n  - {field: "mounts[0].w", kind: scale, distribution: uniform, low: 0.9, high: 1.1, sigma: 0.1}'}, ("belongs to a normal",)),
-        ({"parameters": '\n  - {field: "mounts[0].w", kind: scale, distribution: normal, sigma: 0.2}'}, ("makes a rate", "negative")),
-        ({"parameters": '\n  - {field: "mounts[0].position.z", kind: offset, distribution: uniform, low: -3, high: 3}'}, ("bare number", "mm")),
+        (
+            {"parameters": '\n  - {field: "mounts[9].w", kind: scale, distribution: normal, sigma: 0.1}'},
+            ("study.yaml:5", "parameters[0].field", "matches nothing"),
+        ),
+        (
+            {"parameters": '\n  - {field: "mounts[0].q", kind: scale, distribution: normal, sigma: 0.1}'},
+            ("cannot read the field",),
+        ),
+        (
+            {"parameters": '\n  - {field: "mounts[1].w.m_M", kind: scale, distribution: normal, sigma: 0.1}'},
+            ("matches nothing", "m_M"),
+        ),
+        (
+            {"parameters": '\n  - {field: "mounts[0].w", kind: scale, distribution: normal}'},
+            ("needs 'sigma'",),
+        ),
+        (
+            {"parameters": '\n  - {field: "mounts[0].w", kind: scale, distribution: uniform, low: 0.9}'},
+            ("'high' is missing",),
+        ),
+        (
+            {
+                "parameters": '\n  - {field: "mounts[0].w", kind: scale, distribution: uniform, low: 0.9, high: 1.1, sigma: 0.1}'
+            },
+            ("belongs to a normal",),
+        ),
+        (
+            {"parameters": '\n  - {field: "mounts[0].w", kind: scale, distribution: normal, sigma: 0.2}'},
+            ("makes a rate", "negative"),
+        ),
+        (
+            {
+                "parameters": '\n  - {field: "mounts[0].position.z", kind: offset, distribution: uniform, low: -3, high: 3}'
+            },
+            ("bare number", "mm"),
+        ),
         ({"sampler": "{kind: random, samples: 20000000}"}, ("more than the cap of 10,000,000",)),
         ({"sampler": "{kind: sobol, samples: 1000}"}, ("power of 2", "512 or 1024")),
         ({"case": "curb"}, ("study.yaml:7", "case", "load case")),
-        ({"requirements": '\n  - {output: "mode[qq].frequency", within: [1 Hz, 2 Hz]}'}, ("study.yaml:8", "no output column", "tracked modes")),
+        (
+            {"requirements": '\n  - {output: "mode[qq].frequency", within: [1 Hz, 2 Hz]}'},
+            ("study.yaml:8", "no output column", "tracked modes"),
+        ),
         ({"requirements": '\n  - {output: "roll_purity", within: [0.9]}'}, ("requirements[0].within",)),
         ({"outputs": "[modes, power]"}, ("outputs[1]", "an output is one of")),
         ({"colour": "red"}, ("unknown key 'colour'",)),
@@ -108,6 +147,8 @@ def test_bad_study_files(folder: Path, changes: dict[str, str], needles: tuple[s
 def test_bad_options(folder: Path) -> None:
     study = write(folder)
     cli_refused_check(invoke("study", study, "--out", folder / "o", "--chunk", "0"), "--chunk")
-    cli_refused_check(invoke("study", study, "--out", folder / "o", "--scheduler", "tcp://127.0.0.1:9"), "--executor dask")
+    cli_refused_check(
+        invoke("study", study, "--out", folder / "o", "--scheduler", "tcp://127.0.0.1:9"), "--executor dask"
+    )
     (folder / "file").write_text("x")
     cli_refused_check(invoke("study", study, "--out", folder / "file"), "not a folder")

@@ -38,7 +38,9 @@ def _run(spec, folder: Path, chunk: int, **kw):  # type: ignore[no-untyped-def]
     store = ParquetStore(folder, spec.identity, spec.sampler.samples, chunk)
     study(spec, chunk=chunk, sink=store, **kw)
     files = sorted(folder.glob("chunk-*.parquet"))
-    return pq.ParquetFile(files[0]).read().schema, __import__("pyarrow").concat_tables([pq.read_table(f) for f in files])
+    return pq.ParquetFile(files[0]).read().schema, __import__("pyarrow").concat_tables(
+        [pq.read_table(f) for f in files]
+    )
 
 
 @pytest.fixture(scope="module")
@@ -79,9 +81,16 @@ def test_embedded_local_cluster(examples_dir: Path) -> None:
 def test_killed_dask_worker_loses_no_variant(examples_dir: Path, tmp_path: Path) -> None:
     spec = _spec(examples_dir, 3000)
     serial = study(spec, chunk=100).variants
-    with distributed.LocalCluster(
-        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0", silence_logs=logging.CRITICAL
-    ) as cluster, distributed.Client(cluster) as client:
+    with (
+        distributed.LocalCluster(
+            n_workers=2,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=":0",
+            silence_logs=logging.CRITICAL,
+        ) as cluster,
+        distributed.Client(cluster) as client,
+    ):
         pids = list(client.run(os.getpid).values())
         killed: list[int] = []
 
@@ -93,7 +102,14 @@ def test_killed_dask_worker_loses_no_variant(examples_dir: Path, tmp_path: Path)
                 killed.append(pids[0])
 
         store = ParquetStore(tmp_path / "out", spec.identity, 3000, 100)
-        result = study(spec, chunk=100, executor="dask", scheduler=cluster.scheduler_address, sink=store, progress=progress)
+        result = study(
+            spec,
+            chunk=100,
+            executor="dask",
+            scheduler=cluster.scheduler_address,
+            sink=store,
+            progress=progress,
+        )
         assert killed
     assert sorted(result.variants["variant"]) == list(range(3000))
     assert result.variants.equals(serial)
@@ -101,6 +117,8 @@ def test_killed_dask_worker_loses_no_variant(examples_dir: Path, tmp_path: Path)
 
 def test_unreachable_scheduler_is_a_clear_error() -> None:
     # Port 9 (discard) on the loopback: nothing listens there; the bound is 10 s, the test uses 2 s.
-    with pytest.raises(InputError, match="cannot reach the Dask scheduler at tcp://127.0.0.1:9"):
+    with pytest.raises(
+        InputError, match=r"cannot reach the Dask scheduler at tcp://127\.0\.0\.1:9 within 2 s"
+    ):
         with open_executor("dask", scheduler="tcp://127.0.0.1:9", timeout_s=2.0):
             pass

@@ -57,6 +57,11 @@ _EXPORTS: dict[str, str] = {
     "DesignSpec": "mountlab.design._optimize",
     "OptimizationResult": "mountlab.design._optimize",
     "load_spec": "mountlab.io.spec_file",
+    "load_study": "mountlab.io.study_file",
+    "study": "mountlab.design._study",
+    "StudyResult": "mountlab.design._study",
+    "StudySpec": "mountlab.model.study_spec",
+    "StudySummary": "mountlab.design._statistics",
     "dump_system": "mountlab.io.write_system",
     "write_system": "mountlab.io.write_system",
     "elastic_centre_height": "mountlab.design._focalize",
@@ -133,6 +138,8 @@ if TYPE_CHECKING:
     from mountlab.design._decouple import apply as apply_design
     from mountlab.design._focalize import Focalization, FocalSolution, elastic_centre_height, focalize
     from mountlab.design._optimize import DesignSpec, OptimizationResult, optimize
+    from mountlab.design._statistics import StudySummary
+    from mountlab.design._study import StudyResult, study
     from mountlab.errors import (
         ActiveElementWarning,
         ExtrapolationWarning,
@@ -146,10 +153,12 @@ if TYPE_CHECKING:
     from mountlab.fitting import FitResult, check_data, fit
     from mountlab.io.measured import MeasuredData, read_measured
     from mountlab.io.spec_file import load_spec
+    from mountlab.io.study_file import load_study
     from mountlab.io.system_file import load, loads, schema
     from mountlab.io.write_system import dump_system, write_system
     from mountlab.model._rational import RationalStiffness
     from mountlab.model.body import Body
     from mountlab.model.elements import Hydraulic, Hysteretic, KelvinVoigt, Maxwell, Table, TransferFunction
+    from mountlab.model.study_spec import StudySpec
     from mountlab.model.system import DOF_NAMES, Excitation, Mount, System
     from mountlab.signals import LoadHistory

@@ -39,7 +39,9 @@ def study_command(
     samples: Annotated[
         int | None, typer.Option(help="Replace the sampler's sample count (e.g. a quick run).")
     ] = None,
-    resume: Annotated[bool, typer.Option("--resume", help="Keep the chunks an earlier run of this study wrote.")] = False,
+    resume: Annotated[
+        bool, typer.Option("--resume", help="Keep the chunks an earlier run of this study wrote.")
+    ] = False,
     allow_outside: AllowOutsideOpt = False,
     json_out: JsonOpt = False,
 ) -> None:
@@ -139,7 +141,11 @@ def _print_summary(result: Any, out_dir: Path, elapsed: float) -> None:
             markup=False,
         )
     if summary.sensitivities:
-        kind = "Sobol first-order / total" if summary.sensitivity_method == "sobol" else "Spearman rank correlation"
+        kind = (
+            "Sobol first-order / total"
+            if summary.sensitivity_method == "sobol"
+            else "Spearman rank correlation"
+        )
         console.print(f"sensitivities ({kind}) of the requirement outputs:", markup=False)
         wanted = {r.output for r in summary.requirements} or {s.output for s in summary.sensitivities}
         for s in summary.sensitivities:

@@ -1,4 +1,4 @@
-"""Design: coupling indices, focalization, decoupling and optimisation of a mounting system.
+"""Design: coupling indices, focalization, decoupling, optimisation and studies of a mounting system.
 
 Downstream of ``mountlab.analysis``: these modules call the analyses, never the other way round. The names
 are imported on first use (PEP 562), so that importing one design module does not import scipy through the
@@ -31,6 +31,9 @@ _EXPORTS = {
     "elastic_centre_height": "mountlab.design._focalize",
     "Focalization": "mountlab.design._focalize",
     "FocalSolution": "mountlab.design._focalize",
+    "study": "mountlab.design._study",
+    "StudyResult": "mountlab.design._study",
+    "StudySummary": "mountlab.design._statistics",
 }
 _RENAMED = {"apply_design": "apply"}
 

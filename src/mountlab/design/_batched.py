@@ -29,7 +29,15 @@ from mountlab.errors import NumericalError
 from mountlab.model.study_spec import Parameter
 from mountlab.model.system import System
 
-__all__ = ["STACKED_METHODS", "STACKED_TARGETS", "AssemblyPlan", "Stack", "assemble", "assembly_plan", "solve"]
+__all__ = [
+    "STACKED_METHODS",
+    "STACKED_TARGETS",
+    "AssemblyPlan",
+    "Stack",
+    "assemble",
+    "assembly_plan",
+    "solve",
+]
 
 FloatArray = NDArray[np.float64]
 ComplexArray = NDArray[np.complex128]
@@ -153,8 +161,12 @@ def assembly_plan(
                 offset += mm.n_internal
             n_second = offset
             m_nominal = _mechanical_matrices(
-                local, internal, n_second, _axis_vectors(directions, positions[element_mount], basis)[None],
-                np.ones((1, n_el)), (basis.T @ mass_matrix(system) @ basis)[None],
+                local,
+                internal,
+                n_second,
+                _axis_vectors(directions, positions[element_mount], basis)[None],
+                np.ones((1, n_el)),
+                (basis.T @ mass_matrix(system) @ basis)[None],
             )[0][0]
             massless = np.flatnonzero(~np.any(m_nominal[nb:] != 0, axis=1)) + nb
     return AssemblyPlan(
@@ -249,7 +261,9 @@ def _mechanical_matrices(
     return m, c, k
 
 
-def _state_space(plan: AssemblyPlan, m: FloatArray, c: FloatArray, k: FloatArray) -> tuple[FloatArray, FloatArray]:
+def _state_space(
+    plan: AssemblyPlan, m: FloatArray, c: FloatArray, k: FloatArray
+) -> tuple[FloatArray, FloatArray]:
     """A, B of Eq. 30 (or of the massless form, see ``assembly._extended._mechanical_massless``)."""
     n, size = m.shape[0], m.shape[1]
     if plan.massless.size == 0:
@@ -373,12 +387,16 @@ def solve(plan: AssemblyPlan, stack: Stack) -> Solution:
         try:
             lower = np.linalg.cholesky(stack.b)
         except np.linalg.LinAlgError:
-            raise NumericalError("a variant's mass matrix is not positive definite; check mass and inertia") from None
+            raise NumericalError(
+                "a variant's mass matrix is not positive definite; check mass and inertia"
+            ) from None
         inv = np.linalg.inv(lower)
         kt = inv @ stack.a @ np.swapaxes(inv, 1, 2)
         values, w = np.linalg.eigh(0.5 * (kt + np.swapaxes(kt, 1, 2)))
         omega = np.sqrt(np.clip(values, 0.0, None))
-        return Solution(eigenvalues=omega.astype(complex), right=(np.swapaxes(inv, 1, 2) @ w).astype(complex), left=None)
+        return Solution(
+            eigenvalues=omega.astype(complex), right=(np.swapaxes(inv, 1, 2) @ w).astype(complex), left=None
+        )
     try:
         a_inv = np.linalg.inv(stack.a)
     except np.linalg.LinAlgError:

@@ -59,7 +59,9 @@ def open_executor(
     if kind not in EXECUTORS:
         raise InputError(f"unknown executor {kind!r}; use one of {', '.join(EXECUTORS)}", where)
     if workers is not None and not 1 <= workers <= MAX_WORKERS:
-        raise InputError(f"--workers must be 1 to {MAX_WORKERS}, got {workers}", SourceLocation(field="--workers"))
+        raise InputError(
+            f"--workers must be 1 to {MAX_WORKERS}, got {workers}", SourceLocation(field="--workers")
+        )
     if scheduler is not None and kind != "dask":
         raise InputError("--scheduler needs --executor dask", SourceLocation(field="--scheduler"))
     if kind == "serial":
@@ -68,7 +70,9 @@ def open_executor(
     if kind == "processes":
         import multiprocessing
 
-        pool = ProcessPoolExecutor(workers or DEFAULT_WORKERS, mp_context=multiprocessing.get_context("spawn"))
+        pool = ProcessPoolExecutor(
+            workers or DEFAULT_WORKERS, mp_context=multiprocessing.get_context("spawn")
+        )
         try:
             yield pool
         finally:

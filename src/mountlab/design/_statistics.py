@@ -119,16 +119,23 @@ class StudySummary:
             "n_variants": self.n_variants,
             "n_ambiguous": self.n_ambiguous,
             "statistics": {
-                s.output: {k: getattr(s, k) for k in ("mean", "std", "q05", "q50", "q95", "minimum", "maximum")}
+                s.output: {
+                    k: getattr(s, k) for k in ("mean", "std", "q05", "q50", "q95", "minimum", "maximum")
+                }
                 for s in self.statistics
             },
             "requirements": [_requirement_dict(r) for r in self.requirements],
-            "all_requirements": None if self.all_requirements is None else _requirement_dict(self.all_requirements),
+            "all_requirements": None
+            if self.all_requirements is None
+            else _requirement_dict(self.all_requirements),
             "confidence": CONFIDENCE,
             "interval": "wilson",
             "sensitivity_method": self.sensitivity_method,
             "sensitivities": [
-                {k: getattr(s, k) for k in ("output", "parameter", "first", "total", "first_conf", "total_conf")}
+                {
+                    k: getattr(s, k)
+                    for k in ("output", "parameter", "first", "total", "first_conf", "total_conf")
+                }
                 if s.method == "sobol"
                 else {"output": s.output, "parameter": s.parameter, "spearman": s.first}
                 for s in self.sensitivities
@@ -215,7 +222,7 @@ def summarize(
     sens: list[Sensitivity] = []
     d = len(parameters)
     if saltelli_base is not None and saltelli_base >= SOBOL_MIN_BASE_SAMPLES:
-        blocks = used.reshape(saltelli_base, d + 2).all(axis=1)
+        blocks = np.asarray(used.reshape(saltelli_base, d + 2).all(axis=1), dtype=bool)
         if int(blocks.sum()) >= SOBOL_MIN_BASE_SAMPLES:
             method = "sobol"
             sens = _sobol(columns, parameters, targets, blocks, seed)

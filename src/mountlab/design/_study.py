@@ -76,7 +76,9 @@ def evaluate_chunk(kernel: StudyKernel, start: int, values: NDArray[np.float64])
     try:
         stack = assemble(kernel.plan, values)
         solution = solve(kernel.plan, stack)
-        outputs = chunk_columns(kernel.plan, kernel.nominal, stack, solution, outputs=kernel.outputs, peaks=kernel.peaks)
+        outputs = chunk_columns(
+            kernel.plan, kernel.nominal, stack, solution, outputs=kernel.outputs, peaks=kernel.peaks
+        )
     except NumericalError as exc:
         raise NumericalError(f"variants {start}-{start + values.shape[0] - 1}: {exc}") from None
     for name, column in outputs.items():
@@ -129,7 +131,9 @@ class StudyResult:
         }
 
 
-def output_names(kernel_outputs: tuple[str, ...], nominal: NominalModes, peaks: tuple[FrfPeakOutput, ...]) -> tuple[str, ...]:
+def output_names(
+    kernel_outputs: tuple[str, ...], nominal: NominalModes, peaks: tuple[FrfPeakOutput, ...]
+) -> tuple[str, ...]:
     """The numeric output columns, in table order."""
     names: list[str] = []
     for mode in nominal.names:

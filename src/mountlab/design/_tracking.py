@@ -148,7 +148,9 @@ def chunk_columns(
     order = np.argsort(-mac, axis=2, kind="stable")
     best = order[:, :, 0]
     best_mac = np.take_along_axis(mac, best[:, :, None], axis=2)[:, :, 0]
-    second_mac = np.take_along_axis(mac, order[:, :, 1:2], axis=2)[:, :, 0] if ns > 1 else np.zeros_like(best_mac)
+    second_mac = (
+        np.take_along_axis(mac, order[:, :, 1:2], axis=2)[:, :, 0] if ns > 1 else np.zeros_like(best_mac)
+    )
     ambiguous = np.any((best_mac < TRACKING_MIN_MAC) | (best_mac - second_mac < TRACKING_MARGIN), axis=1)
     sorted_best = np.sort(best, axis=1)
     ambiguous |= np.any(sorted_best[:, 1:] == sorted_best[:, :-1], axis=1)

@@ -32,14 +32,15 @@ import hashlib
 import math
 import re
 from pathlib import Path
-from typing import Annotated, Any, Literal
+from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, WithJsonSchema
+from pydantic import BaseModel
 
 from mountlab._units import FILE_OPT_IN_HINT, QuantityError, parse_quantity, short_repr
 from mountlab.errors import InputError, SourceLocation
 from mountlab.io._files import SYSTEM_FILE_LIMIT, read_input_text
 from mountlab.io._locate import Locator
+from mountlab.io._study_schema import MODELS, ParameterSpec, PeakSpec, RequirementSpec, SamplerSpec, StudyFile
 from mountlab.io._yaml import parse_document, plain
 from mountlab.model.study_spec import (
     MAX_GRID_LEVELS,
@@ -74,90 +75,13 @@ ELEMENT_FIELDS: dict[str, str] = {
 INERTIA_COMPONENTS = ("xx", "yy", "zz", "xy", "xz", "yz")
 SIMPLE_OUTPUTS = ("modes", "ke_fractions", "roll_purity")
 
-Quantity = Annotated[
-    Any,
-    WithJsonSchema(
-        {
-            "anyOf": [{"type": "string"}, {"type": "number"}],
-            "description": "a quantity with its unit, e.g. '3 mm', '18 Hz'; scale factors are bare numbers",
-        }
-    ),
-]
-Pair = Annotated[list[Quantity], Field(min_length=2, max_length=2)]
-
-
-class _Frozen(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
-
-
-class SamplerSpec(_Frozen):
-    kind: Literal["random", "lhs", "sobol", "halton", "grid", "corners", "saltelli"]
-    samples: int | None = Field(default=None, description="sample count (saltelli: base samples)")
-    seed: int = 0
-    levels: int = Field(default=3, description="grid levels of every parameter without its own")
-
-
-class ParameterSpec(_Frozen):
-    field: str
-    kind: Literal["scale", "offset"]
-    distribution: Literal["uniform", "normal"]
-    low: Quantity = None
-    high: Quantity = None
-    mean: Quantity = None
-    sigma: Quantity = None
-    levels: int | None = None
-    common: bool = False
-
-
-class PeakSpec(_Frozen):
-    dof: str
-    band: Pair
-    points: int = 400
-    name: str | None = None
-
-
-class PeakOutput(_Frozen):
-    frf_peak: PeakSpec
-
-
-class RequirementSpec(_Frozen):
-    output: str
-    within: Pair | None = None
-    above: Quantity = None
-    below: Quantity = None
-
-
-class StudyFile(_Frozen):
-    """A study for ``mountlab study``."""
-
-    units: Literal["SI"] | None = None
-    system: str
-    case: str | None = Field(default=None, description="load case (refused until load cases exist)")
-    method: Literal["auto", "real", "mechanical", "tf", "tf-paper", "III", "II", "II-paper"] = "auto"
-    reference_frequency: Quantity = 0.0
-    sampler: SamplerSpec
-    parameters: Annotated[list[ParameterSpec], Field(min_length=1)]
-    outputs: list[Literal["modes", "ke_fractions", "roll_purity"] | PeakOutput] = Field(
-        default_factory=lambda: ["modes"]
-    )
-    requirements: list[RequirementSpec] = Field(default_factory=list)
-
-
-_MODELS: dict[str, type[BaseModel]] = {
-    "sampler": SamplerSpec,
-    "parameters": ParameterSpec,
-    "requirements": RequirementSpec,
-}
-
 
 def study_schema() -> dict[str, Any]:
     """JSON Schema of the study file."""
     return StudyFile.model_json_schema()
 
 
-def load_study(
-    path: str | Path, *, samples: int | None = None, allow_outside: bool = False
-) -> StudySpec:
+def load_study(path: str | Path, *, samples: int | None = None, allow_outside: bool = False) -> StudySpec:
     """Read and check a study file and the system file it names.
 
     Parameters
@@ -175,7 +99,9 @@ def load_study(
     """
     shown = str(path)
     text = read_input_text(path, SYSTEM_FILE_LIMIT, shown, what="study file")
-    return loads_study(text, file=shown, folder=Path(path).parent, samples=samples, allow_outside=allow_outside)
+    return loads_study(
+        text, file=shown, folder=Path(path).parent, samples=samples, allow_outside=allow_outside
+    )
 
 
 def loads_study(
@@ -222,8 +148,8 @@ def _message(error: Any, loc: tuple[Any, ...]) -> str:
     if kind == "extra_forbidden":
         key = str(loc[-1])
         model: type[BaseModel] = StudyFile
-        if len(loc) > 1 and str(loc[0]) in _MODELS:
-            model = _MODELS[str(loc[0])]
+        if len(loc) > 1 and str(loc[0]) in MODELS:
+            model = MODELS[str(loc[0])]
         allowed = sorted(model.model_fields)
         close = difflib.get_close_matches(key, allowed, n=1)
         hint = f"did you mean {close[0]!r}? " if close else ""
@@ -329,7 +255,8 @@ class _Builder:
                 allowed = "x, y or z" + (" (or *)" if part == "position" else "")
                 raise self.error(f"a {part} field ends in .{allowed}, e.g. mounts[0].{part}.z", *at)
             comps = [0, 1, 2] if sub == "*" else ["xyz".index(sub)]
-            pairs = [(column(m, f"{part}.{'xyz'[c]}"), Target(part, m, c)) for m in indices for c in comps]
+            kind: Literal["position", "orientation"] = "position" if part == "position" else "orientation"
+            pairs = [(column(m, f"{part}.{'xyz'[c]}"), Target(kind, m, c)) for m in indices for c in comps]
             return pairs, "length" if part == "position" else "angle"
         axes = [0, 1, 2] if part == "*" else [AXES.index(part)]
         if sub is None:
@@ -345,7 +272,11 @@ class _Builder:
         for m in indices:
             for a in axes:
                 element = system.mounts[m].elements[a]
-                names = {f.name for f in dataclasses.fields(element)} if dataclasses.is_dataclass(element) else set()
+                names: set[str] = (
+                    {f.name for f in dataclasses.fields(element)}
+                    if dataclasses.is_dataclass(element)
+                    else set()
+                )
                 if sub in names:
                     pairs.append((column(m, f"{AXES[a]}.{sub}"), Target("element_field", m, a, sub)))
         if not pairs:
@@ -374,7 +305,9 @@ class _Builder:
         if spec.distribution == "uniform":
             for key in ("low", "high"):
                 if key not in given:
-                    raise self.error(f"a uniform distribution needs 'low' and 'high'; '{key}' is missing", *at)
+                    raise self.error(
+                        f"a uniform distribution needs 'low' and 'high'; '{key}' is missing", *at
+                    )
             extra = given - {"low", "high"}
             if extra:
                 raise self.error(
@@ -437,10 +370,15 @@ class _Builder:
         at: tuple[str | int, ...],
     ) -> None:
         """A scale or offset that could make a rate, a mass or an inertia non-positive is refused."""
-        truncated = " (normal distributions are truncated at mean - 6 sigma)" if spec.distribution == "normal" else ""
+        truncated = (
+            " (normal distributions are truncated at mean - 6 sigma)" if spec.distribution == "normal" else ""
+        )
         key = "low" if spec.distribution == "uniform" else "sigma"
         if spec.kind == "scale":
-            if any(t.kind in ("element", "element_field", "mass", "inertia") for _, t in pairs) and not low > 0:
+            if (
+                any(t.kind in ("element", "element_field", "mass", "inertia") for _, t in pairs)
+                and not low > 0
+            ):
                 raise self.error(
                     f"the scale reaches {low:g}{truncated}, which makes a rate, mass or inertia negative "
                     "or zero; keep every factor above 0",
@@ -478,7 +416,9 @@ class _Builder:
         name = spec.dof if spec.name is None else spec.name
         if not re.fullmatch(r"[A-Za-z0-9_\-]+", name):
             raise self.error(f"a peak name is letters, digits, _ and -, got {short_repr(name)}", *at, "name")
-        return FrfPeakOutput(name=name, dof=DOF_NAMES.index(spec.dof), f_low_hz=lo, f_high_hz=hi, points=spec.points)
+        return FrfPeakOutput(
+            name=name, dof=DOF_NAMES.index(spec.dof), f_low_hz=lo, f_high_hz=hi, points=spec.points
+        )
 
     def requirement(self, spec: RequirementSpec, i: int) -> Requirement:
         at = ("requirements", i)
@@ -519,7 +459,9 @@ class _Builder:
             if spec.within is not None
             else (f"{output} >= {low:g}" if spec.above is not None else f"{output} <= {high:g}")
         )
-        return Requirement(output=output, low=low, high=high, text=described, location=self.locator.locate(at))
+        return Requirement(
+            output=output, low=low, high=high, text=described, location=self.locator.locate(at)
+        )
 
     # -- the whole file -----------------------------------------------------------------------------
     def build(self, spec: StudyFile, text: str, samples: int | None) -> StudySpec:
@@ -598,7 +540,9 @@ class _Builder:
             return next((m for m in ("mechanical", "tf") if m in supported), "real")
         if name != "real" and name not in supported:
             ok = ", ".join(["real", *[m for m in supported if m != "direct"]])
-            raise self.error(f"method {name!r} does not suit every element of the system; use one of {ok}", "method")
+            raise self.error(
+                f"method {name!r} does not suit every element of the system; use one of {ok}", "method"
+            )
         return name
 
     def distinct(self, parameters: list[Parameter]) -> None:

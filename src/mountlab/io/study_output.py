@@ -56,12 +56,16 @@ class ParquetStore:
         The folder is a file, holds another study (or chunk files without a manifest), or is not writable.
     """
 
-    def __init__(self, folder: str | Path, identity: str, n_variants: int, chunk: int, *, resume: bool = False) -> None:
+    def __init__(
+        self, folder: str | Path, identity: str, n_variants: int, chunk: int, *, resume: bool = False
+    ) -> None:
         self.folder = Path(folder)
         where = SourceLocation(field="--out")
         if self.folder.exists() and not self.folder.is_dir():
             raise InputError(f"{self.folder} is not a folder; give a folder for the results", where)
-        self.manifest = {
+        self.n_variants, self.chunk = int(n_variants), int(chunk)
+        self.n_chunks = -(-self.n_variants // self.chunk)
+        self.manifest: dict[str, object] = {
             "format": "mountlab-study-1",
             "identity": identity,
             "n_variants": int(n_variants),
@@ -113,7 +117,7 @@ class ParquetStore:
         import pyarrow.parquet as pq
 
         done = set()
-        n, chunk = self.manifest["n_variants"], self.manifest["chunk"]
+        n, chunk = self.n_variants, self.chunk
         for index, path in self._chunk_files().items():
             expected = min(chunk, n - index * chunk)
             try:
@@ -144,7 +148,7 @@ class ParquetStore:
         import pyarrow.parquet as pq
 
         files = self._chunk_files()
-        tables = [pq.read_table(files[i]) for i in sorted(files) if i < self.manifest["n_chunks"]]
+        tables = [pq.read_table(files[i]) for i in sorted(files) if i < self.n_chunks]
         table = pa.concat_tables(tables)
         return {name: table.column(name).to_numpy() for name in table.column_names}
 

@@ -1,0 +1,88 @@
+"""The schema of the study file (pydantic models; the builder in ``study_file`` checks units and bounds)."""
+
+from __future__ import annotations
+
+from typing import Annotated, Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, WithJsonSchema
+
+__all__ = ["MODELS", "ParameterSpec", "PeakOutput", "PeakSpec", "RequirementSpec", "SamplerSpec", "StudyFile"]
+
+Quantity = Annotated[
+    Any,
+    WithJsonSchema(
+        {
+            "anyOf": [{"type": "string"}, {"type": "number"}],
+            "description": "a quantity with its unit, e.g. '3 mm', '18 Hz'; scale factors are bare numbers",
+        }
+    ),
+]
+Pair = Annotated[list[Quantity], Field(min_length=2, max_length=2)]
+
+
+class _Frozen(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class SamplerSpec(_Frozen):
+    kind: Literal["random", "lhs", "sobol", "halton", "grid", "corners", "saltelli"]
+    samples: int | None = Field(default=None, description="sample count (saltelli: base samples)")
+    seed: int = 0
+    levels: int = Field(default=3, description="grid levels of every parameter without its own")
+
+
+class ParameterSpec(_Frozen):
+    field: str
+    kind: Literal["scale", "offset"]
+    distribution: Literal["uniform", "normal"]
+    low: Quantity = None
+    high: Quantity = None
+    mean: Quantity = None
+    sigma: Quantity = None
+    levels: int | None = None
+    common: bool = False
+
+
+class PeakSpec(_Frozen):
+    dof: str
+    band: Pair
+    points: int = 400
+    name: str | None = None
+
+
+class PeakOutput(_Frozen):
+    frf_peak: PeakSpec
+
+
+class RequirementSpec(_Frozen):
+    output: str
+    within: Pair | None = None
+    above: Quantity = None
+    below: Quantity = None
+
+
+def _default_outputs() -> list[Literal["modes", "ke_fractions", "roll_purity"] | PeakOutput]:
+    return ["modes"]
+
+
+class StudyFile(_Frozen):
+    """A study for ``mountlab study``."""
+
+    units: Literal["SI"] | None = None
+    system: str
+    case: str | None = Field(default=None, description="load case (refused until load cases exist)")
+    method: Literal["auto", "real", "mechanical", "tf", "tf-paper", "III", "II", "II-paper"] = "auto"
+    reference_frequency: Quantity = 0.0
+    sampler: SamplerSpec
+    parameters: Annotated[list[ParameterSpec], Field(min_length=1)]
+    outputs: list[Literal["modes", "ke_fractions", "roll_purity"] | PeakOutput] = Field(
+        default_factory=_default_outputs
+    )
+    requirements: list[RequirementSpec] = Field(default_factory=list)
+
+
+MODELS: dict[str, type[BaseModel]] = {
+    "sampler": SamplerSpec,
+    "parameters": ParameterSpec,
+    "requirements": RequirementSpec,
+}
