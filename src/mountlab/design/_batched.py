@@ -397,6 +397,8 @@ def solve(plan: AssemblyPlan, stack: Stack) -> Solution:
         return Solution(
             eigenvalues=omega.astype(complex), right=(np.swapaxes(inv, 1, 2) @ w).astype(complex), left=None
         )
+    if plan.method == "mechanical" and plan.massless.size == 0:
+        return _solve_symmetric(plan, stack)
     try:
         a_inv = np.linalg.inv(stack.a)
     except np.linalg.LinAlgError:
@@ -418,3 +420,55 @@ def solve(plan: AssemblyPlan, stack: Stack) -> Solution:
     w_inv = np.linalg.inv(u)
     v = np.swapaxes(a_inv, 1, 2) @ np.swapaxes(w_inv, 1, 2)
     return Solution(eigenvalues=values.astype(complex), right=u.astype(complex), left=v.astype(complex))
+
+
+def _inverse(x: FloatArray, what: str) -> FloatArray:
+    """x⁻¹ of a stack, refusing matrices with a 1-norm condition number above 1/eps (as mountlab.modes)."""
+    try:
+        inv = np.linalg.inv(x)
+    except np.linalg.LinAlgError:
+        inv = np.full_like(x, np.nan)
+    cond = np.linalg.norm(x, 1, axis=(1, 2)) * np.linalg.norm(inv, 1, axis=(1, 2))
+    bad = np.flatnonzero(~(cond <= 1.0 / np.finfo(float).eps))
+    if bad.size:
+        raise NumericalError(
+            f"variant {int(bad[0])} of the chunk: {what} is singular, so the extended system's A matrix is; "
+            "modal analysis is not possible"
+        )
+    return np.asarray(inv, dtype=float)
+
+
+def _solve_symmetric(plan: AssemblyPlan, stack: Stack) -> Solution:
+    """Method III with A = diag(M_e, −K_e), B = [[C_e, K_e], [K_e, 0]] (symmetric).
+
+    −A⁻¹B = [[−M⁻¹C, −M⁻¹K], [I, 0]] needs only M_e⁻¹. The pencil is symmetric, so the adjoint vectors are
+    the right ones, V_r = U_r / (U_rᵀ A U_r) (Vᵀ A U = I for distinct eigenvalues); a variant with
+    eigenvalues closer than ``CLUSTER_TOLERANCE`` takes V = A⁻ᵀ (U⁻¹)ᵀ instead, as mountlab.modes does.
+    """
+    from mountlab.analysis._complex import CLUSTER_TOLERANCE
+
+    size = plan.n_second
+    m = stack.a[:, :size, :size]
+    k = -stack.a[:, size:, size:]
+    c = stack.b[:, :size, :size]
+    m_inv = _inverse(m, "the extended mass matrix M_e")
+    _inverse(k, "the extended stiffness matrix K_e")
+    n = m.shape[0]
+    system = np.zeros((n, 2 * size, 2 * size))
+    system[:, :size, :size] = -(m_inv @ c)
+    system[:, :size, size:] = -(m_inv @ k)
+    system[:, size:, :size] = np.eye(size)
+    values, vr = np.linalg.eig(system)
+    if not np.all(np.isfinite(values)):
+        bad = np.flatnonzero(~np.all(np.isfinite(values), axis=1))
+        raise NumericalError(f"variant {int(bad[0])} of the chunk: eigenvalues are not finite")
+    u = (vr / np.linalg.norm(vr, axis=1, keepdims=True)).astype(complex)
+    au = np.concatenate([m @ u[:, :size], -(k @ u[:, size:])], axis=1)
+    v = u / np.sum(u * au, axis=1, keepdims=True)
+    top = np.max(np.abs(values), axis=1, keepdims=True)
+    gaps = np.where(np.eye(values.shape[1], dtype=bool), np.inf, np.abs(values[:, :, None] - values[:, None, :]))
+    clustered = np.flatnonzero(np.any(gaps <= CLUSTER_TOLERANCE * top[:, :, None], axis=(1, 2)))
+    if clustered.size:
+        a_inv = np.linalg.inv(stack.a[clustered])
+        v[clustered] = np.swapaxes(a_inv, 1, 2) @ np.swapaxes(np.linalg.inv(u[clustered]), 1, 2)
+    return Solution(eigenvalues=values.astype(complex), right=u, left=v)

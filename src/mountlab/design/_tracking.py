@@ -96,9 +96,9 @@ def nominal_modes(system: System, method: str, reference_frequency_hz: float = 0
 def _mac(weight: FloatArray, nominal: ComplexArray, body: ComplexArray) -> FloatArray:
     """MAC (n, n_tracked, n_modes) between nominal shapes (6, T) and body parts (n, 6, n_modes)."""
     wn = weight @ nominal  # (6, T)
-    cross = np.einsum("it,nir->ntr", wn.conj(), body)
-    self_nominal = np.real(np.einsum("it,it->t", nominal.conj(), wn))
-    self_body = np.real(np.einsum("nir,ij,njr->nr", body.conj(), weight, body))
+    cross = np.matmul(wn.conj().T, body)  # (n, T, n_modes)
+    self_nominal = np.real(np.sum(nominal.conj() * wn, axis=0))
+    self_body = np.real(np.sum(body.conj() * np.matmul(weight, body), axis=1))
     den = self_nominal[None, :, None] * self_body[:, None, :]
     with np.errstate(divide="ignore", invalid="ignore"):
         mac = np.abs(cross) ** 2 / den
@@ -119,7 +119,7 @@ def chunk_columns(
     u = solution.right
     n, ns = lam.shape
     basis = plan.basis
-    body = np.einsum("ik,nkr->nir", basis, u[:, plan.body_rows, :])  # (n, 6, n_s)
+    body = np.matmul(basis, u[:, plan.body_rows, :])  # (n, 6, n_s)
     mass_diag = np.diagonal(stack.mass, axis1=1, axis2=2)  # (n, 6)
     energy = mass_diag[:, :, None] * np.abs(body) ** 2
     ke = energy / energy.sum(axis=1, keepdims=True)  # (n, 6, n_s)
@@ -138,9 +138,9 @@ def chunk_columns(
         frequency = magnitude / (2.0 * np.pi)
         damping = -lam.real / magnitude
         assert solution.left is not None
-        velocity = np.einsum("ik,nkr->nir", basis, u[:, plan.velocity_rows, :])
-        adjoint = np.einsum("ik,nkr->nir", basis, solution.left[:, plan.velocity_rows, :])
-        participation = 2.0 * np.abs(np.einsum("nir,nij,njr->nr", adjoint, stack.mass, velocity))
+        velocity = np.matmul(basis, u[:, plan.velocity_rows, :])
+        adjoint = np.matmul(basis, solution.left[:, plan.velocity_rows, :])
+        participation = 2.0 * np.abs(np.sum(adjoint * np.matmul(stack.mass, velocity), axis=1))
         body_kind = ~real & (participation >= MOUNT_MODE_PARTICIPATION)
     weight = plan.system.body.mass_matrix
     mac = _mac(weight, nominal.shapes, body)
