@@ -244,19 +244,23 @@ def _mechanical_matrices(
     n, n_el, nb = t.shape
     mats = [np.zeros((n, n_second, n_second)) for _ in range(3)]
     mats[0][:, :nb, :nb] = body_mass
-    outer = t[:, :, :, None] * t[:, :, None, :]  # (n, n_el, nb, nb)
+    for i, target in enumerate(mats):
+        # Body block Σ_j f_j k_j t_j t_jᵀ as one stacked product (tᵀ diag(f k) t).
+        weights = factors * local[:, i, 0, 0]  # (n, n_el)
+        if np.any(weights):
+            target[:, :nb, :nb] += np.matmul(np.swapaxes(t * weights[:, :, None], 1, 2), t)
     for j in range(n_el):
         idx = internal[j]
         ni = idx.size
+        if not ni:
+            continue
         f = factors[:, j]
         for i, target in enumerate(mats):
             block = local[j, i]
-            target[:, :nb, :nb] += (f * block[0, 0])[:, None, None] * outer[:, j]
-            if ni:
-                coupling = f[:, None, None] * t[:, j, :, None] * block[0, 1 : 1 + ni][None, None, :]
-                target[:, :nb, idx] += coupling
-                target[:, idx, :nb] += np.swapaxes(coupling, 1, 2)
-                target[:, idx[:, None], idx[None, :]] += f[:, None, None] * block[1 : 1 + ni, 1 : 1 + ni]
+            coupling = f[:, None, None] * t[:, j, :, None] * block[0, 1 : 1 + ni][None, None, :]
+            target[:, :nb, idx] += coupling
+            target[:, idx, :nb] += np.swapaxes(coupling, 1, 2)
+            target[:, idx[:, None], idx[None, :]] += f[:, None, None] * block[1 : 1 + ni, 1 : 1 + ni]
     m, c, k = (0.5 * (x + np.swapaxes(x, 1, 2)) for x in mats)
     return m, c, k
 
@@ -419,7 +423,11 @@ def solve(plan: AssemblyPlan, stack: Stack) -> Solution:
     u = vr / np.linalg.norm(vr, axis=1, keepdims=True)
     w_inv = np.linalg.inv(u)
     v = np.swapaxes(a_inv, 1, 2) @ np.swapaxes(w_inv, 1, 2)
-    return Solution(eigenvalues=values.astype(complex), right=u.astype(complex), left=v.astype(complex))
+    return Solution(
+        eigenvalues=np.asarray(values, dtype=complex),
+        right=np.asarray(u, dtype=complex),
+        left=np.asarray(v, dtype=complex),
+    )
 
 
 def _inverse(x: FloatArray, what: str) -> FloatArray:
@@ -462,13 +470,24 @@ def _solve_symmetric(plan: AssemblyPlan, stack: Stack) -> Solution:
     if not np.all(np.isfinite(values)):
         bad = np.flatnonzero(~np.all(np.isfinite(values), axis=1))
         raise NumericalError(f"variant {int(bad[0])} of the chunk: eigenvalues are not finite")
-    u = (vr / np.linalg.norm(vr, axis=1, keepdims=True)).astype(complex)
+    u = np.asarray(vr, dtype=complex)  # LAPACK's vectors have unit 2-norm already
     au = np.concatenate([m @ u[:, :size], -(k @ u[:, size:])], axis=1)
     v = u / np.sum(u * au, axis=1, keepdims=True)
-    top = np.max(np.abs(values), axis=1, keepdims=True)
-    gaps = np.where(np.eye(values.shape[1], dtype=bool), np.inf, np.abs(values[:, :, None] - values[:, None, :]))
-    clustered = np.flatnonzero(np.any(gaps <= CLUSTER_TOLERANCE * top[:, :, None], axis=(1, 2)))
+    # Two eigenvalues within the tolerance have |λ| within it too. Among the eigenvalues with Im λ >= 0
+    # (one of each conjugate pair) look at neighbours in |λ|, and at pairs λ, λ̄ closer than the
+    # tolerance (nearly real); the few candidates are checked in full, as mountlab.modes does.
+    upper = values.imag >= 0
+    magnitude = np.sort(np.where(upper, np.abs(values), np.inf), axis=1)
+    tol = CLUSTER_TOLERANCE * np.max(np.abs(values), axis=1, keepdims=True)
+    with np.errstate(invalid="ignore"):
+        near = np.any(np.diff(magnitude, axis=1) <= tol, axis=1)
+    near |= np.any(upper & (values.imag > 0) & (2.0 * values.imag <= tol), axis=1)
+    candidates = np.flatnonzero(near)
+    full = [
+        np.count_nonzero(np.abs(values[i][:, None] - values[i][None, :]) <= tol[i, 0]) for i in candidates
+    ]
+    clustered = candidates[np.array(full, dtype=int) > values.shape[1]] if candidates.size else candidates
     if clustered.size:
         a_inv = np.linalg.inv(stack.a[clustered])
         v[clustered] = np.swapaxes(a_inv, 1, 2) @ np.swapaxes(np.linalg.inv(u[clustered]), 1, 2)
-    return Solution(eigenvalues=values.astype(complex), right=u, left=v)
+    return Solution(eigenvalues=np.asarray(values, dtype=complex), right=u, left=v)

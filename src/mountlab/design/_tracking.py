@@ -96,12 +96,13 @@ def nominal_modes(system: System, method: str, reference_frequency_hz: float = 0
 def _mac(weight: FloatArray, nominal: ComplexArray, body: ComplexArray) -> FloatArray:
     """MAC (n, n_tracked, n_modes) between nominal shapes (6, T) and body parts (n, 6, n_modes)."""
     wn = weight @ nominal  # (6, T)
-    cross = np.matmul(wn.conj().T, body)  # (n, T, n_modes)
+    cross = np.matmul(np.ascontiguousarray(wn.conj().T), body)  # (n, T, n_modes)
     self_nominal = np.real(np.sum(nominal.conj() * wn, axis=0))
-    self_body = np.real(np.sum(body.conj() * np.matmul(weight, body), axis=1))
+    wb = np.matmul(weight, body)
+    self_body = np.sum(body.real * wb.real + body.imag * wb.imag, axis=1)  # Re(uᴴ M u), M symmetric
     den = self_nominal[None, :, None] * self_body[:, None, :]
     with np.errstate(divide="ignore", invalid="ignore"):
-        mac = np.abs(cross) ** 2 / den
+        mac = (cross.real**2 + cross.imag**2) / den
     return np.where(den > 0, mac, 0.0)
 
 
@@ -119,9 +120,10 @@ def chunk_columns(
     u = solution.right
     n, ns = lam.shape
     basis = plan.basis
-    body = np.matmul(basis, u[:, plan.body_rows, :])  # (n, 6, n_s)
+    identity = basis.shape[1] == 6
+    body = u[:, plan.body_rows, :] if identity else np.matmul(basis, u[:, plan.body_rows, :])  # (n, 6, n_s)
     mass_diag = np.diagonal(stack.mass, axis1=1, axis2=2)  # (n, 6)
-    energy = mass_diag[:, :, None] * np.abs(body) ** 2
+    energy = mass_diag[:, :, None] * (body.real**2 + body.imag**2)
     ke = energy / energy.sum(axis=1, keepdims=True)  # (n, 6, n_s)
     if plan.method == "real":
         frequency = lam.real / (2.0 * np.pi)
@@ -138,8 +140,10 @@ def chunk_columns(
         frequency = magnitude / (2.0 * np.pi)
         damping = -lam.real / magnitude
         assert solution.left is not None
-        velocity = np.matmul(basis, u[:, plan.velocity_rows, :])
-        adjoint = np.matmul(basis, solution.left[:, plan.velocity_rows, :])
+        velocity = u[:, plan.velocity_rows, :]
+        adjoint = solution.left[:, plan.velocity_rows, :]
+        if not identity:
+            velocity, adjoint = np.matmul(basis, velocity), np.matmul(basis, adjoint)
         participation = 2.0 * np.abs(np.sum(adjoint * np.matmul(stack.mass, velocity), axis=1))
         body_kind = ~real & (participation >= MOUNT_MODE_PARTICIPATION)
     weight = plan.system.body.mass_matrix
