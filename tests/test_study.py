@@ -194,3 +194,40 @@ def test_rank_correlations_without_saltelli(examples_dir: Path) -> None:
     rho = {(s.output, s.parameter): s.first for s in result.summary.sensitivities}
     # A heavier body lowers the bounce frequency: a negative rank correlation.
     assert rho[("mode[z].frequency_hz", "body.mass")] < 0
+
+
+def _square_system() -> mountlab.System:
+    """Four identical isotropic mounts at the corners of a square under a body with Ixx = Iyy: the x and y
+    modes (and rx, ry) have equal frequencies, a cluster of repeated eigenvalues."""
+    element = mountlab.KelvinVoigt(k=2.0e5, c=40.0)
+    mounts = tuple(
+        mountlab.Mount(str(i), np.array([sx * 0.3, sy * 0.3, -0.1]), np.eye(3), (element, element, element))
+        for i, (sx, sy) in enumerate([(1, 1), (-1, 1), (-1, -1), (1, -1)])
+    )
+    body = Body(mass=80.0, inertia=np.diag([2.0, 2.0, 3.0]))
+    return mountlab.System(
+        body=body, mounts=mounts, excitation=mountlab.Excitation(torque=np.array([1.0, 0, 0]))
+    )
+
+
+@pytest.mark.parametrize("which", ["hydraulic", "square"])
+def test_adjoint_vectors_are_biorthonormal(examples_dir: Path, which: str) -> None:
+    # Vᵀ A U = I and Vᵀ B U = −Λ for every variant (paper notes item 8), also for the repeated
+    # eigenvalues of the square system, where the symmetric shortcut V ∝ U does not hold.
+    from mountlab.design._batched import assemble, assembly_plan, solve
+    from mountlab.model.study_spec import Parameter, Target
+
+    system = mountlab.load(examples_dir / HYDRAULIC) if which == "hydraulic" else _square_system()
+    p = Parameter("body.mass", "scale", "uniform", 0.9, 1.1, 1.0, 0.05, 3, 0.9, 1.1, (Target("mass"),))
+    plan = assembly_plan(system, "mechanical", (p,))
+    assert plan.stacked
+    stack = assemble(plan, np.array([[0.9], [1.0], [1.1]]))
+    sol = solve(plan, stack)
+    assert sol.left is not None
+    for i in range(3):
+        u, v, a, b = sol.right[i], sol.left[i], stack.a[i], stack.b[i]
+        # 1e-9 of ‖A‖: LAPACK-level round-off is 1e-13 here.
+        np.testing.assert_allclose(v.T @ a @ u, np.eye(u.shape[0]), atol=1e-9 * np.linalg.norm(a, 2))
+        np.testing.assert_allclose(
+            v.T @ b @ u, -np.diag(sol.eigenvalues[i]), atol=1e-9 * np.linalg.norm(b, 2)
+        )
