@@ -80,12 +80,36 @@ def main() -> None:
     )
     parser.add_argument("--full", action="store_true", help="also time a 10^6-variant study")
     parser.add_argument("--variants", type=int, default=None, help="variants of the large study")
+    parser.add_argument("--large-only", action="store_true", help="only the large study")
     args = parser.parse_args()
     print(
         f"load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores (shared machine: rates are noisy)"
     )
+    if not args.large_only:
+        ratios()
+    large(args.variants or (1_000_000 if args.full else 0))
+    sys.stdout.flush()
+
+
+def floor_rate(n: int) -> float:
+    """numpy.linalg.eig alone over the chunks' first-order matrices: the kernel's floor."""
+    from mountlab.design._batched import assemble
+
+    spec = spec_for(n)
+    kernel, _ = prepare(spec)
+    values = sample_values(spec.sampler, spec.parameters)
+    stacks = [assemble(kernel.plan, values[lo : lo + 4096]) for lo in range(0, n, 4096)]
+    systems = [-np.linalg.solve(s.a, s.b) for s in stacks]
+    start = time.perf_counter()
+    for x in systems:
+        np.linalg.eig(x)
+    return n / (time.perf_counter() - start)
+
+
+def ratios() -> None:
     loop = loop_rate(300)
     rows = [("loop over mountlab.modes", loop)]
+    rows.append(("floor: numpy eig alone", floor_rate(32768)))
     rows.append(("batched kernel, 1 process", kernel_rate(32768)))
     rows.append(("processes, 2 workers", study_rate(131072, executor="processes", workers=2)))
     from distributed import Client, LocalCluster
@@ -106,7 +130,9 @@ def main() -> None:
     print(f"{'':28s} {'designs/s':>11s} {'x loop':>8s}")
     for name, rate in rows:
         print(f"{name:28s} {rate:11,.0f} {rate / loop:8.1f}")
-    n_large = args.variants or (1_000_000 if args.full else 0)
+
+
+def large(n_large: int) -> None:
     if n_large:
         spec = spec_for(n_large)
         with tempfile.TemporaryDirectory() as folder:
@@ -119,7 +145,6 @@ def main() -> None:
             f"{n_large:,}-variant study, 2 processes, Parquet: {elapsed:.1f} s ({n_large / elapsed:,.0f} designs/s), "
             f"{result.chunks} chunks, {size / 1e6:.0f} MB, {result.summary.n_ambiguous} ambiguous"
         )
-    sys.stdout.flush()
 
 
 if __name__ == "__main__":

@@ -231,3 +231,18 @@ def test_adjoint_vectors_are_biorthonormal(examples_dir: Path, which: str) -> No
         np.testing.assert_allclose(
             v.T @ b @ u, -np.diag(sol.eigenvalues[i]), atol=1e-9 * np.linalg.norm(b, 2)
         )
+
+
+def test_histogram_plot(examples_dir: Path) -> None:
+    pytest.importorskip("matplotlib")
+    from mountlab.plotting import plot_study_histogram
+
+    text = GRID.format(system=HYDRAULIC, method="mechanical", outputs="[modes]")
+    text += 'requirements:\n  - {output: "mode[rx].frequency", within: [20 Hz, 25 Hz]}\n'
+    result = study(loads_study(text, file="g.yaml", folder=examples_dir))
+    ax = plot_study_histogram(result, "mode[rx].frequency_hz")
+    assert ax.get_xlabel() == "mode[rx].frequency_hz [Hz]"
+    assert sum(bar.get_height() for bar in ax.containers[0]) == 27  # every variant in the histogram
+    assert "P = " in ax.get_legend().get_texts()[0].get_text()
+    with pytest.raises(ValueError, match="no column"):
+        plot_study_histogram(result, "mode[qq].frequency_hz")

@@ -23,7 +23,7 @@ from mountlab.design._sampling import sample_values
 from mountlab.design._statistics import StudySummary, summarize
 from mountlab.design._tracking import NominalModes, chunk_columns, nominal_modes
 from mountlab.errors import InputError, NumericalError, SourceLocation
-from mountlab.model.study_spec import FrfPeakOutput, StudySpec
+from mountlab.model.study_spec import FrfPeakOutput, Requirement, StudySpec
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -109,6 +109,8 @@ class StudyResult:
     chunks : int
         Number of chunks; ``chunks_skipped`` of them were already stored (resume).
     chunks_skipped : int
+    requirements : tuple of Requirement
+        The study's requirements (bounds in SI, Hz for frequencies).
     """
 
     variants: pd.DataFrame
@@ -119,6 +121,7 @@ class StudyResult:
     method: str
     chunks: int
     chunks_skipped: int
+    requirements: tuple[Requirement, ...] = ()
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -276,4 +279,5 @@ def study(
         method=spec.method,
         chunks=len(starts),
         chunks_skipped=len(skip & set(range(len(starts)))),
+        requirements=spec.requirements,
     )

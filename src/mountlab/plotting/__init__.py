@@ -2,6 +2,7 @@
 
 from mountlab.plotting._fit import plot_fit
 from mountlab.plotting._frf import plot_frf, save_figure
+from mountlab.plotting._study import plot_study_histogram
 from mountlab.plotting._time import plot_time_response
 
-__all__ = ["plot_fit", "plot_frf", "plot_time_response", "save_figure"]
+__all__ = ["plot_fit", "plot_frf", "plot_study_histogram", "plot_time_response", "save_figure"]
