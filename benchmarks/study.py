@@ -22,6 +22,8 @@ from pathlib import Path
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # tiny matrices: threads only cost on a shared machine
 
 
+import numpy as np
+
 import mountlab
 from mountlab.design._sampling import sample_values
 from mountlab.design._study import evaluate_chunk, prepare, study
