@@ -10,6 +10,6 @@ parameters:
   - {field: "body.mass", kind: scale, distribution: uniform, low: 0.97, high: 1.03}
 outputs: [modes, roll_purity, {frf_peak: {dof: rx, band: [5 Hz, 60 Hz], points: 200}}]
 requirements:
-  - {output: "mode[rx].frequency", within: [22.5 Hz, 25 Hz]}
-  - {output: "mode[z].frequency", within: [16.5 Hz, 18 Hz]}
-  - {output: "roll_purity", above: 0.78}
+  - {output: "mode[rx].frequency", within: [23.7 Hz, 25 Hz]}
+  - {output: "mode[z].frequency", within: [17.1 Hz, 17.6 Hz]}
+  - {output: "roll_purity", above: 0.79}

@@ -63,7 +63,7 @@ def test_example_study_runs(examples_dir: Path, tmp_path: Path) -> None:
     )
     assert (
         text.exit_code == 0
-        and "P(roll_purity >= 0.78)" in text.stdout
+        and "P(roll_purity >= 0.79)" in text.stdout
         and "mode[rx].frequency_hz" in text.stdout
     )
 

@@ -454,11 +454,13 @@ class _Builder:
             low = self.quantity(spec.above, kind, *at, "above")
         else:
             high = self.quantity(spec.below, kind, *at, "below")
-        described = (
-            f"{output} in [{low:g}, {high:g}]"
-            if spec.within is not None
-            else (f"{output} >= {low:g}" if spec.above is not None else f"{output} <= {high:g}")
-        )
+        unit = {"frequency": " Hz", "length": " m", "angle": " rad"}.get(kind, "")
+        if spec.within is not None:
+            described = f"{output} in [{low:g}, {high:g}]{unit}"
+        elif spec.above is not None:
+            described = f"{output} >= {low:g}{unit}"
+        else:
+            described = f"{output} <= {high:g}{unit}"
         return Requirement(
             output=output, low=low, high=high, text=described, location=self.locator.locate(at)
         )
