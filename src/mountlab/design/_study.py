@@ -22,7 +22,7 @@ from mountlab.design._executors import ExecutorKind, open_executor
 from mountlab.design._sampling import sample_values
 from mountlab.design._statistics import StudySummary, summarize
 from mountlab.design._tracking import NominalModes, chunk_columns, nominal_modes
-from mountlab.errors import InputError, NumericalError, SourceLocation
+from mountlab.errors import InputError, MountlabError, NumericalError, SourceLocation
 from mountlab.model.study_spec import FrfPeakOutput, Requirement, StudySpec
 
 if TYPE_CHECKING:
@@ -191,6 +191,19 @@ def prepare(spec: StudySpec) -> tuple[StudyKernel, tuple[str, ...]]:
     return kernel, names
 
 
+def _result(future: Future[Columns]) -> Columns:
+    from concurrent.futures.process import BrokenProcessPool
+
+    try:
+        return future.result()
+    except BrokenProcessPool:
+        raise MountlabError(
+            "a worker process stopped abruptly (killed, out of memory, or a script that starts a study "
+            'without the `if __name__ == "__main__":` guard that the processes executor needs); the '
+            "chunks already written are kept: run again with --resume"
+        ) from None
+
+
 def _concatenate(parts: list[Columns]) -> Columns:
     return {name: np.concatenate([p[name] for p in parts]) for name in parts[0]}
 
@@ -251,7 +264,7 @@ def study(
                 finished, _ = wait(list(running), return_when=FIRST_COMPLETED)
                 for future in finished:
                     i = running.pop(future)
-                    columns = future.result()
+                    columns = _result(future)
                     if sink is not None:
                         sink.write(i, columns)
                     else:

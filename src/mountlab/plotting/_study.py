@@ -14,9 +14,7 @@ if TYPE_CHECKING:
 __all__ = ["plot_study_histogram"]
 
 
-def plot_study_histogram(
-    result: StudyResult, output: str, ax: Axes | None = None, *, bins: int = 60
-) -> Axes:
+def plot_study_histogram(result: StudyResult, output: str, ax: Axes | None = None, *, bins: int = 60) -> Axes:
     """Histogram of ``output`` over the unambiguous variants, with each requirement on it shaded.
 
     Parameters
@@ -48,7 +46,7 @@ def plot_study_histogram(
         lo, hi = max(req.low, low), min(req.high, high)
         ax.axvspan(lo, hi, color="C2", alpha=0.15, label=f"{req.text}: P = {r.probability:.3f}")
         ax.set_xlim(low, high)
-        ax.legend(loc="upper right", fontsize="small")
+        ax.legend(loc="upper left", fontsize="small")
     unit = " [Hz]" if output.endswith("frequency_hz") else ""
     ax.set_xlabel(output + unit)
     ax.set_ylabel("variants")
