@@ -41,6 +41,7 @@ BASE: dict[str, list[str]] = {
         str(EXAMPLES / "optimize_coupled_hydraulic.spec.yaml"),
     ],
     "fit": [str(EXAMPLES / "measured_hydromount.csv")],
+    "study": [str(EXAMPLES / "tolerance_study.yaml"), "--samples", "16", "--out", "study-results"],
 }
 COMMANDS = get_command(app).commands  # type: ignore[attr-defined]
 

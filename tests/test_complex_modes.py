@@ -40,7 +40,7 @@ def _energy_relative_error(system: System, q: np.ndarray, q_ref: np.ndarray) -> 
 
 @pytest.mark.parametrize(
     "path",
-    sorted(p for p in EXAMPLES.glob("*.yaml") if not p.name.endswith(".spec.yaml")),
+    sorted(p for p in EXAMPLES.glob("*.yaml") if not p.name.endswith((".spec.yaml", "_study.yaml"))),
     ids=lambda p: p.name,
 )
 def test_every_example_every_method_agrees_with_direct_inversion(path: Path) -> None:
