@@ -36,7 +36,9 @@ EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 SEC83 = EXAMPLES / "park_singh_sec83_two_hydraulic.yaml"
 OPT_SYSTEM = EXAMPLES / "optimize_coupled_hydraulic.yaml"
 OPT_SPEC = EXAMPLES / "optimize_coupled_hydraulic.spec.yaml"
-SYSTEM_FILES = sorted(p for p in EXAMPLES.glob("*.yaml") if not p.name.endswith((".spec.yaml", "_study.yaml")))
+SYSTEM_FILES = sorted(
+    p for p in EXAMPLES.glob("*.yaml") if not p.name.endswith((".spec.yaml", "_study.yaml"))
+)
 
 # Frequencies [rad/s] at which round-tripped dynamic stiffness matrices are compared (inside every table).
 OMEGA = 2 * np.pi * np.array([1.0, 7.0, 30.0, 120.0])

@@ -49,7 +49,9 @@ TIME_BUDGET_S = 5.0
 # A case that has not finished after this long is interrupted (SIGALRM) and recorded as a hang.
 HARD_TIMEOUT_S = 10.0
 
-SYSTEM_FILES = sorted(p for p in EXAMPLES.glob("*.yaml") if not p.name.endswith((".spec.yaml", "_study.yaml")))
+SYSTEM_FILES = sorted(
+    p for p in EXAMPLES.glob("*.yaml") if not p.name.endswith((".spec.yaml", "_study.yaml"))
+)
 SPEC_FILES = {p: EXAMPLES / p.name.replace(".spec.yaml", ".yaml") for p in EXAMPLES.glob("*.spec.yaml")}
 DATA_FILES = sorted(EXAMPLES.glob("*.csv"))
 

@@ -23,7 +23,9 @@ from mountlab.errors import InputError, MethodError
 from mountlab.model import Table
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
-EXAMPLE_FILES = sorted(p for p in EXAMPLES.glob("*.yaml") if not p.name.endswith((".spec.yaml", "_study.yaml")))
+EXAMPLE_FILES = sorted(
+    p for p in EXAMPLES.glob("*.yaml") if not p.name.endswith((".spec.yaml", "_study.yaml"))
+)
 METHODS = ("mechanical", "tf", "tf-paper")
 
 
