@@ -67,6 +67,9 @@ def test_grid_of_27_equals_27_modes_runs(examples_dir: Path, method: str) -> Non
     peaks = "" if method == "real" else ", {frf_peak: {dof: rx, band: [5 Hz, 60 Hz], points: 100}}"
     text = GRID.format(system=HYDRAULIC, method=method, outputs=f"[modes, roll_purity{peaks}]")
     spec = loads_study(text, file="grid.yaml", folder=examples_dir)
+    from mountlab.design._batched import assembly_plan
+
+    assert assembly_plan(spec.system, method, spec.parameters).stacked  # the array assembly is tested
     result = study(spec, chunk=10)  # three chunks of 10, 10 and 7 variants
     table = result.variants
     assert len(table) == 27
@@ -121,11 +124,12 @@ def test_grid_of_27_equals_27_modes_runs(examples_dir: Path, method: str) -> Non
             assert table["frf_peak[rx].magnitude"][i] >= top * (1 - 1e-12)
 
 
-def test_per_variant_path_equals_stacked_path(examples_dir: Path) -> None:
-    # An orientation parameter forces the per-variant assembly for Method III; at its zero level (every
+@pytest.mark.parametrize("method", ["mechanical", "tf"])
+def test_per_variant_path_equals_stacked_path(examples_dir: Path, method: str) -> None:
+    # An orientation parameter forces the per-variant assembly; at its zero level (every
     # second row) the variants equal the stacked ones to round-off (1e-10: different assembly order and
     # the angles' round trip through the rotation matrix).
-    base = GRID.format(system=HYDRAULIC, method="mechanical", outputs="[modes, roll_purity]")
+    base = GRID.format(system=HYDRAULIC, method=method, outputs="[modes, roll_purity]")
     spec = loads_study(base, file="a.yaml", folder=examples_dir)
     extra = base.replace(
         "outputs:",

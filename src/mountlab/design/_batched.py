@@ -2,7 +2,7 @@
 
 Two ways to assemble a chunk, both giving stacks of the same shapes:
 
-* **stacked** (Method III and real modes, for parameters that scale elements, move mounts or change the
+* **stacked** (Methods III and II in the remainder form, and real modes, for parameters that scale elements, move mounts or change the
   body's mass and inertia): the element axis vectors t_j = [d_j, r_m × d_j] (paper notes item 2) and the
   extended matrices M_e, C_e, K_e (Eqs. 27-28) are built for the whole chunk with array arithmetic, no
   Python loop over variants;
@@ -24,6 +24,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from mountlab.assembly import extended_system, mass_matrix, stiffness_matrix
+from mountlab.design._batched_tf import TfTerm, remainder_stack, tf_terms
 from mountlab.design._variants import apply_values
 from mountlab.errors import NumericalError
 from mountlab.model.study_spec import Parameter
@@ -42,7 +43,7 @@ __all__ = [
 FloatArray = NDArray[np.float64]
 ComplexArray = NDArray[np.complex128]
 
-STACKED_METHODS = ("mechanical", "real")
+STACKED_METHODS = ("mechanical", "tf", "real")
 STACKED_TARGETS = frozenset({"element", "position", "mass", "inertia"})
 _INERTIA = {"xx": (0, 0), "yy": (1, 1), "zz": (2, 2), "xy": (0, 1), "xz": (0, 2), "yz": (1, 2)}
 
@@ -98,6 +99,7 @@ class AssemblyPlan:
     real_k: FloatArray
     n_second: int
     massless: NDArray[np.int_]
+    tf: tuple[TfTerm, ...] = ()
 
 
 @dataclass(frozen=True, eq=False)
@@ -187,6 +189,7 @@ def assembly_plan(
         real_k=real_k,
         n_second=n_second,
         massless=massless,
+        tf=tf_terms(system) if method == "tf" and stacked else (),
     )
 
 
@@ -321,6 +324,11 @@ def assemble(plan: AssemblyPlan, values: FloatArray) -> Stack:
         k = np.einsum("nj,nja,njb->nab", weights, t, t)
         k = 0.5 * (k + np.swapaxes(k, 1, 2))
         return Stack(a=k, b=reduced_mass, forcing=np.zeros((n, 1, basis.shape[1])), mass=body)
+    if plan.method == "tf":
+        a, b = remainder_stack(plan.tf, t, factors, reduced_mass)
+        forcing = np.zeros((n, 1, a.shape[1]))
+        forcing[:, 0, : basis.shape[1]] = load
+        return Stack(a=a, b=b, forcing=forcing, mass=body)
     m, c, kk = _mechanical_matrices(plan.local, plan.internal, plan.n_second, t, factors, reduced_mass)
     a, b = _state_space(plan, m, c, kk)
     forcing = np.zeros((n, 1, a.shape[1]))
