@@ -50,6 +50,7 @@ bench: $(VENV)/.test-installed
 	$(BIN)/python benchmarks/time.py
 	$(BIN)/python benchmarks/startup.py
 	$(BIN)/python benchmarks/load.py
+	$(BIN)/python benchmarks/study.py
 
 clean:
 	rm -rf $(VENV) out .pytest_cache .mypy_cache .ruff_cache
