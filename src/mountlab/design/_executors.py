@@ -106,4 +106,7 @@ def open_executor(
                     SourceLocation(field="--scheduler"),
                 ) from None
             stack.enter_context(client)
-        yield client.get_executor(pure=False)
+        executor = client.get_executor(pure=False)
+        # How many chunks to keep in flight: a remote cluster may have many workers.
+        executor.mountlab_workers = max(1, len(client.scheduler_info().get("workers", {})))
+        yield executor

@@ -253,7 +253,7 @@ def study(
         progress(done_rows, total)
     if pending:
         with open_executor(executor, workers, scheduler) as pool:
-            limit = max(1, (workers or 2) * IN_FLIGHT_PER_WORKER)
+            limit = IN_FLIGHT_PER_WORKER * max(1, getattr(pool, "mountlab_workers", workers or 2))
             queue = list(pending)
             running: dict[Future[Columns], int] = {}
             while queue or running:
