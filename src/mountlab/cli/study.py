@@ -52,17 +52,14 @@ def study_command(
     from mountlab.design._study import prepare, study
     from mountlab.io.study_file import load_study
     from mountlab.io.study_output import ParquetStore
-    from mountlab.model.study_spec import MAX_VARIANTS
-
-    spec = load_study(file, samples=samples, allow_outside=allow_outside)
     from mountlab.design._sampling import variant_count
+    from mountlab.design._study import MAX_CHUNK
+    from mountlab.errors import InputError, SourceLocation
 
+    if not 1 <= chunk <= MAX_CHUNK:  # before the folder is made
+        raise InputError(f"--chunk must be 1 to {MAX_CHUNK}, got {chunk}", SourceLocation(field="--chunk"))
+    spec = load_study(file, samples=samples, allow_outside=allow_outside)
     total = variant_count(spec.sampler, spec.parameters)
-    assert total <= MAX_VARIANTS
-    if not 1 <= chunk <= 65_536:
-        from mountlab.errors import InputError, SourceLocation
-
-        raise InputError(f"--chunk must be 1 to 65536, got {chunk}", SourceLocation(field="--chunk"))
     prepare(spec)  # requirements against the output columns, before anything is written
     store = ParquetStore(out_dir, spec.identity, total, chunk, resume=resume)
     progress_bar: Any = None
