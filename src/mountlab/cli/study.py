@@ -49,12 +49,11 @@ def study_command(
     each requirement and sensitivities."""
     import sys
 
-    from mountlab.design._study import prepare, study
+    from mountlab.design._sampling import variant_count
+    from mountlab.design._study import MAX_CHUNK, prepare, study
+    from mountlab.errors import InputError, SourceLocation
     from mountlab.io.study_file import load_study
     from mountlab.io.study_output import ParquetStore
-    from mountlab.design._sampling import variant_count
-    from mountlab.design._study import MAX_CHUNK
-    from mountlab.errors import InputError, SourceLocation
 
     if not 1 <= chunk <= MAX_CHUNK:  # before the folder is made
         raise InputError(f"--chunk must be 1 to {MAX_CHUNK}, got {chunk}", SourceLocation(field="--chunk"))
