@@ -250,3 +250,37 @@ def test_histogram_plot(examples_dir: Path) -> None:
     assert "P = " in ax.get_legend().get_texts()[0].get_text()
     with pytest.raises(ValueError, match="no column"):
         plot_study_histogram(result, "mode[qq].frequency_hz")
+
+
+@pytest.mark.parametrize("method", ["mechanical", "tf", "real"])
+def test_plane_model_with_kept_dofs(examples_dir: Path, tmp_path: Path, method: str) -> None:
+    # A plane model (dofs: [y, z, rx]) and an inertia parameter through the stacked assembly: every
+    # tracked frequency and the roll purity equal mountlab.modes of the variant (1e-9, as above).
+    text = (examples_dir / HYDRAULIC).read_text()
+    (tmp_path / "plane.yaml").write_text("dofs: [y, z, rx]\n" + text)
+    study_text = f"""
+system: plane.yaml
+method: {method}
+sampler: {{kind: random, samples: 12, seed: 2}}
+parameters:
+  - {{field: "mounts[0].w", kind: scale, distribution: uniform, low: 0.8, high: 1.2}}
+  - {{field: "body.inertia.xx", kind: scale, distribution: uniform, low: 0.9, high: 1.1}}
+outputs: [modes, roll_purity]
+"""
+    spec = loads_study(study_text, file="s.yaml", folder=tmp_path)
+    result = study(spec)
+    table = result.variants
+    for i in range(12):
+        w, ixx = table["mounts[0].w"][i], table["body.inertia.xx"][i]
+        mounts = list(spec.system.mounts)
+        m0 = mounts[0]
+        mounts[0] = dataclasses.replace(m0, elements=(*m0.elements[:2], m0.elements[2].scaled(w)))
+        inertia = spec.system.body.inertia.copy()
+        inertia[0, 0] *= ixx
+        variant = dataclasses.replace(
+            spec.system, mounts=tuple(mounts), body=Body(mass=spec.system.body.mass, inertia=inertia)
+        )
+        ref = mountlab.modes(variant, method)
+        got = np.sort([table[f"mode[{n}].frequency_hz"][i] for n in result.mode_names])
+        np.testing.assert_allclose(got, np.sort(ref.natural_frequencies_hz), rtol=1e-9)
+        assert table["roll_purity"][i] == pytest.approx(mountlab.roll_purity(ref), rel=1e-9)
