@@ -44,6 +44,7 @@ BASE: dict[str, list[str]] = {
     "report": [str(RUBBER), "-o", "never-written.html"],  # every refusal comes before any output
     "convert": [str(EXAMPLES / "park_singh_sec52_rubber.bdf"), "--units", "mm-t-s"],
     "export": [str(RUBBER)],
+    "study": [str(EXAMPLES / "tolerance_study.yaml"), "--samples", "16", "--out", "study-results"],
 }
 COMMANDS = get_command(app).commands  # type: ignore[attr-defined]
 

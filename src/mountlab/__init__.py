@@ -57,6 +57,11 @@ _EXPORTS: dict[str, str] = {
     "DesignSpec": "mountlab.design._optimize",
     "OptimizationResult": "mountlab.design._optimize",
     "load_spec": "mountlab.io.spec_file",
+    "load_study": "mountlab.io.study_file",
+    "study": "mountlab.design._study",
+    "StudyResult": "mountlab.design._study",
+    "StudySpec": "mountlab.model.study_spec",
+    "StudySummary": "mountlab.design._statistics",
     "dump_system": "mountlab.io.write_system",
     "write_system": "mountlab.io.write_system",
     "read_bdf": "mountlab.io.nastran",
@@ -144,6 +149,8 @@ if TYPE_CHECKING:
     from mountlab.design._decouple import apply as apply_design
     from mountlab.design._focalize import Focalization, FocalSolution, elastic_centre_height, focalize
     from mountlab.design._optimize import DesignSpec, OptimizationResult, optimize
+    from mountlab.design._statistics import StudySummary
+    from mountlab.design._study import StudyResult, study
     from mountlab.errors import (
         ActiveElementWarning,
         ExtrapolationWarning,
@@ -159,6 +166,7 @@ if TYPE_CHECKING:
     from mountlab.io.measured import MeasuredData, read_measured
     from mountlab.io.nastran import dump_bdf, read_bdf, write_bdf
     from mountlab.io.spec_file import load_spec
+    from mountlab.io.study_file import load_study
     from mountlab.io.system_file import load, loads, schema
     from mountlab.io.write_system import dump_system, write_system
     from mountlab.model._rational import RationalStiffness
@@ -166,5 +174,6 @@ if TYPE_CHECKING:
     from mountlab.model.curves import Stop, StopCurve, TableCurve
     from mountlab.model.elements import Hydraulic, Hysteretic, KelvinVoigt, Maxwell, Table, TransferFunction
     from mountlab.model.load_cases import LoadCase
+    from mountlab.model.study_spec import StudySpec
     from mountlab.model.system import DOF_NAMES, Excitation, Mount, System
     from mountlab.signals import LoadHistory
