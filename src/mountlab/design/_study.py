@@ -154,10 +154,15 @@ def output_names(
 
 def prepare(spec: StudySpec) -> tuple[StudyKernel, tuple[str, ...]]:
     """The kernel of a study and its output column names; requirements are checked against the columns."""
+    system = spec.system
     if spec.case is not None:
-        raise InputError("load cases are not available in this version; remove 'case' from the study file")
-    plan = assembly_plan(spec.system, spec.method, spec.parameters, spec.reference_frequency_hz)
-    nominal = nominal_modes(spec.system, spec.method, spec.reference_frequency_hz)
+        from mountlab.analysis._operating import operating_point
+
+        # The nominal design's operating point, solved once; every variant is that linearised system with
+        # its parameters applied (the variants' own equilibria are not solved again).
+        system = operating_point(system, spec.case).system
+    plan = assembly_plan(system, spec.method, spec.parameters, spec.reference_frequency_hz)
+    nominal = nominal_modes(system, spec.method, spec.reference_frequency_hz)
     outputs = spec.outputs
     if any(r.output.startswith("mode[") for r in spec.requirements) and "modes" not in outputs:
         outputs = ("modes", *outputs)

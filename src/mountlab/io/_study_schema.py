@@ -70,7 +70,10 @@ class StudyFile(_Frozen):
 
     units: Literal["SI"] | None = None
     system: str
-    case: str | None = Field(default=None, description="load case (refused until load cases exist)")
+    case: str | None = Field(
+        default=None,
+        description="load case: the variants are taken about the nominal design's operating point in it",
+    )
     method: Literal["auto", "real", "mechanical", "tf", "tf-paper", "III", "II", "II-paper"] = "auto"
     reference_frequency: Quantity = 0.0
     sampler: SamplerSpec

@@ -468,13 +468,16 @@ class _Builder:
     # -- the whole file -----------------------------------------------------------------------------
     def build(self, spec: StudyFile, text: str, samples: int | None) -> StudySpec:
         self.si = spec.units == "SI"
-        if spec.case is not None:
-            raise self.error(
-                f"load case {short_repr(spec.case)}: load cases (operating points) are not available in "
-                "this version of mountlab, so a study cannot use them yet; remove the field",
-                "case",
-            )
         system, inputs = self.system(spec.system)
+        if spec.case is not None:
+            names = [c.name for c in system.load_cases]
+            if spec.case not in names:
+                listed = (
+                    f"the load cases of the system are {', '.join(names)}"
+                    if names
+                    else ("the system file has no load_cases")
+                )
+                raise self.error(f"no load case {short_repr(spec.case)}; {listed}", "case")
         method = self.method(spec.method, system)
         reference = self.quantity(spec.reference_frequency, "frequency", "reference_frequency")
         if not 0 <= reference <= 1e6:
@@ -529,6 +532,7 @@ class _Builder:
             outputs=tuple(outputs),
             frf_peaks=tuple(peaks),
             requirements=requirements,
+            case=spec.case,
             source=self.file,
             identity=digest.hexdigest(),
         )

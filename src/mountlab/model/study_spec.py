@@ -191,7 +191,7 @@ class StudySpec:
     identity : str
         A digest of everything that determines the results (study file, system files, mountlab version).
     case : str or None
-        A load case name; refused until load cases exist.
+        A load case of the system: the study runs about the nominal design's operating point there.
     """
 
     system: System
