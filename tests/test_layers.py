@@ -63,8 +63,10 @@ def _imports(tree: ast.Module) -> list[tuple[str, int, bool]]:
             modules = [alias.name for alias in node.names]
         elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
             modules = [node.module]
-            if node.module == "mountlab":
-                modules = [f"mountlab.{alias.name}" for alias in node.names]
+            if node.module == "mountlab":  # dunders (__version__) are the package's own, not a layer
+                modules = [
+                    f"mountlab.{alias.name}" for alias in node.names if not alias.name.startswith("__")
+                ]
         for module in modules:
             parts = module.split(".")
             if parts[0] == "mountlab" and len(parts) > 1:
