@@ -22,7 +22,13 @@ responses) and to a floor estimate: that one complex (n × n_states) @ (n_states
 flops, at the numpy matmul rate measured on the same shapes in the same run. Then it checks the targets of
 issue 10 (CG-only Methods III and II at or below the baseline and within 2x of the floor; Method I within
 1.5x of its lower bound, np.linalg.solve alone on the precomputed matrices; mount forces on request within
-2x of CG-only) and prints which are met; timings never change the exit code (a shared machine is noisy).
+2x of CG-only, for every method) and prints which are met; timings never change the exit code (a shared
+machine is noisy: ``--clock cpu`` times this process's CPU time instead of the wall clock, which leaves
+out the time it waits for a core, though not the slowdown of sharing caches and memory).
+
+"Mount forces" cases ask for them in the call (``mountlab.frf(..., mount_forces=True)``: a modal method
+computes them in the same kernel pass as the CG response); the ".mount_force" cases read them on first
+access of a CG-only result instead (a second pass), for comparison.
 """
 
 from __future__ import annotations
@@ -132,7 +138,18 @@ def solve_only(system: System, f_hz: NDArray[np.float64]) -> Callable[[], Comple
 
 def mount_forces(method: str) -> Solver:
     def run(system: System, f_hz: NDArray[np.float64]) -> ComplexArray:
-        """mountlab.frf, then its mount forces (computed, and checked finite, on this first access)."""
+        """mountlab.frf with the mount forces on request (``mount_forces=True``: computed, and checked
+        finite, in the call; a modal method computes them in the same kernel pass as the CG response)."""
+        result = mountlab.frf(system, f_hz, method=method, mount_forces=True)
+        _ = result.mount_force
+        return result.response
+
+    return run
+
+
+def lazy_mount_forces(method: str) -> Solver:
+    def run(system: System, f_hz: NDArray[np.float64]) -> ComplexArray:
+        """mountlab.frf, then its mount forces computed on first access (a second kernel pass)."""
         result = mountlab.frf(system, f_hz, method=method)
         _ = result.mount_force
         return result.response
@@ -180,7 +197,11 @@ CG_II_PAPER = "mountlab.frf CG-only, tf-paper (II-paper)"
 DIRECT = "mountlab.frf CG-only, direct (I)"
 SOLVE_ONLY = "Method I lower bound: np.linalg.solve alone"
 FORCES_III = "mountlab.frf + mount forces, mechanical (III)"
+FORCES_II = "mountlab.frf + mount forces, tf (II)"
+FORCES_II_PAPER = "mountlab.frf + mount forces, tf-paper (II-paper)"
 FORCES_I = "mountlab.frf + mount forces, direct (I)"
+LAZY_III = "mountlab.frf, then .mount_force, mechanical (III)"
+LAZY_II = "mountlab.frf, then .mount_force, tf (II)"
 CASES: list[Case] = [
     Case(REFERENCE, loop_solve),
     Case("loop: element K(jω) calls + solve", loop_elements),
@@ -191,7 +212,11 @@ CASES: list[Case] = [
     Case(DIRECT, vectorised),
     Case(SOLVE_ONLY, prepare=solve_only),
     Case(FORCES_III, mount_forces("mechanical")),
+    Case(FORCES_II, mount_forces("tf")),
+    Case(FORCES_II_PAPER, mount_forces("tf-paper")),
     Case(FORCES_I, mount_forces("direct")),
+    Case(LAZY_III, lazy_mount_forces("mechanical")),
+    Case(LAZY_II, lazy_mount_forces("tf")),
 ]
 # (case, reference case, factor): the case's time must be at most factor x the reference's.
 TARGETS: list[tuple[str, str, float]] = [
@@ -201,6 +226,8 @@ TARGETS: list[tuple[str, str, float]] = [
     (CG_II, "floor", 2.0),
     (DIRECT, SOLVE_ONLY, 1.5),
     (FORCES_III, CG_III, 2.0),
+    (FORCES_II, CG_II, 2.0),
+    (FORCES_II_PAPER, CG_II_PAPER, 2.0),
     (FORCES_I, DIRECT, 2.0),
 ]
 if _has_control():
@@ -229,6 +256,13 @@ def main(argv: list[str] | None = None) -> int:
         "--repeat", type=int, default=5, help="rounds over all cases; each case's best is reported"
     )
     parser.add_argument(
+        "--clock",
+        choices=("wall", "cpu"),
+        default="wall",
+        help="wall: time.perf_counter; cpu: time.process_time, this process's CPU time, which leaves out "
+        "the time the process waits for a core on a shared machine",
+    )
+    parser.add_argument(
         "--only",
         nargs="*",
         default=None,
@@ -248,18 +282,26 @@ def main(argv: list[str] | None = None) -> int:
     runs["floor"] = floor_run
     timings = dict.fromkeys(runs, np.inf)
     results: dict[str, ComplexArray] = {}
+    clock = time.perf_counter if args.clock == "wall" else time.process_time
+    # Each round runs the cases in a new order (seeded): a case that follows a memory-hungry one (the
+    # loops, the straightforward recipe's grid-sized temporaries) starts on a cold cache, and a fixed
+    # order would charge that to the same case every round.
+    order = np.random.default_rng(10)
+    names = list(runs)
     for _ in range(args.repeat):
-        for name, run in runs.items():
-            start = time.perf_counter()
+        for name in order.permutation(names):
+            run = runs[name]
+            start = clock()
             results[name] = run()
-            timings[name] = min(timings[name], time.perf_counter() - start)
+            timings[name] = min(timings[name], clock() - start)
     rate = 8.0 * args.points * n_states * 6 / timings["floor"]
 
     reference = results[REFERENCE]
     base = timings[BASELINE]
     width = max(len(c.name) for c in cases)
     print(
-        f"{SYSTEM_FILE.name}: {args.points:,} frequencies {F_MIN_HZ:g}-{F_MAX_HZ:g} Hz, best of {args.repeat}, "
+        f"{SYSTEM_FILE.name}: {args.points:,} frequencies {F_MIN_HZ:g}-{F_MAX_HZ:g} Hz, best of {args.repeat} "
+        f"({args.clock} clock), "
         f"OPENBLAS_NUM_THREADS={os.environ['OPENBLAS_NUM_THREADS']} (issue 10's floor is one core's rate: 1)"
     )
     print(

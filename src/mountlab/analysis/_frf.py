@@ -10,7 +10,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -20,6 +20,8 @@ from mountlab.assembly import (
     FREQUENCY_BLOCK,
     axis_matrix,
     block_matmul,
+    force_maps,
+    general_stiffness_evaluator,
     general_stiffnesses,
     mass_matrix,
     point_displacements,
@@ -28,6 +30,9 @@ from mountlab.assembly import (
 )
 from mountlab.errors import InputError, MethodError, NumericalError
 from mountlab.model.system import DOF_NAMES, System
+
+if TYPE_CHECKING:
+    from mountlab.analysis._complex import Eigensolution
 
 __all__ = ["FRF_METHODS", "FrequencyResponse", "check_frequency_grid", "frequency_grid", "frf"]
 
@@ -45,8 +50,7 @@ def _read_only(values: NDArray[Any]) -> NDArray[Any]:
 
 def _first_bad(f_hz: FloatArray, values: NDArray[Any]) -> float | None:
     """The first frequency [Hz] at which ``values`` (leading axis = frequency) is not finite, or None."""
-    real = values.view(float) if np.iscomplexobj(values) else values
-    if np.isfinite(np.sum(real)):  # one pass; a NaN or inf anywhere makes the sum non-finite
+    if np.isfinite(np.sum(values)):  # one pass; a NaN or inf anywhere makes the sum non-finite
         return None
     finite = np.isfinite(values).reshape(values.shape[0], -1).all(axis=1)
     return None if bool(finite.all()) else float(f_hz[int(np.argmin(finite))])
@@ -61,6 +65,43 @@ class _Outputs:
     q: ComplexArray
     points: dict[str, FloatArray]
     general_k: ComplexArray | None  # K_j(jω) of the non-polynomial elements, when Method I computed them
+    eigensolution: Eigensolution | None = None  # a modal method's, for the mount forces' own kernel pass
+    mount_force: ComplexArray | None = None  # computed in the call (frf(..., mount_forces=True))
+
+
+def _forces_undefined(f_hz: float) -> NumericalError:
+    return NumericalError(
+        f"the mount forces are undefined at {f_hz:.6g} Hz (an element pole on the imaginary axis); "
+        "add damping to that element or leave that frequency out"
+    )
+
+
+def _modal_forces(
+    system: System,
+    sol: Eigensolution,
+    f_hz: FloatArray,
+    force: FloatArray,
+    *,
+    with_body: bool,
+) -> tuple[ComplexArray, ComplexArray, bool]:
+    """A modal method's CG response (if ``with_body``) and mount forces from one kernel pass.
+
+    The polynomial elements' share Σ_k (jω)^k A_k q is folded into the pole-residue form (exact algebra,
+    see :func:`~mountlab.analysis._modal_frf.polynomial_output`); each other element's K_g(jω) is
+    evaluated on each block of the grid and multiplies its deflection t_g q from the same pass.
+    Returns (q, forces, whether q is finite); raises NumericalError if q is finite and a force is not.
+    """
+    from mountlab.analysis._modal_frf import MODAL_BLOCK, response_and_forces
+
+    split = stiffness_split(system)
+    general_k = general_stiffness_evaluator(system, split, min(MODAL_BLOCK, f_hz.size))
+    q, forces, q_finite, forces_finite = response_and_forces(
+        sol, 2.0 * np.pi * f_hz, force, force_maps(system, split), general_k, with_body=with_body
+    )
+    if not forces_finite and q_finite:
+        bad = _first_bad(f_hz, forces)
+        raise _forces_undefined(f_hz[0] if bad is None else bad)
+    return q, forces, q_finite
 
 
 @dataclass(frozen=True, eq=False)
@@ -125,13 +166,17 @@ class FrequencyResponse:
             An element's K_j(jω) is not finite on the grid (a pole on the imaginary axis).
         """
         src = self._outputs
+        if src.mount_force is not None:
+            return src.mount_force
+        if src.eigensolution is not None:  # a modal method: its own kernel pass
+            _, forces, _ = _modal_forces(
+                src.system, src.eigensolution, self.f_hz, src.system.excitation.generalized, with_body=False
+            )
+            return _read_only(forces)
         forces = transmitted_forces(src.system, self.omega, self.response, src.general_k)
         bad = _first_bad(self.f_hz, forces)
         if bad is not None:
-            raise NumericalError(
-                f"the mount forces are undefined at {bad:.6g} Hz (an element pole on the imaginary axis); "
-                "add damping to that element or leave that frequency out"
-            )
+            raise _forces_undefined(bad)
         return _read_only(forces)
 
     def dof(self, name: str) -> ComplexArray:
@@ -272,6 +317,7 @@ def frf(
     method: FrfMethod = "direct",
     *,
     points: Mapping[str, ArrayLike] | None = None,
+    mount_forces: bool = False,
 ) -> FrequencyResponse:
     """Frequency response to the system's excitation.
 
@@ -287,11 +333,17 @@ def frf(
         deflection in every method (exact in steady state).
     points : mapping of name to position, shape (3,) [m] relative to the CG, optional
         Body points whose displacement is reported.
+    mount_forces : bool, default False
+        Compute the mount forces in this call rather than on first access of
+        ``FrequencyResponse.mount_force``. The values are the same either way (to rounding); a modal
+        method then computes them in the same pass of its kernel as the CG response, which is cheaper
+        than the separate pass of a first access. An element pole on the grid then raises here.
 
     Returns
     -------
     FrequencyResponse
-        With the CG response; mount forces and point displacements are computed on first access.
+        With the CG response; point displacements, and mount forces unless asked for, are computed on
+        first access.
 
     Raises
     ------
@@ -315,6 +367,8 @@ def frf(
         )
     positions = {str(key): np.array(value, dtype=float).reshape(3) for key, value in (points or {}).items()}
     kg: ComplexArray | None = None
+    sol: Eigensolution | None = None
+    forces: ComplexArray | None = None
     finite = False
     if name == "direct":
         q, kg = direct_response(system, f, force)
@@ -323,16 +377,26 @@ def frf(
         from mountlab.analysis._modal_frf import body_response_finite
         from mountlab.assembly import extended_system
 
-        q, finite = body_response_finite(eigensolution(extended_system(system, name)), 2.0 * np.pi * f, force)
+        sol = eigensolution(extended_system(system, name))
+        if mount_forces:
+            q, forces, finite = _modal_forces(system, sol, f, force, with_body=True)
+        else:
+            q, finite = body_response_finite(sol, 2.0 * np.pi * f, force)
     # The modal kernel checked its blocks while they were in cache; search only if one was not finite.
     bad = None if name != "direct" and finite else _first_bad(f, q)
     if bad is not None:
         raise _undefined(bad)
-    return FrequencyResponse(
+    outputs = _Outputs(system=system, f_hz=f, q=q, points=positions, general_k=kg, eigensolution=sol)
+    result = FrequencyResponse(
         method=name,
         f_hz=_read_only(f),
         response=_read_only(q),
         point_names=tuple(positions),
         mount_names=tuple(m.name for m in system.mounts),
-        _outputs=_Outputs(system=system, f_hz=f, q=q, points=positions, general_k=kg),
+        _outputs=outputs,
     )
+    if mount_forces:
+        # The result's cached value, computed now (Method I: from q, as on first access).
+        cached = _read_only(forces) if forces is not None else result.mount_force
+        object.__setattr__(outputs, "mount_force", cached)
+    return result

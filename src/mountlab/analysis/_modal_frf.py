@@ -14,26 +14,42 @@ one real second-order term,
 
     R/(jω − λ) + R̄/(jω − λ̄) = (α + jωβ) / (|λ|² − ω² − 2jωσ),  α = −2 Re(R λ̄), β = 2 Re R, σ = Re λ,
 
-so that the real and imaginary parts of y are two real matrix products of a basis (grid block × pairs)
-with one real coefficient matrix: half the arithmetic of the complex product, and no temporary of the
-grid's size times the state count (the grid is processed in blocks that stay in cache). A pole without a
-conjugate partner (a real, overdamped one) is kept as a single complex term with the same structure.
+so that y is one real matrix product of a basis (pairs × grid block, its columns alternating the values
+for Re y and Im y of each frequency, see :class:`PoleResidue`) with one real coefficient matrix: half the
+arithmetic of the complex product, and no temporary of the grid's size times the state count (the grid is
+processed in blocks that stay in cache). A pole without a conjugate partner (a real, overdamped one) is
+kept as a single complex term with the same structure.
+
+Outputs on request (issue 10): the mount forces of the polynomial elements, Σ_k (jω)^k A_k q, are folded
+into the same residues by exact algebra (:func:`polynomial_output`), so that
+:func:`response_and_forces` computes the CG response and the mount forces in one pass.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
+from itertools import pairwise
 from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
 
-from mountlab.assembly import FREQUENCY_BLOCK, block_matmul
+from mountlab.assembly import ForceMaps, block_matmul_columns
 
 if TYPE_CHECKING:
     from mountlab.analysis._complex import Eigensolution
 
-__all__ = ["PAIR_TOLERANCE", "PoleResidue", "body_response", "body_response_finite", "modal_response"]
+__all__ = [
+    "MODAL_BLOCK",
+    "PAIR_TOLERANCE",
+    "PoleResidue",
+    "body_response",
+    "body_response_finite",
+    "modal_response",
+    "polynomial_output",
+    "response_and_forces",
+]
 
 FloatArray = NDArray[np.float64]
 ComplexArray = NDArray[np.complex128]
@@ -42,16 +58,46 @@ ComplexArray = NDArray[np.complex128]
 # this much relative to the largest |λ| (|R|). LAPACK's real QZ returns exact conjugates; anything else
 # is kept as two single poles, which is exact too, only slower.
 PAIR_TOLERANCE = 1e-13
+# Frequencies per block of the kernel: the basis, its work arrays and the block's outputs stay in the
+# 2 MB L2 cache with room for the mount forces' rows (4096 spills there, measured with benchmarks/frf.py).
+MODAL_BLOCK = 2048
+
+
+def _row_sums(values: FloatArray, ones: FloatArray) -> bool:
+    """Whether every value of a (rows, columns) block is finite: its row sums, one BLAS matrix-vector
+    product (a NaN or inf anywhere makes its row's sum non-finite; finite values of a response do not
+    come near the 1.8e308 where a sum of them could overflow)."""
+    with np.errstate(invalid="ignore", over="ignore"):
+        return bool(np.all(np.isfinite(values @ ones[: values.shape[1]])))
 
 
 @dataclass(frozen=True, eq=False)
 class PoleResidue:
     """y(ω) = Σ_r R_r/(jω − λ_r) + Σ_i D_i (jω)^i for ``n_out`` outputs, folded for evaluation.
 
-    Evaluation builds, per block of frequencies, a real basis of ``n_basis`` functions of ω (rows) and
-    multiplies it by ``coefficients`` in one real matrix product whose output is the complex result
-    viewed as interleaved real and imaginary parts: no temporary of the grid's size times the state
-    count, and no copy of the result.
+    Evaluation builds, per block of frequencies, a real basis of ``n_basis`` functions of ω whose
+    columns alternate, per frequency, the values that make Re y and those that make Im y, each row with
+    one coefficient per output for both parts. One real product ``coefficients.T @ basis`` then has no
+    zeros in it (half the arithmetic of the complex product, and a quarter less than a real basis
+    feeding Re and Im separately) and writes y transposed, (n_out, n_omega) complex, straight into the
+    result: no temporary of the grid's size times the state count, and no copy of the result.
+
+    Basis rows, with d = |λ|² − ω², D = d² + (2σω)² per pair and 1/(jω − λ) = h1 + j h2 per single:
+
+    ========================  =====================  =====================  ===========
+    rows                      value for Re y         value for Im y         coefficient
+    ========================  =====================  =====================  ===========
+    pairs                     d/D                    2σω/D                  α
+    pairs                     −2σω²/D                ωd/D                   β
+    singles                   h1                     h2                     Re R
+    singles                   −h2                    h1                     Im R
+    direct term i, even       ±ω^i                   0                      Re D_i
+    direct term i, even       0                      ±ω^i                   Im D_i
+    direct term i, odd        0                      ±ω^i                   Re D_i
+    direct term i, odd        ∓ω^i                   0                      Im D_i
+    ========================  =====================  =====================  ===========
+
+    (±ω^i is (jω)^i for even i and (jω)^i / j for odd i.)
 
     Attributes
     ----------
@@ -61,8 +107,8 @@ class PoleResidue:
         Poles evaluated on their own (real ones, or any without a partner).
     n_direct : int
         Direct terms D_0 .. D_{n_direct−1}.
-    coefficients : ndarray, shape (n_basis, 2 n_out) real
-        Column 2i gives Re y_i, column 2i + 1 gives Im y_i.
+    coefficients : ndarray, shape (n_basis, n_out) real
+        n_basis = 2 n_pairs + 2 n_singles + 2 n_direct.
     """
 
     pairs: ComplexArray
@@ -77,93 +123,125 @@ class PoleResidue:
         single = np.setdiff1d(np.arange(poles.size), np.concatenate([upper, lower]))
         lam = poles[upper]
         r_pair = residues[:, upper].T  # (n_pairs, n_out)
+        # Re y = (α d − 2σβ ω²)/D and Im y = (2σα ω + β ω d)/D for the pair (module docstring).
         alpha = -2.0 * (r_pair * np.conj(lam)[:, None]).real
         beta = 2.0 * r_pair.real
         r_single = residues[:, single].T
-        n_p, n_s, n_out = lam.size, single.size, residues.shape[0]
-        coef = np.zeros((4 * n_p + 2 * n_s + 2 * len(direct), n_out, 2))
-        # Pairs, basis rows [d/D, ω e/D, e/D, ω d/D] with d = |λ|² − ω², e = 2σω, D = d² + e²:
-        # Re y = α d/D − β ω e/D, Im y = α e/D + β ω d/D.
-        coef[:n_p, :, 0] = alpha
-        coef[n_p : 2 * n_p, :, 0] = -beta
-        coef[2 * n_p : 3 * n_p, :, 1] = alpha
-        coef[3 * n_p : 4 * n_p, :, 1] = beta
-        # Singles, 1/(jω − λ) = h1 + j h2 with basis rows [h1, h2]: Re y = a h1 − b h2, Im y = b h1 + a h2.
-        o = 4 * n_p
-        coef[o : o + n_s, :, 0] = r_single.real
-        coef[o + n_s : o + 2 * n_s, :, 0] = -r_single.imag
-        coef[o : o + n_s, :, 1] = r_single.imag
-        coef[o + n_s : o + 2 * n_s, :, 1] = r_single.real
-        # Direct terms, basis rows [Re (jω)^i, Im (jω)^i]: D (jω)^i = (Dr + j Di)(c + j s).
-        o += 2 * n_s
-        for i, term in enumerate(direct):
-            coef[o + 2 * i, :, 0] = term.real
-            coef[o + 2 * i, :, 1] = term.imag
-            coef[o + 2 * i + 1, :, 0] = -term.imag
-            coef[o + 2 * i + 1, :, 1] = term.real
+        rows = [alpha, beta, r_single.real, r_single.imag]
+        rows += [part[None, :] for term in direct for part in (term.real, term.imag)]
         return cls(
             pairs=lam.astype(complex),
             singles=poles[single].astype(complex),
             n_direct=len(direct),
-            coefficients=np.ascontiguousarray(coef.reshape(coef.shape[0], 2 * n_out)),
+            coefficients=np.ascontiguousarray(np.vstack(rows).reshape(-1, residues.shape[0])),
         )
 
-    def evaluate(self, omega: FloatArray, block: int = FREQUENCY_BLOCK) -> ComplexArray:
-        """y at angular frequencies ``omega`` [rad/s], shape (n_omega, n_out) complex, ``block`` at a time."""
+    def evaluate(self, omega: FloatArray, block: int = MODAL_BLOCK) -> ComplexArray:
+        """y at angular frequencies ``omega`` [rad/s], shape (n_omega, n_out) complex, ``block`` at a time.
+
+        The array is the transpose of a C-ordered (n_out, n_omega) one: each output's series is
+        contiguous.
+        """
         return self.evaluate_finite(omega, block)[0]
 
-    def evaluate_finite(self, omega: FloatArray, block: int = FREQUENCY_BLOCK) -> tuple[ComplexArray, bool]:
+    def evaluate_finite(self, omega: FloatArray, block: int = MODAL_BLOCK) -> tuple[ComplexArray, bool]:
         """:meth:`evaluate` and whether every value is finite (checked per block while it is in cache)."""
+        (out,), finite = self.evaluate_groups(omega, (self.coefficients.shape[1],), block)
+        return out, finite
+
+    def evaluate_groups(
+        self, omega: FloatArray, sizes: tuple[int, ...], block: int = MODAL_BLOCK
+    ) -> tuple[list[ComplexArray], bool]:
+        """:meth:`evaluate_finite` with the outputs split into consecutive groups of ``sizes`` outputs,
+        each its own (n_omega, size) array: one basis per block, one product per group."""
         finite = True
         w_all = np.asarray(omega, dtype=float)
-        n_out = self.coefficients.shape[1] // 2
-        out = np.empty((w_all.size, n_out), dtype=complex)
-        flat = out.view(float)
+        outs = [np.empty((size, w_all.size), dtype=complex) for size in sizes]
+        flats = [out.view(float) for out in outs]
+        coefs = self.column_groups(sizes)
+        ones = np.ones(2 * min(block, max(w_all.size, 1)))
+        for lo, b in self.basis_blocks(w_all, block):
+            hi = lo + b.shape[1] // 2
+            for coef, flat in zip(coefs, flats, strict=True):
+                target = flat[:, 2 * lo : 2 * hi]
+                block_matmul_columns(coef, b, target)
+                finite = finite and _row_sums(target, ones)  # checked while the block is in cache
+        return [out.T for out in outs], finite
+
+    def column_groups(self, sizes: tuple[int, ...]) -> list[FloatArray]:
+        """The transposed coefficients of consecutive groups of ``sizes`` outputs, each (size, n_basis)."""
+        if sum(sizes) != self.coefficients.shape[1]:
+            raise ValueError(f"output groups {sizes} do not add up to {self.coefficients.shape[1]} outputs")
+        bounds = np.cumsum((0, *sizes))
+        return [np.ascontiguousarray(self.coefficients[:, a:b].T) for a, b in pairwise(bounds)]
+
+    def basis_blocks(
+        self, omega: FloatArray, block: int = MODAL_BLOCK, extra_rows: int = 0
+    ) -> Iterator[tuple[int, FloatArray]]:
+        """Per block of ``omega``: (first index, basis (n_basis + extra_rows, 2 n_block)).
+
+        Columns 2m and 2m + 1 belong to the block's m-th frequency (see the class docstring). The
+        ``extra_rows`` after the basis are the caller's, to fill before a product of its own. The
+        array is reused from block to block and valid until the next one.
+        """
+        w_all = np.asarray(omega, dtype=float)
+        n_basis = self.coefficients.shape[0]
         n_p, n_s = self.pairs.size, self.singles.size
         size = min(block, max(w_all.size, 1))
-        basis = np.empty((self.coefficients.shape[0], size))
+        basis = np.empty((n_basis + extra_rows, 2 * size))
         mod2 = (np.abs(self.pairs) ** 2)[:, None]
+        four_sigma2 = (4.0 * self.pairs.real**2)[:, None]
         two_sigma = (2.0 * self.pairs.real)[:, None]
         minus_sigma, nu = -self.singles.real[:, None], self.singles.imag[:, None]
         work = np.empty((3, max(n_p, n_s, 1), size))
-        with np.errstate(divide="ignore", invalid="ignore"):
-            for lo in range(0, w_all.size, block):
-                w = w_all[lo : lo + block]
-                n = w.size
-                b = basis[:, :n]
+        scalars = np.empty((2, size))
+        o_direct = 2 * n_p + 2 * n_s
+        for lo in range(0, w_all.size, block):
+            w = w_all[lo : lo + block]
+            n = w.size
+            b = basis[:, : 2 * n]
+            re, im = b[:, 0::2], b[:, 1::2]
+            with np.errstate(divide="ignore", invalid="ignore"):
                 if n_p:
-                    d, e, inv = work[0, :n_p, :n], work[1, :n_p, :n], work[2, :n_p, :n]
-                    np.multiply(w, w, out=inv[0])
-                    np.subtract(mod2, inv[0], out=d)
-                    np.multiply(two_sigma, w, out=e)
+                    # Ten passes over (pairs × block), all in cache; D = 0 (a pole on the grid) gives
+                    # inf or NaN, which the callers' finiteness checks catch.
+                    d, inv, t = work[0, :n_p, :n], work[1, :n_p, :n], work[2, :n_p, :n]
+                    w2, minus_w = scalars[0, :n], scalars[1, :n]
+                    np.multiply(w, w, out=w2)
+                    np.negative(w, out=minus_w)
+                    np.subtract(mod2, w2, out=d)
                     np.multiply(d, d, out=inv)
-                    np.multiply(e, e, out=b[:n_p])
-                    inv += b[:n_p]
+                    np.multiply(four_sigma2, w2, out=t)
+                    inv += t
                     np.divide(1.0, inv, out=inv)
-                    g1 = np.multiply(d, inv, out=b[:n_p])
-                    g3 = np.multiply(e, inv, out=b[2 * n_p : 3 * n_p])
-                    np.multiply(w, g3, out=b[n_p : 2 * n_p])
-                    np.multiply(w, g1, out=b[3 * n_p : 4 * n_p])
+                    np.multiply(two_sigma, inv, out=t)
+                    np.multiply(d, inv, out=re[:n_p])  # d/D
+                    np.multiply(w, t, out=im[:n_p])  # 2σω/D
+                    np.multiply(minus_w, im[:n_p], out=re[n_p : 2 * n_p])  # −2σω²/D
+                    np.multiply(w, re[:n_p], out=im[n_p : 2 * n_p])  # ωd/D
                 if n_s:
-                    o = 4 * n_p
+                    o = 2 * n_p
                     x, inv = work[0, :n_s, :n], work[1, :n_s, :n]
                     np.subtract(w, nu, out=x)
                     np.multiply(x, x, out=inv)
                     inv += minus_sigma * minus_sigma
                     np.divide(1.0, inv, out=inv)
-                    np.multiply(minus_sigma, inv, out=b[o : o + n_s])
-                    np.multiply(x, inv, out=b[o + n_s : o + 2 * n_s])
-                    np.negative(b[o + n_s : o + 2 * n_s], out=b[o + n_s : o + 2 * n_s])
-                o = 4 * n_p + 2 * n_s
-                for i in range(self.n_direct):
-                    # (jω)^i is ±ω^i, real for even i and imaginary for odd i.
-                    power = w**i * (1.0 if i % 4 in (0, 1) else -1.0)
-                    b[o + 2 * i + (i % 2)] = power
-                    b[o + 2 * i + 1 - (i % 2)] = 0.0
-                block_matmul(b.T, self.coefficients, flat[lo : lo + n])
-                # One pass; a NaN or inf anywhere in the block makes its sum non-finite.
-                finite = finite and bool(np.isfinite(np.sum(flat[lo : lo + n])))
-        return out, finite
+                    np.multiply(minus_sigma, inv, out=re[o : o + n_s])  # h1
+                    np.multiply(x, inv, out=re[o + n_s : o + 2 * n_s])  # −h2
+                    im[o : o + n_s] = -re[o + n_s : o + 2 * n_s]  # h2
+                    im[o + n_s : o + 2 * n_s] = re[o : o + n_s]  # h1
+            for i in range(self.n_direct):
+                first, second = o_direct + 2 * i, o_direct + 2 * i + 1
+                power = work[0, 0, :n]
+                np.power(w, i, out=power)
+                if i % 4 in (2, 3):  # (jω)^i = −ω^i or −j ω^i
+                    np.negative(power, out=power)
+                if i % 2 == 0:  # D (jω)^i = Dr p + j Di p
+                    re[first], im[first], re[second], im[second] = power, 0.0, 0.0, power
+                else:  # D (jω)^i = −Di p + j Dr p
+                    re[first], im[first], im[second] = 0.0, power, 0.0
+                    np.negative(power, out=re[second])
+            yield lo, b
 
 
 def _conjugate_pairs(
@@ -190,8 +268,10 @@ def _conjugate_pairs(
     return np.array(up, dtype=int), np.array(down, dtype=int)
 
 
-def pole_residue(sol: Eigensolution, force: FloatArray, output: FloatArray) -> PoleResidue:
-    """The pole-residue form of the output ``output @ p`` (output: (n_out, n_s)) for the load ``force``."""
+def _modal_terms(
+    sol: Eigensolution, force: FloatArray, output: FloatArray
+) -> tuple[ComplexArray, ComplexArray, list[ComplexArray]]:
+    """Poles λ (n_s,), residues R (n_out, n_s) and direct terms D_i (n_out,) of ``output @ p``."""
     lam = sol.eigenvalues
     c = output @ sol.right  # (n_out, n_s)
     projected = [sol.left.T @ (g @ force) for g in sol.extended.forcing]  # (n_s,) per order k
@@ -205,7 +285,123 @@ def pole_residue(sol: Eigensolution, force: FloatArray, output: FloatArray) -> P
         for k in range(i + 1, len(projected)):
             term += c @ (lam ** (k - 1 - i) * projected[k])
         direct.append(term)
-    return PoleResidue.build(lam, residues, direct)
+    return lam, residues, direct
+
+
+def pole_residue(sol: Eigensolution, force: FloatArray, output: FloatArray) -> PoleResidue:
+    """The pole-residue form of the output ``output @ p`` (output: (n_out, n_s)) for the load ``force``."""
+    return PoleResidue.build(*_modal_terms(sol, force, output))
+
+
+def polynomial_output(
+    poles: ComplexArray, residues: ComplexArray, direct: list[ComplexArray], maps: list[FloatArray]
+) -> tuple[ComplexArray, list[ComplexArray]]:
+    """Residues and direct terms of z(s) = Σ_k s^k maps[k] y(s), for y(s) = Σ_r R_r/(s − λ_r) + Σ_i D_i s^i.
+
+    Exact algebra, s^k/(s − λ) = λ^k/(s − λ) + Σ_{i<k} λ^{k−1−i} s^i, so that z on the grid equals the
+    polynomial applied to y on the grid up to rounding. ``maps[k]`` has shape (n_z, n_y).
+    """
+    n_z = maps[0].shape[0]
+    z_res = np.zeros((n_z, poles.size), dtype=complex)
+    z_dir: list[ComplexArray] = []
+
+    def add_direct(i: int, term: ComplexArray) -> None:
+        while len(z_dir) <= i:
+            z_dir.append(np.zeros(n_z, dtype=complex))
+        z_dir[i] += term
+
+    for k, a in enumerate(maps):
+        if not np.any(a):
+            continue
+        z_res += a @ (residues * poles[None, :] ** k)
+        for i in range(k):
+            add_direct(i, a @ (residues @ poles ** (k - 1 - i)))
+        for i, term in enumerate(direct):
+            add_direct(i + k, a @ term)
+    return z_res, z_dir
+
+
+def response_and_forces(
+    sol: Eigensolution,
+    omega: FloatArray,
+    force: FloatArray,
+    maps: ForceMaps,
+    general_k: Callable[[FloatArray], ComplexArray],
+    *,
+    with_body: bool = True,
+    block: int = MODAL_BLOCK,
+) -> tuple[ComplexArray, ComplexArray, bool, bool]:
+    """The CG response and the mount forces in one pass of the kernel, every step on a block in cache.
+
+    Per block of frequencies: one basis, and from it one product each for the CG response and for the
+    deflections t_g q of the elements that are not polynomial; their element forces K_g(jω) t_g q
+    (``general_k`` evaluates K_g on the block, shape (n_block, n_general)) become extra rows of the
+    basis, and one more product gives the mount forces, Σ_k (jω)^k polynomial[k] q folded into the
+    residues (:func:`polynomial_output`) plus each element force along its global axis.
+
+    Returns
+    -------
+    q : ndarray, shape (n_omega, 6) complex [m, rad per unit load]
+        Shape (n_omega, 0) when ``with_body`` is false.
+    forces : ndarray, shape (n_omega, n_mounts, 3) complex [N]
+    Both are views of (outputs, n_omega) arrays: each output's series is contiguous.
+    q_finite, forces_finite : bool
+    """
+    lam, r_q, d_q = _modal_terms(sol, force, sol.extended.body_output)
+    r_f, d_f = polynomial_output(lam, r_q, d_q, list(maps.polynomial))
+    r_g, d_g = polynomial_output(lam, r_q, d_q, [maps.general]) if maps.general.size else (r_q[:0], [])
+    blocks = [(r_q if with_body else r_q[:0], d_q if with_body else []), (r_g, d_g), (r_f, d_f)]
+    n_direct = max(len(d) for _, d in blocks)
+    residues = np.vstack([r for r, _ in blocks])
+    direct = [
+        np.concatenate([d[i] if i < len(d) else np.zeros(r.shape[0], dtype=complex) for r, d in blocks])
+        for i in range(n_direct)
+    ]
+    form = PoleResidue.build(lam, residues, direct)
+    n_q, n_gen, n_mounts = blocks[0][0].shape[0], r_g.shape[0], r_f.shape[0] // 3
+    coef_q, coef_g, coef_f = form.column_groups(tuple(r.shape[0] for r, _ in blocks))
+    # One product per block gives q and the forces, rows [q; F], from the basis rows and, for F, each
+    # element force along its global axis (extra rows; q's coefficients there are zero).
+    to_mount = np.zeros((n_gen, n_mounts, 3))
+    for g, (mount, direction) in enumerate(zip(maps.general_mount, maps.general_direction, strict=True)):
+        to_mount[g, mount] = direction
+    coef_both = np.zeros((n_q + 3 * n_mounts, coef_q.shape[1] + n_gen))
+    coef_both[:n_q, : coef_q.shape[1]] = coef_q
+    coef_both[n_q:, : coef_q.shape[1]] = coef_f
+    coef_both[n_q:, coef_q.shape[1] :] = to_mount.reshape(n_gen, 3 * n_mounts).T
+    w_all = np.asarray(omega, dtype=float)
+    both = np.empty((n_q + 3 * n_mounts, w_all.size), dtype=complex)
+    flat = both.view(float)
+    n_basis = form.coefficients.shape[0]
+    deflection = np.empty((n_gen, min(block, max(w_all.size, 1))), dtype=complex)
+    finite = True
+    ones = np.ones(2 * min(block, max(w_all.size, 1)))
+    for lo, b in form.basis_blocks(w_all, block, extra_rows=n_gen):
+        n = b.shape[1] // 2
+        defined = True
+        if n_gen:
+            x = deflection[:, :n]
+            block_matmul_columns(coef_g, b[:n_basis], x.view(float))
+            with np.errstate(invalid="ignore", over="ignore"):
+                element = general_k(w_all[lo : lo + n]).T * x  # (n_gen, n) [N] along each element's axis
+            b[n_basis:] = element.view(float)
+            # An element pole on the grid: its rows must not reach q through their zero coefficients
+            # (0 · inf is NaN); those frequencies' forces are set to NaN after the product instead.
+            defined = _row_sums(b[n_basis:], ones)
+            if not defined:
+                undefined = ~np.all(np.isfinite(element), axis=0)
+                b[n_basis:, np.repeat(undefined, 2)] = 0.0
+        target = flat[:, 2 * lo : 2 * (lo + n)]
+        block_matmul_columns(coef_both, b, target)
+        finite = finite and _row_sums(target, ones)
+        if not defined:
+            both[n_q:, lo + np.flatnonzero(undefined)] = np.nan
+            finite = False
+    q, forces = both[:n_q].T, both[n_q:].T.reshape(w_all.size, n_mounts, 3)
+    # Which of the two is not finite is only worth finding out when one of them is not.
+    q_finite = finite or bool(np.isfinite(np.sum(q)))
+    forces_finite = finite or (q_finite and bool(np.isfinite(np.sum(forces))))
+    return q, forces, q_finite, forces_finite
 
 
 def body_response(sol: Eigensolution, omega: FloatArray, force: FloatArray) -> ComplexArray:

@@ -6,7 +6,7 @@ Paper notes items 2-3: t = Tᵀ R e_a with T = [I, L] is the map from q to the d
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -19,11 +19,15 @@ from mountlab.model.system import System
 __all__ = [
     "FREQUENCY_BLOCK",
     "ElementMap",
+    "ForceMaps",
     "StiffnessSplit",
     "axis_matrix",
     "block_matmul",
+    "block_matmul_columns",
     "dynamic_stiffness_matrix",
     "element_stiffnesses",
+    "force_maps",
+    "general_stiffness_evaluator",
     "general_stiffnesses",
     "mass_matrix",
     "mount_forces",
@@ -51,6 +55,14 @@ def block_matmul(left: FloatArray, right: FloatArray, out: FloatArray) -> None:
     rows = max(MIN_PRODUCT_ROWS, SINGLE_THREAD_PRODUCT // max(right.shape[0] * right.shape[1], 1))
     for lo in range(0, left.shape[0], rows):
         np.matmul(left[lo : lo + rows], right, out=out[lo : lo + rows])
+
+
+def block_matmul_columns(left: FloatArray, right: FloatArray, out: FloatArray) -> None:
+    """out = left @ right in column chunks small enough for OpenBLAS to keep each on one thread (for a
+    short, wide ``right``: the transposed products of the modal kernel)."""
+    cols = max(MIN_PRODUCT_ROWS, SINGLE_THREAD_PRODUCT // max(left.shape[0] * left.shape[1], 1))
+    for lo in range(0, right.shape[1], cols):
+        np.matmul(left, right[:, lo : lo + cols], out=out[:, lo : lo + cols])
 
 
 @dataclass(frozen=True, eq=False)
@@ -216,6 +228,74 @@ def general_stiffnesses(system: System, split: StiffnessSplit, omega: FloatArray
     if split.general.size == 0:
         return np.zeros((w.size, 0), dtype=complex)
     return np.stack([elements[j].dynamic_stiffness(w) for j in split.general], axis=-1).astype(complex)
+
+
+@dataclass(frozen=True, eq=False)
+class ForceMaps:
+    """The mount forces F(ω) (n_mounts × 3, global axes) as linear maps of the CG response q(ω).
+
+    F = Σ_k (jω)^k polynomial[k] q + Σ_g K_g(jω) (t_g q) ⊗ direction_g: the polynomial elements'
+    share, K(s) = k + c s + m s², is three constant maps; each other element adds its own K_g(jω) times
+    its deflection t_g q along its global axis.
+
+    Attributes
+    ----------
+    polynomial : tuple of ndarray, shape (3 n_mounts, 6)
+        Maps for the powers s^0, s^1, s^2 [N/m, N s/m, kg] (trailing all-zero maps left out).
+    general : ndarray, shape (n_general, 6)
+        Axis vectors t_g of the other elements.
+    general_mount : ndarray of int, shape (n_general,)
+    general_direction : ndarray, shape (n_general, 3)
+        Unit global axis of each such element.
+    """
+
+    polynomial: tuple[FloatArray, ...]
+    general: FloatArray
+    general_mount: NDArray[np.int_]
+    general_direction: FloatArray
+
+
+def force_maps(system: System, split: StiffnessSplit | None = None) -> ForceMaps:
+    """The maps from q to the mount forces (see :class:`ForceMaps`)."""
+    emap = axis_matrix(system)
+    split = stiffness_split(system) if split is None else split
+    to_global = _global_map(emap)  # (n_el, 3 n_mounts)
+    t = emap.vectors
+    maps = [
+        to_global[split.polynomial].T @ (split.coefficients[:, i : i + 1] * t[split.polynomial])
+        for i in range(3)
+    ]
+    while len(maps) > 1 and not np.any(maps[-1]):
+        maps.pop()
+    return ForceMaps(
+        polynomial=tuple(maps),
+        general=t[split.general],
+        general_mount=emap.mount_index[split.general],
+        general_direction=emap.directions[split.general],
+    )
+
+
+def general_stiffness_evaluator(
+    system: System, split: StiffnessSplit, block: int = FREQUENCY_BLOCK
+) -> Callable[[FloatArray], ComplexArray]:
+    """A function of a block of ω [rad/s] (at most ``block`` long) returning K_g(jω) of the
+    non-polynomial elements, shape (n_block, n_general), in a buffer reused from call to call.
+
+    For kernels that work block by block: the element's complex temporaries then stay in cache (about
+    three times faster than :func:`general_stiffnesses` on a 10^5-point grid), and the values are the
+    element's own.
+    """
+    elements = [element for _, _, element in system.elements()]
+    general = [elements[j] for j in split.general]
+    out = np.empty((block, len(general)), dtype=complex)
+
+    def evaluate(omega: FloatArray) -> ComplexArray:
+        values = out[: omega.size]
+        for g, element in enumerate(general):
+            values[:, g] = element.dynamic_stiffness(omega)
+        return values
+
+    return evaluate
 
 
 def transmitted_forces(
