@@ -210,7 +210,7 @@ def check_frequency_grid(f_hz: ArrayLike, what: str = "frequency grid") -> Float
         raise InputError(f"the {what} is empty; give at least one frequency in Hz")
     # One pass for a valid grid: strictly increasing from a finite f[0] >= 0 to a finite end has no NaN
     # (a NaN difference fails the test) and no inf; any failure falls through to the checks that name it.
-    if f[0] >= 0 and np.isfinite(f[-1]) and (f.size == 1 or bool(np.all(np.diff(f) > 0))):
+    if f[0] >= 0 and np.isfinite(f[-1]) and (f.size == 1 or bool(np.all(f[1:] > f[:-1]))):
         return f
     if not np.all(np.isfinite(f)):
         raise InputError(f"the {what} holds a value that is not a finite number")

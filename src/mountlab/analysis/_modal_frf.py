@@ -58,9 +58,10 @@ ComplexArray = NDArray[np.complex128]
 # this much relative to the largest |λ| (|R|). LAPACK's real QZ returns exact conjugates; anything else
 # is kept as two single poles, which is exact too, only slower.
 PAIR_TOLERANCE = 1e-13
-# Frequencies per block of the kernel: the basis, its work arrays and the block's outputs stay in the
-# 2 MB L2 cache with room for the mount forces' rows (4096 spills there, measured with benchmarks/frf.py).
-MODAL_BLOCK = 2048
+# Frequencies per block of the kernel: the basis (2 × 4096 columns), its work arrays and the block's
+# outputs stay in the 2 MB L2 cache. Measured with benchmarks/frf.py-like runs: flat from 2048 to 8192
+# (CG only and with the mount forces), a quarter slower at 16384 (spills) and at 512 (per-block overhead).
+MODAL_BLOCK = 4096
 
 
 def _row_sums(values: FloatArray, ones: FloatArray) -> bool:
@@ -378,30 +379,24 @@ def response_and_forces(
     ones = np.ones(2 * min(block, max(w_all.size, 1)))
     for lo, b in form.basis_blocks(w_all, block, extra_rows=n_gen):
         n = b.shape[1] // 2
-        defined = True
         if n_gen:
             x = deflection[:, :n]
             block_matmul_columns(coef_g, b[:n_basis], x.view(float))
             with np.errstate(invalid="ignore", over="ignore"):
                 element = general_k(w_all[lo : lo + n]).T * x  # (n_gen, n) [N] along each element's axis
             b[n_basis:] = element.view(float)
-            # An element pole on the grid: its rows must not reach q through their zero coefficients
-            # (0 · inf is NaN); those frequencies' forces are set to NaN after the product instead.
-            defined = _row_sums(b[n_basis:], ones)
-            if not defined:
-                undefined = ~np.all(np.isfinite(element), axis=0)
-                b[n_basis:, np.repeat(undefined, 2)] = 0.0
         target = flat[:, 2 * lo : 2 * (lo + n)]
-        block_matmul_columns(coef_both, b, target)
+        with np.errstate(invalid="ignore"):
+            block_matmul_columns(coef_both, b, target)
         finite = finite and _row_sums(target, ones)
-        if not defined:
-            both[n_q:, lo + np.flatnonzero(undefined)] = np.nan
-            finite = False
     q, forces = both[:n_q].T, both[n_q:].T.reshape(w_all.size, n_mounts, 3)
-    # Which of the two is not finite is only worth finding out when one of them is not.
-    q_finite = finite or bool(np.isfinite(np.sum(q)))
-    forces_finite = finite or (q_finite and bool(np.isfinite(np.sum(forces))))
-    return q, forces, q_finite, forces_finite
+    if finite:
+        return q, forces, True, True
+    # Something is not finite. An element pole on the grid reaches q too, through its rows' zero
+    # coefficients (0 · inf is NaN): q again without those rows tells which it is. Only on failure.
+    q_alone, q_finite = form.evaluate_groups(w_all, (n_q, n_gen + 3 * n_mounts), block)
+    q[...] = q_alone[0]
+    return q, forces, q_finite, False
 
 
 def body_response(sol: Eigensolution, omega: FloatArray, force: FloatArray) -> ComplexArray:
