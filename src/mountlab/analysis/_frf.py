@@ -1,8 +1,10 @@
 """Frequency response: Method I (direct inversion), vectorised over the frequency grid, and the modal
 Methods II and III (kernel in :mod:`mountlab.analysis._modal_frf`).
 
-Only the CG response is computed by :func:`frf`; mount forces and body-point displacements are computed on
-first access of the result's attribute and cached (see :class:`FrequencyResponse`).
+Only the CG response is computed by :func:`frf`, unless the mount forces are asked for in the call
+(``mount_forces=True``: a modal method then computes them in the same kernel pass); mount forces and
+body-point displacements are otherwise computed on first access of the result's attribute and cached (see
+:class:`FrequencyResponse`).
 """
 
 from __future__ import annotations
@@ -108,8 +110,9 @@ def _modal_forces(
 class FrequencyResponse:
     """Steady-state harmonic response to the system's excitation f e^{jωt}.
 
-    Only the CG response is computed by :func:`frf`. ``point_displacement``, ``point_acceleration`` and
-    ``mount_force`` are computed from it on first access and cached (``functools.cached_property`` on
+    Only the CG response is computed by :func:`frf` (and the mount forces, with ``mount_forces=True``).
+    ``point_displacement``, ``point_acceleration`` and ``mount_force`` are computed on first access and
+    cached (``functools.cached_property`` on
     this frozen dataclass), so a caller that needs only the CG response pays only for that, and one that
     reads an output twice pays once. Every array the result returns is read-only, and every value is
     finite: an output that cannot be (an element pole on the grid) raises
@@ -159,6 +162,11 @@ class FrequencyResponse:
     @cached_property
     def mount_force(self) -> ComplexArray:
         """Force each mount transmits to the base, shape (n, n_mounts, 3) [N], computed on first access.
+
+        Unless :func:`frf` computed it (``mount_forces=True``). A modal method's forces come from its own
+        kernel pass (the polynomial elements' share folded into the pole-residue form, the others'
+        K_g(jω) times their deflection); Method I's are K_j(jω) t_j q from the CG response. A modal
+        method's array is a view of a (n_mounts·3, n) one: each component's series is contiguous.
 
         Raises
         ------
@@ -386,17 +394,24 @@ def frf(
     bad = None if name != "direct" and finite else _first_bad(f, q)
     if bad is not None:
         raise _undefined(bad)
-    outputs = _Outputs(system=system, f_hz=f, q=q, points=positions, general_k=kg, eigensolution=sol)
-    result = FrequencyResponse(
+    if mount_forces and forces is None:  # Method I: from q, as on first access
+        forces = transmitted_forces(system, 2.0 * np.pi * f, q, kg)
+        bad = _first_bad(f, forces)
+        if bad is not None:
+            raise _forces_undefined(bad)
+    return FrequencyResponse(
         method=name,
         f_hz=_read_only(f),
         response=_read_only(q),
         point_names=tuple(positions),
         mount_names=tuple(m.name for m in system.mounts),
-        _outputs=outputs,
+        _outputs=_Outputs(
+            system=system,
+            f_hz=f,
+            q=q,
+            points=positions,
+            general_k=kg,
+            eigensolution=sol,
+            mount_force=None if forces is None else _read_only(forces),
+        ),
     )
-    if mount_forces:
-        # The result's cached value, computed now (Method I: from q, as on first access).
-        cached = _read_only(forces) if forces is not None else result.mount_force
-        object.__setattr__(outputs, "mount_force", cached)
-    return result
