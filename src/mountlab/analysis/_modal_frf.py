@@ -191,7 +191,6 @@ class PoleResidue:
         size = min(block, max(w_all.size, 1))
         basis = np.empty((n_basis + extra_rows, 2 * size))
         mod2 = (np.abs(self.pairs) ** 2)[:, None]
-        four_sigma2 = (4.0 * self.pairs.real**2)[:, None]
         two_sigma = (2.0 * self.pairs.real)[:, None]
         minus_sigma, nu = -self.singles.real[:, None], self.singles.imag[:, None]
         work = np.empty((3, max(n_p, n_s, 1), size))
@@ -204,20 +203,20 @@ class PoleResidue:
             re, im = b[:, 0::2], b[:, 1::2]
             with np.errstate(divide="ignore", invalid="ignore"):
                 if n_p:
-                    # Ten passes over (pairs × block), all in cache; D = 0 (a pole on the grid) gives
-                    # inf or NaN, which the callers' finiteness checks catch.
-                    d, inv, t = work[0, :n_p, :n], work[1, :n_p, :n], work[2, :n_p, :n]
+                    # Nine passes over (pairs × block), all in cache (two divisions cost less than a
+                    # reciprocal and two more products); D = 0 (a pole on the grid) gives inf or NaN,
+                    # which the callers' finiteness checks catch.
+                    d, big_d, e = work[0, :n_p, :n], work[1, :n_p, :n], work[2, :n_p, :n]
                     w2, minus_w = scalars[0, :n], scalars[1, :n]
                     np.multiply(w, w, out=w2)
                     np.negative(w, out=minus_w)
                     np.subtract(mod2, w2, out=d)
-                    np.multiply(d, d, out=inv)
-                    np.multiply(four_sigma2, w2, out=t)
-                    inv += t
-                    np.divide(1.0, inv, out=inv)
-                    np.multiply(two_sigma, inv, out=t)
-                    np.multiply(d, inv, out=re[:n_p])  # d/D
-                    np.multiply(w, t, out=im[:n_p])  # 2σω/D
+                    np.multiply(two_sigma, w, out=e)  # 2σω
+                    np.multiply(d, d, out=big_d)
+                    np.multiply(e, e, out=re[n_p : 2 * n_p])  # scratch, overwritten below
+                    big_d += re[n_p : 2 * n_p]
+                    np.divide(d, big_d, out=re[:n_p])  # d/D
+                    np.divide(e, big_d, out=im[:n_p])  # 2σω/D
                     np.multiply(minus_w, im[:n_p], out=re[n_p : 2 * n_p])  # −2σω²/D
                     np.multiply(w, re[:n_p], out=im[n_p : 2 * n_p])  # ωd/D
                 if n_s:
