@@ -7,11 +7,13 @@ Run from the repository root::
 Each command runs in a fresh subprocess (the same interpreter as this script, its ``mountlab`` console
 script beside it), best of 5 wall times after one warm-up run that fills the OS file cache. The baseline
 ``python -c "import numpy"`` is measured in the same run, so the ratios compare like with like on a
-loaded machine. Printed: a table of the best time [ms] and its ratio to the numpy import.
+loaded machine. Printed: a table of the best wall time [ms] and its ratio to the numpy import, and the
+same for the child's CPU time (user + system), which leaves out the waits for a core on a shared machine.
 """
 
 from __future__ import annotations
 
+import resource
 import subprocess
 import sys
 import time
@@ -29,15 +31,23 @@ def _mountlab() -> list[str]:
     return [sys.executable, "-c", "from mountlab.cli import main; main()"]
 
 
-def best_of(command: list[str], repeats: int = REPEATS) -> float:
-    """Best wall time [s] of ``repeats`` runs (after one warm-up); the command must exit 0."""
+def _children_cpu() -> float:
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
+
+
+def best_of(command: list[str], repeats: int = REPEATS) -> tuple[float, float]:
+    """Best wall time [s] and best CPU time [s] (user + system of the child) of ``repeats`` runs (after
+    one warm-up); the command must exit 0. On a shared machine the CPU time leaves out the waits for a
+    core that inflate the wall time."""
     subprocess.run(command, check=True, capture_output=True, cwd=ROOT)
-    times = []
+    walls, cpus = [], []
     for _ in range(repeats):
-        start = time.perf_counter()
+        cpu, start = _children_cpu(), time.perf_counter()
         subprocess.run(command, check=True, capture_output=True, cwd=ROOT)
-        times.append(time.perf_counter() - start)
-    return min(times)
+        walls.append(time.perf_counter() - start)
+        cpus.append(_children_cpu() - cpu)
+    return min(walls), min(cpus)
 
 
 def main() -> None:
@@ -48,12 +58,14 @@ def main() -> None:
         ("mountlab validate EXAMPLE", [*cli, "validate", str(EXAMPLE)]),
         ("mountlab modes EXAMPLE --json", [*cli, "modes", str(EXAMPLE), "--json"]),
     ]
-    results = [(label, best_of(command)) for label, command in cases]
-    baseline = results[0][1]
-    print(f"start-up, best of {REPEATS} (subprocess wall time); EXAMPLE = {EXAMPLE.relative_to(ROOT)}")
-    print(f"{'command':<34} {'time [ms]':>10} {'/ import numpy':>15}")
-    for label, seconds in results:
-        print(f"{label:<34} {1e3 * seconds:>10.1f} {seconds / baseline:>15.2f}")
+    results = [(label, *best_of(command)) for label, command in cases]
+    wall0, cpu0 = results[0][1], results[0][2]
+    print(
+        f"start-up, best of {REPEATS} (subprocess wall and CPU time); EXAMPLE = {EXAMPLE.relative_to(ROOT)}"
+    )
+    print(f"{'command':<34} {'wall [ms]':>10} {'/ import numpy':>15} {'CPU [ms]':>10} {'/ import numpy':>15}")
+    for label, wall, cpu in results:
+        print(f"{label:<34} {1e3 * wall:>10.1f} {wall / wall0:>15.2f} {1e3 * cpu:>10.1f} {cpu / cpu0:>15.2f}")
 
 
 if __name__ == "__main__":
