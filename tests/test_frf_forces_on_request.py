@@ -1,9 +1,9 @@
-"""Mount forces on request (issue 10): ``frf(..., mount_forces=True)`` and a modal method's first access of
-``mount_force`` compute the forces in the modal kernel (the polynomial elements' share folded into the
-pole-residue form, the other elements' K_g(jω) times their deflection from the same pass), not from q.
-Each path is checked against the eager formula written here independently of the library: a mount force
-is K_j(jω) times the mount point's displacement along the element's axis, in global axes, from the
-result's own CG response.
+"""Mount forces on request (issue 10): ``frf(..., mount_forces=True)`` computes them in the call (a modal
+method in the same kernel pass as q), a first access of ``mount_force`` block by block from q; both
+through ``assembly.ForceKernel`` ([q; jω q; element forces] against the mounts' maps on the
+frequency-interleaved layout). Each path is checked against the eager formula written here independently
+of the library: a mount force is K_j(jω) times the mount point's displacement along the element's axis,
+in global axes, from the result's own CG response.
 """
 
 from __future__ import annotations
@@ -16,17 +16,17 @@ import pytest
 
 import mountlab
 from mountlab.analysis._complex import eigensolution
-from mountlab.analysis._modal_frf import PoleResidue, polynomial_output, response_and_forces
-from mountlab.assembly import extended_system, force_maps, general_stiffness_evaluator, stiffness_split
+from mountlab.analysis._modal_frf import response_and_forces
+from mountlab.assembly import ForceKernel, extended_system
 from mountlab.errors import NumericalError
 from mountlab.model import Hydraulic, System
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "park_singh_sec52_hydraulic.yaml"
 F_HZ = np.linspace(0.5, 100.0, 5000)  # more than one block of the modal kernel (2048 frequencies)
 MODAL = ["mechanical", "tf", "tf-paper"]
-# Same q, same K_j(jω): the two sides differ only in the order of floating-point sums (a dozen terms,
-# and the modal form's s q = Σ λR/(s − λ) + ΣR against jω times q), so 1e-12 of the largest force is
-# ample and tight; a wrong sign, a missing element or a wrong axis shows at the 1e-2 level.
+# Same q, same K_j(jω): the two sides differ only in the order of floating-point sums (a dozen terms),
+# so 1e-12 of the largest force is ample and tight; a wrong sign, a missing element or a wrong axis
+# shows at the 1e-2 level.
 TOLERANCE = 1e-12
 
 
@@ -70,51 +70,19 @@ def test_asking_in_the_call_changes_neither_q_nor_the_forces_of_a_first_access(m
 
 
 def test_block_size_changes_nothing() -> None:
-    """Blocks of 7 frequencies (many boundaries, a short last block) against one block for the grid."""
+    """Blocks of 7 frequencies (many boundaries, a short last block) against one block for the grid,
+    for the fused pass and for forces from a given q."""
     system = mountlab.load(EXAMPLE)
     sol = eigensolution(extended_system(system, "tf"))
-    split = stiffness_split(system)
-    maps = force_maps(system, split)
     omega = 2.0 * np.pi * F_HZ[:600]
     force = system.excitation.generalized
-    small = response_and_forces(
-        sol, omega, force, maps, general_stiffness_evaluator(system, split, 7), block=7
-    )
-    whole = response_and_forces(
-        sol, omega, force, maps, general_stiffness_evaluator(system, split, 600), block=600
-    )
+    small = response_and_forces(sol, omega, force, ForceKernel(system, 7), block=7)
+    whole = response_and_forces(sol, omega, force, ForceKernel(system, 600), block=600)
     for a, b in zip(small[:2], whole[:2], strict=True):
         assert np.max(np.abs(a - b)) <= 1e-14 * np.max(np.abs(b))  # a few ulp: same sums, other blocks
     assert small[2:] == whole[2:] == (True, True)
-
-
-@pytest.mark.parametrize("n_direct", [0, 2])
-def test_polynomial_output_is_the_polynomial_applied_on_the_grid(n_direct: int) -> None:
-    """z(s) = Σ_k s^k A_k y(s) for a random pole-residue y (with and without direct terms), both sides
-    evaluated directly in complex arithmetic."""
-    rng = np.random.default_rng(7)
-    upper = -rng.uniform(0.5, 20.0, 4) + 1j * rng.uniform(10.0, 600.0, 4)
-    poles = np.concatenate([upper, np.conj(upper), [-80.0 + 0j]])
-    r_upper = rng.standard_normal((3, 4)) + 1j * rng.standard_normal((3, 4))
-    residues = np.concatenate([r_upper, np.conj(r_upper), rng.standard_normal((3, 1)) + 0j], axis=1)
-    direct = [rng.standard_normal(3) + 1j * rng.standard_normal(3) for _ in range(n_direct)]
-    maps = [rng.standard_normal((5, 3)) for _ in range(3)]
-    z_res, z_dir = polynomial_output(poles, residues, direct, maps)
-    s = 1j * np.linspace(0.0, 900.0, 401)[:, None]
-
-    def evaluate(res: np.ndarray, dirs: list[np.ndarray]) -> np.ndarray:
-        y = (res[None, :, :] / (s[:, :, None] - poles[None, None, :])).sum(axis=2)
-        for i, term in enumerate(dirs):
-            y = y + term[None, :] * s**i
-        return y
-
-    y = evaluate(residues, direct)
-    expected = sum(s**k * (y @ a.T) for k, a in enumerate(maps))
-    got = evaluate(z_res, z_dir)
-    # Both sides sum O(10) terms of similar size; 1e-12 of the largest value leaves 10^3 ulp of margin.
-    assert np.max(np.abs(got - expected)) <= 1e-12 * np.max(np.abs(expected))
-    form = PoleResidue.build(poles, z_res, z_dir)  # and the kernel evaluates it
-    assert np.max(np.abs(form.evaluate(s.imag[:, 0], block=64) - got)) <= 1e-13 * np.max(np.abs(got))
+    from_q = ForceKernel(system, 7).forces(np.ascontiguousarray(whole[0]), omega)  # C-ordered q, too
+    assert np.max(np.abs(from_q - whole[1])) <= 1e-14 * np.max(np.abs(whole[1]))
 
 
 def _system_with_undamped_inner_mass(f_pole_hz: float) -> System:

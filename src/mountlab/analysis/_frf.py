@@ -12,7 +12,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import TYPE_CHECKING, Any, Literal
+from typing import Any, Literal
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -20,21 +20,16 @@ from numpy.typing import ArrayLike, NDArray
 from mountlab.analysis._common import warn_if_active
 from mountlab.assembly import (
     FREQUENCY_BLOCK,
+    ForceKernel,
     axis_matrix,
     block_matmul,
-    force_maps,
-    general_stiffness_evaluator,
     general_stiffnesses,
     mass_matrix,
     point_displacements,
     stiffness_split,
-    transmitted_forces,
 )
 from mountlab.errors import InputError, MethodError, NumericalError
 from mountlab.model.system import DOF_NAMES, System
-
-if TYPE_CHECKING:
-    from mountlab.analysis._complex import Eigensolution
 
 __all__ = ["FRF_METHODS", "FrequencyResponse", "check_frequency_grid", "frequency_grid", "frf"]
 
@@ -66,8 +61,6 @@ class _Outputs:
     f_hz: FloatArray
     q: ComplexArray
     points: dict[str, FloatArray]
-    general_k: ComplexArray | None  # K_j(jω) of the non-polynomial elements, when Method I computed them
-    eigensolution: Eigensolution | None = None  # a modal method's, for the mount forces' own kernel pass
     mount_force: ComplexArray | None = None  # computed in the call (frf(..., mount_forces=True))
 
 
@@ -78,32 +71,11 @@ def _forces_undefined(f_hz: float) -> NumericalError:
     )
 
 
-def _modal_forces(
-    system: System,
-    sol: Eigensolution,
-    f_hz: FloatArray,
-    force: FloatArray,
-    *,
-    with_body: bool,
-) -> tuple[ComplexArray, ComplexArray, bool]:
-    """A modal method's CG response (if ``with_body``) and mount forces from one kernel pass.
-
-    The polynomial elements' share Σ_k (jω)^k A_k q is folded into the pole-residue form (exact algebra,
-    see :func:`~mountlab.analysis._modal_frf.polynomial_output`); each other element's K_g(jω) is
-    evaluated on each block of the grid and multiplies its deflection t_g q from the same pass.
-    Returns (q, forces, whether q is finite); raises NumericalError if q is finite and a force is not.
-    """
-    from mountlab.analysis._modal_frf import MODAL_BLOCK, response_and_forces
-
-    split = stiffness_split(system)
-    general_k = general_stiffness_evaluator(system, split, min(MODAL_BLOCK, f_hz.size))
-    q, forces, q_finite, forces_finite = response_and_forces(
-        sol, 2.0 * np.pi * f_hz, force, force_maps(system, split), general_k, with_body=with_body
-    )
-    if not forces_finite and q_finite:
-        bad = _first_bad(f_hz, forces)
-        raise _forces_undefined(f_hz[0] if bad is None else bad)
-    return q, forces, q_finite
+def _checked(f_hz: FloatArray, forces: ComplexArray) -> ComplexArray:
+    bad = _first_bad(f_hz, forces)
+    if bad is not None:
+        raise _forces_undefined(bad)
+    return _read_only(forces)
 
 
 @dataclass(frozen=True, eq=False)
@@ -163,10 +135,11 @@ class FrequencyResponse:
     def mount_force(self) -> ComplexArray:
         """Force each mount transmits to the base, shape (n, n_mounts, 3) [N], computed on first access.
 
-        Unless :func:`frf` computed it (``mount_forces=True``). A modal method's forces come from its own
-        kernel pass (the polynomial elements' share folded into the pole-residue form, the others'
-        K_g(jω) times their deflection); Method I's are K_j(jω) t_j q from the CG response. A modal
-        method's array is a view of a (n_mounts·3, n) one: each component's series is contiguous.
+        Unless :func:`frf` computed it (``mount_forces=True``). Either way the forces are
+        Σ_k (jω)^k A_k q + K_g(jω) t_g q from the CG response, block by block
+        (:class:`~mountlab.assembly.ForceKernel`); asked for in the call, a modal method computes them
+        in the same pass as q, each block while it is in cache. The array is a view of a
+        (n_mounts·3, n) one: each component's series is contiguous.
 
         Raises
         ------
@@ -176,16 +149,8 @@ class FrequencyResponse:
         src = self._outputs
         if src.mount_force is not None:
             return src.mount_force
-        if src.eigensolution is not None:  # a modal method: its own kernel pass
-            _, forces, _ = _modal_forces(
-                src.system, src.eigensolution, self.f_hz, src.system.excitation.generalized, with_body=False
-            )
-            return _read_only(forces)
-        forces = transmitted_forces(src.system, self.omega, self.response, src.general_k)
-        bad = _first_bad(self.f_hz, forces)
-        if bad is not None:
-            raise _forces_undefined(bad)
-        return _read_only(forces)
+        kernel = ForceKernel(src.system, min(FREQUENCY_BLOCK, max(self.f_hz.size, 1)))
+        return _checked(self.f_hz, kernel.forces(self.response, self.omega))
 
     def dof(self, name: str) -> ComplexArray:
         return _read_only(np.array(self.response[:, DOF_NAMES.index(name)], dtype=complex))
@@ -374,31 +339,29 @@ def frf(
             "the system has no excitation; add 'excitation: {torque: [1 N*m, 0 N*m, 0 N*m]}' (or a force)"
         )
     positions = {str(key): np.array(value, dtype=float).reshape(3) for key, value in (points or {}).items()}
-    kg: ComplexArray | None = None
-    sol: Eigensolution | None = None
     forces: ComplexArray | None = None
     finite = False
     if name == "direct":
-        q, kg = direct_response(system, f, force)
+        q, _ = direct_response(system, f, force)
     else:
         from mountlab.analysis._complex import eigensolution
-        from mountlab.analysis._modal_frf import body_response_finite
+        from mountlab.analysis._modal_frf import MODAL_BLOCK, body_response_finite, response_and_forces
         from mountlab.assembly import extended_system
 
         sol = eigensolution(extended_system(system, name))
         if mount_forces:
-            q, forces, finite = _modal_forces(system, sol, f, force, with_body=True)
+            kernel = ForceKernel(system, min(MODAL_BLOCK, f.size))
+            q, forces, finite, forces_finite = response_and_forces(sol, 2.0 * np.pi * f, force, kernel)
+            if finite and not forces_finite:
+                forces = _checked(f, forces)  # raises, naming the frequency
         else:
             q, finite = body_response_finite(sol, 2.0 * np.pi * f, force)
     # The modal kernel checked its blocks while they were in cache; search only if one was not finite.
     bad = None if name != "direct" and finite else _first_bad(f, q)
     if bad is not None:
         raise _undefined(bad)
-    if mount_forces and forces is None:  # Method I: from q, as on first access
-        forces = transmitted_forces(system, 2.0 * np.pi * f, q, kg)
-        bad = _first_bad(f, forces)
-        if bad is not None:
-            raise _forces_undefined(bad)
+    if mount_forces and forces is None:  # Method I: from q
+        forces = _checked(f, ForceKernel(system, min(FREQUENCY_BLOCK, f.size)).forces(q, 2.0 * np.pi * f))
     return FrequencyResponse(
         method=name,
         f_hz=_read_only(f),
@@ -410,8 +373,6 @@ def frf(
             f_hz=f,
             q=q,
             points=positions,
-            general_k=kg,
-            eigensolution=sol,
             mount_force=None if forces is None else _read_only(forces),
         ),
     )

@@ -20,14 +20,13 @@ arithmetic of the complex product, and no temporary of the grid's size times the
 processed in blocks that stay in cache). A pole without a conjugate partner (a real, overdamped one) is
 kept as a single complex term with the same structure.
 
-Outputs on request (issue 10): the mount forces of the polynomial elements, Σ_k (jω)^k A_k q, are folded
-into the same residues by exact algebra (:func:`polynomial_output`), so that
-:func:`response_and_forces` computes the CG response and the mount forces in one pass.
+Outputs on request (issue 10): :func:`response_and_forces` computes the CG response and the mount forces
+in one pass, each block of q turned into its forces while it is in cache.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
 from dataclasses import dataclass
 from itertools import pairwise
 from typing import TYPE_CHECKING
@@ -35,7 +34,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
-from mountlab.assembly import ForceMaps, block_matmul_columns
+from mountlab.assembly import ForceKernel, block_matmul_columns
 
 if TYPE_CHECKING:
     from mountlab.analysis._complex import Eigensolution
@@ -47,7 +46,6 @@ __all__ = [
     "body_response",
     "body_response_finite",
     "modal_response",
-    "polynomial_output",
     "response_and_forces",
 ]
 
@@ -293,109 +291,39 @@ def pole_residue(sol: Eigensolution, force: FloatArray, output: FloatArray) -> P
     return PoleResidue.build(*_modal_terms(sol, force, output))
 
 
-def polynomial_output(
-    poles: ComplexArray, residues: ComplexArray, direct: list[ComplexArray], maps: list[FloatArray]
-) -> tuple[ComplexArray, list[ComplexArray]]:
-    """Residues and direct terms of z(s) = Σ_k s^k maps[k] y(s), for y(s) = Σ_r R_r/(s − λ_r) + Σ_i D_i s^i.
-
-    Exact algebra, s^k/(s − λ) = λ^k/(s − λ) + Σ_{i<k} λ^{k−1−i} s^i, so that z on the grid equals the
-    polynomial applied to y on the grid up to rounding. ``maps[k]`` has shape (n_z, n_y).
-    """
-    n_z = maps[0].shape[0]
-    z_res = np.zeros((n_z, poles.size), dtype=complex)
-    z_dir: list[ComplexArray] = []
-
-    def add_direct(i: int, term: ComplexArray) -> None:
-        while len(z_dir) <= i:
-            z_dir.append(np.zeros(n_z, dtype=complex))
-        z_dir[i] += term
-
-    for k, a in enumerate(maps):
-        if not np.any(a):
-            continue
-        z_res += a @ (residues * poles[None, :] ** k)
-        for i in range(k):
-            add_direct(i, a @ (residues @ poles ** (k - 1 - i)))
-        for i, term in enumerate(direct):
-            add_direct(i + k, a @ term)
-    return z_res, z_dir
-
-
 def response_and_forces(
-    sol: Eigensolution,
-    omega: FloatArray,
-    force: FloatArray,
-    maps: ForceMaps,
-    general_k: Callable[[FloatArray], ComplexArray],
-    *,
-    with_body: bool = True,
-    block: int = MODAL_BLOCK,
+    sol: Eigensolution, omega: FloatArray, force: FloatArray, forces: ForceKernel, block: int = MODAL_BLOCK
 ) -> tuple[ComplexArray, ComplexArray, bool, bool]:
     """The CG response and the mount forces in one pass of the kernel, every step on a block in cache.
 
-    Per block of frequencies: one basis, and from it one product each for the CG response and for the
-    deflections t_g q of the elements that are not polynomial; their element forces K_g(jω) t_g q
-    (``general_k`` evaluates K_g on the block, shape (n_block, n_general)) become extra rows of the
-    basis, and one more product gives the mount forces, Σ_k (jω)^k polynomial[k] q folded into the
-    residues (:func:`polynomial_output`) plus each element force along its global axis.
+    Per block of frequencies: one basis, one product for q (as :meth:`PoleResidue.evaluate`), and
+    ``forces`` turns that block of q into its forces while it is in cache (:class:`ForceKernel`:
+    [q; jω q; element forces] against the mounts' maps, one product without zeros).
 
     Returns
     -------
     q : ndarray, shape (n_omega, 6) complex [m, rad per unit load]
-        Shape (n_omega, 0) when ``with_body`` is false.
     forces : ndarray, shape (n_omega, n_mounts, 3) complex [N]
-    Both are views of (outputs, n_omega) arrays: each output's series is contiguous.
+        Both are views of (outputs, n_omega) arrays: each output's series is contiguous.
     q_finite, forces_finite : bool
     """
-    lam, r_q, d_q = _modal_terms(sol, force, sol.extended.body_output)
-    r_f, d_f = polynomial_output(lam, r_q, d_q, list(maps.polynomial))
-    r_g, d_g = polynomial_output(lam, r_q, d_q, [maps.general]) if maps.general.size else (r_q[:0], [])
-    blocks = [(r_q if with_body else r_q[:0], d_q if with_body else []), (r_g, d_g), (r_f, d_f)]
-    n_direct = max(len(d) for _, d in blocks)
-    residues = np.vstack([r for r, _ in blocks])
-    direct = [
-        np.concatenate([d[i] if i < len(d) else np.zeros(r.shape[0], dtype=complex) for r, d in blocks])
-        for i in range(n_direct)
-    ]
-    form = PoleResidue.build(lam, residues, direct)
-    n_q, n_gen, n_mounts = blocks[0][0].shape[0], r_g.shape[0], r_f.shape[0] // 3
-    coef_q, coef_g, coef_f = form.column_groups(tuple(r.shape[0] for r, _ in blocks))
-    # One product per block gives q and the forces, rows [q; F], from the basis rows and, for F, each
-    # element force along its global axis (extra rows; q's coefficients there are zero).
-    to_mount = np.zeros((n_gen, n_mounts, 3))
-    for g, (mount, direction) in enumerate(zip(maps.general_mount, maps.general_direction, strict=True)):
-        to_mount[g, mount] = direction
-    coef_both = np.zeros((n_q + 3 * n_mounts, coef_q.shape[1] + n_gen))
-    coef_both[:n_q, : coef_q.shape[1]] = coef_q
-    coef_both[n_q:, : coef_q.shape[1]] = coef_f
-    coef_both[n_q:, coef_q.shape[1] :] = to_mount.reshape(n_gen, 3 * n_mounts).T
+    form = pole_residue(sol, force, sol.extended.body_output)
+    (coef_q,) = form.column_groups((6,))
     w_all = np.asarray(omega, dtype=float)
-    both = np.empty((n_q + 3 * n_mounts, w_all.size), dtype=complex)
-    flat = both.view(float)
-    n_basis = form.coefficients.shape[0]
-    deflection = np.empty((n_gen, min(block, max(w_all.size, 1))), dtype=complex)
-    finite = True
+    q_t = np.empty((6, w_all.size), dtype=complex)
+    forces_t = np.empty((3 * forces.n_mounts, w_all.size), dtype=complex)
+    q_flat, f_flat = q_t.view(float), forces_t.view(float)
     ones = np.ones(2 * min(block, max(w_all.size, 1)))
-    for lo, b in form.basis_blocks(w_all, block, extra_rows=n_gen):
-        n = b.shape[1] // 2
-        if n_gen:
-            x = deflection[:, :n]
-            block_matmul_columns(coef_g, b[:n_basis], x.view(float))
-            with np.errstate(invalid="ignore", over="ignore"):
-                element = general_k(w_all[lo : lo + n]).T * x  # (n_gen, n) [N] along each element's axis
-            b[n_basis:] = element.view(float)
-        target = flat[:, 2 * lo : 2 * (lo + n)]
-        with np.errstate(invalid="ignore"):
-            block_matmul_columns(coef_both, b, target)
-        finite = finite and _row_sums(target, ones)
-    q, forces = both[:n_q].T, both[n_q:].T.reshape(w_all.size, n_mounts, 3)
-    if finite:
-        return q, forces, True, True
-    # Something is not finite. An element pole on the grid reaches q too, through its rows' zero
-    # coefficients (0 · inf is NaN): q again without those rows tells which it is. Only on failure.
-    q_alone, q_finite = form.evaluate_groups(w_all, (n_q, n_gen + 3 * n_mounts), block)
-    q[...] = q_alone[0]
-    return q, forces, q_finite, False
+    q_finite = forces_finite = True
+    for lo, b in form.basis_blocks(w_all, block):
+        hi = lo + b.shape[1] // 2
+        target = q_flat[:, 2 * lo : 2 * hi]
+        block_matmul_columns(coef_q, b, target)
+        q_finite = q_finite and _row_sums(target, ones)
+        target = f_flat[:, 2 * lo : 2 * hi]
+        forces.forces_block(q_t[:, lo:hi], w_all[lo:hi], target)
+        forces_finite = forces_finite and _row_sums(target, ones)
+    return q_t.T, forces_t.T.reshape(w_all.size, forces.n_mounts, 3), q_finite, forces_finite
 
 
 def body_response(sol: Eigensolution, omega: FloatArray, force: FloatArray) -> ComplexArray:

@@ -18,6 +18,7 @@ from mountlab.assembly._extended import (
 from mountlab.assembly._matrices import (
     FREQUENCY_BLOCK,
     ElementMap,
+    ForceKernel,
     ForceMaps,
     StiffnessSplit,
     axis_matrix,
@@ -44,6 +45,7 @@ __all__ = [
     "ElementMap",
     "ExtendedMethod",
     "ExtendedSystem",
+    "ForceKernel",
     "ForceMaps",
     "StiffnessSplit",
     "axis_matrix",

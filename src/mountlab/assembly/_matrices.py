@@ -19,6 +19,7 @@ from mountlab.model.system import System
 __all__ = [
     "FREQUENCY_BLOCK",
     "ElementMap",
+    "ForceKernel",
     "ForceMaps",
     "StiffnessSplit",
     "axis_matrix",
@@ -296,6 +297,67 @@ def general_stiffness_evaluator(
         return values
 
     return evaluate
+
+
+class ForceKernel:
+    """Mount forces from the CG response block by block, F = Σ_k (jω)^k A_k q + Σ_g K_g(jω) (t_g q) d_g.
+
+    Built once per system (the maps of :class:`ForceMaps`, buffers for ``block`` frequencies); a
+    block of q, (6, n) complex with any strides, gives its forces with one real product on the
+    frequency-interleaved layout (columns alternate Re and Im of each frequency): rows [q; jω q;
+    (jω)² q; element forces] against [A_0 | A_1 | A_2 | d_g], no zeros in it. K_g(jω) of the
+    non-polynomial elements is evaluated on the block, in cache. A pole of K_g on the grid makes
+    that frequency's forces non-finite (and nothing else).
+    """
+
+    def __init__(self, system: System, block: int = FREQUENCY_BLOCK) -> None:
+        split = stiffness_split(system)
+        maps = force_maps(system, split)
+        self.block = block
+        self.n_mounts = len(system.mounts)
+        self._powers = len(maps.polynomial)
+        n_gen = maps.general.shape[0]
+        to_mount = np.zeros((n_gen, self.n_mounts, 3))
+        for g, (mount, direction) in enumerate(zip(maps.general_mount, maps.general_direction, strict=True)):
+            to_mount[g, mount] = direction
+        self._map = np.ascontiguousarray(np.hstack([*maps.polynomial, to_mount.reshape(n_gen, -1).T]))
+        self._general = np.ascontiguousarray(maps.general)  # (n_gen, 6)
+        self._general_k = general_stiffness_evaluator(system, split, block)
+        self._rows = np.empty((6 * self._powers + n_gen, 2 * block))
+        self._deflection = np.empty((n_gen, block), dtype=complex)
+        self._minus_omega = np.empty(block)
+
+    def forces_block(self, q: ComplexArray, omega: FloatArray, out: FloatArray) -> None:
+        """The forces of one block: q (6, n) complex, ω (n,) [rad/s], out (3 n_mounts, 2 n) real."""
+        n = omega.size
+        rows = self._rows[:, : 2 * n]
+        rows[:6].view(complex)[...] = q
+        if self._powers > 1:
+            minus_omega = np.negative(omega, out=self._minus_omega[:n])
+        for k in range(1, self._powers):  # (jω)^k q = jω (jω)^{k−1} q: (re, im) → (−ω im, ω re)
+            previous, current = rows[6 * (k - 1) : 6 * k], rows[6 * k : 6 * k + 6]
+            np.multiply(previous[:, 1::2], minus_omega, out=current[:, 0::2])
+            np.multiply(previous[:, 0::2], omega, out=current[:, 1::2])
+        if self._general.size:
+            x = self._deflection[:, :n]
+            np.matmul(self._general, rows[:6], out=x.view(float))
+            with np.errstate(invalid="ignore", over="ignore"):
+                element = self._general_k(omega).T * x  # (n_gen, n) [N] along each element's axis
+            rows[6 * self._powers :] = element.view(float)
+        with np.errstate(invalid="ignore"):
+            block_matmul_columns(self._map, rows, out)
+
+    def forces(self, q: ComplexArray, omega: FloatArray) -> ComplexArray:
+        """The forces for a whole grid, shape (n, n_mounts, 3) complex [N] (a view of a (3 n_mounts, n)
+        array: each component's series is contiguous)."""
+        w_all = np.asarray(omega, dtype=float)
+        out = np.empty((3 * self.n_mounts, w_all.size), dtype=complex)
+        flat = out.view(float)
+        q_t = np.asarray(q).T
+        for lo in range(0, w_all.size, self.block):
+            w = w_all[lo : lo + self.block]
+            self.forces_block(q_t[:, lo : lo + w.size], w, flat[:, 2 * lo : 2 * (lo + w.size)])
+        return out.T.reshape(w_all.size, self.n_mounts, 3)
 
 
 def transmitted_forces(
