@@ -19,7 +19,7 @@ from mountlab.analysis._complex import eigensolution
 from mountlab.analysis._modal_frf import response_and_forces
 from mountlab.assembly import ForceKernel, extended_system
 from mountlab.errors import NumericalError
-from mountlab.model import Hydraulic, System
+from mountlab.model import Hydraulic, KelvinVoigt, System
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "park_singh_sec52_hydraulic.yaml"
 F_HZ = np.linspace(0.5, 100.0, 5000)  # more than one block of the modal kernel (2048 frequencies)
@@ -110,3 +110,16 @@ def test_modal_results_are_frequency_contiguous_views() -> None:
     result = mountlab.frf(system, F_HZ[:50], "mechanical", mount_forces=True)
     assert result.response.shape == (50, 6) and result.mount_force.shape == (50, 4, 3)
     assert result.response[:, 2].flags.c_contiguous and result.mount_force[:, 1, 2].flags.c_contiguous
+
+
+@pytest.mark.parametrize("method", ["mechanical", "direct"])
+def test_only_polynomial_elements(method: str) -> None:
+    """No element needs K_g(jω) on the grid (mount 1's hydraulic element replaced by a Kelvin-Voigt one)."""
+    system = mountlab.load(EXAMPLE)
+    first = system.mounts[0]
+    kv = KelvinVoigt(k=280e3, c=30.0)
+    system = replace(system, mounts=(replace(first, elements=(*first.elements[:2], kv)), *system.mounts[1:]))
+    asked = mountlab.frf(system, F_HZ, method, mount_forces=True)  # type: ignore[arg-type]
+    lazy = mountlab.frf(system, F_HZ, method)  # type: ignore[arg-type]
+    eager = eager_mount_forces(system, F_HZ, np.array(asked.response))
+    assert _close(asked.mount_force, eager) and _close(lazy.mount_force, eager)

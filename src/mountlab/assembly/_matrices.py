@@ -320,7 +320,9 @@ class ForceKernel:
         to_mount = np.zeros((n_gen, self.n_mounts, 3))
         for g, (mount, direction) in enumerate(zip(maps.general_mount, maps.general_direction, strict=True)):
             to_mount[g, mount] = direction
-        self._map = np.ascontiguousarray(np.hstack([*maps.polynomial, to_mount.reshape(n_gen, -1).T]))
+        self._map = np.ascontiguousarray(
+            np.hstack([*maps.polynomial, to_mount.reshape(n_gen, 3 * self.n_mounts).T])
+        )
         self._general = np.ascontiguousarray(maps.general)  # (n_gen, 6)
         self._general_k = general_stiffness_evaluator(system, split, block)
         self._rows = np.empty((6 * self._powers + n_gen, 2 * block))
