@@ -1,8 +1,10 @@
 """Frequency response: Method I (direct inversion), vectorised over the frequency grid, and the modal
 Methods II and III (kernel in :mod:`mountlab.analysis._modal_frf`).
 
-Only the CG response is computed by :func:`frf`; mount forces and body-point displacements are computed on
-first access of the result's attribute and cached (see :class:`FrequencyResponse`).
+Only the CG response is computed by :func:`frf`, unless the mount forces are asked for in the call
+(``mount_forces=True``: a modal method then computes them in the same kernel pass); mount forces and
+body-point displacements are otherwise computed on first access of the result's attribute and cached (see
+:class:`FrequencyResponse`).
 """
 
 from __future__ import annotations
@@ -18,13 +20,13 @@ from numpy.typing import ArrayLike, NDArray
 from mountlab.analysis._common import warn_if_active
 from mountlab.assembly import (
     FREQUENCY_BLOCK,
+    ForceKernel,
     axis_matrix,
     block_matmul,
     general_stiffnesses,
     mass_matrix,
     point_displacements,
     stiffness_split,
-    transmitted_forces,
 )
 from mountlab.errors import InputError, MethodError, NumericalError
 from mountlab.model.system import DOF_NAMES, System
@@ -45,8 +47,7 @@ def _read_only(values: NDArray[Any]) -> NDArray[Any]:
 
 def _first_bad(f_hz: FloatArray, values: NDArray[Any]) -> float | None:
     """The first frequency [Hz] at which ``values`` (leading axis = frequency) is not finite, or None."""
-    real = values.view(float) if np.iscomplexobj(values) else values
-    if np.isfinite(np.sum(real)):  # one pass; a NaN or inf anywhere makes the sum non-finite
+    if np.isfinite(np.sum(values)):  # one pass; a NaN or inf anywhere makes the sum non-finite
         return None
     finite = np.isfinite(values).reshape(values.shape[0], -1).all(axis=1)
     return None if bool(finite.all()) else float(f_hz[int(np.argmin(finite))])
@@ -60,15 +61,30 @@ class _Outputs:
     f_hz: FloatArray
     q: ComplexArray
     points: dict[str, FloatArray]
-    general_k: ComplexArray | None  # K_j(jω) of the non-polynomial elements, when Method I computed them
+    mount_force: ComplexArray | None = None  # computed in the call (frf(..., mount_forces=True))
+
+
+def _forces_undefined(f_hz: float) -> NumericalError:
+    return NumericalError(
+        f"the mount forces are undefined at {f_hz:.6g} Hz (an element pole on the imaginary axis); "
+        "add damping to that element or leave that frequency out"
+    )
+
+
+def _checked(f_hz: FloatArray, forces: ComplexArray) -> ComplexArray:
+    bad = _first_bad(f_hz, forces)
+    if bad is not None:
+        raise _forces_undefined(bad)
+    return _read_only(forces)
 
 
 @dataclass(frozen=True, eq=False)
 class FrequencyResponse:
     """Steady-state harmonic response to the system's excitation f e^{jωt}.
 
-    Only the CG response is computed by :func:`frf`. ``point_displacement``, ``point_acceleration`` and
-    ``mount_force`` are computed from it on first access and cached (``functools.cached_property`` on
+    Only the CG response is computed by :func:`frf` (and the mount forces, with ``mount_forces=True``).
+    ``point_displacement``, ``point_acceleration`` and ``mount_force`` are computed on first access and
+    cached (``functools.cached_property`` on
     this frozen dataclass), so a caller that needs only the CG response pays only for that, and one that
     reads an output twice pays once. Every array the result returns is read-only, and every value is
     finite: an output that cannot be (an element pole on the grid) raises
@@ -119,20 +135,22 @@ class FrequencyResponse:
     def mount_force(self) -> ComplexArray:
         """Force each mount transmits to the base, shape (n, n_mounts, 3) [N], computed on first access.
 
+        Unless :func:`frf` computed it (``mount_forces=True``). Either way the forces are
+        Σ_k (jω)^k A_k q + K_g(jω) t_g q from the CG response, block by block
+        (:class:`~mountlab.assembly.ForceKernel`); asked for in the call, a modal method computes them
+        in the same pass as q, each block while it is in cache. The array is a view of a
+        (n_mounts·3, n) one: each component's series is contiguous.
+
         Raises
         ------
         NumericalError
             An element's K_j(jω) is not finite on the grid (a pole on the imaginary axis).
         """
         src = self._outputs
-        forces = transmitted_forces(src.system, self.omega, self.response, src.general_k)
-        bad = _first_bad(self.f_hz, forces)
-        if bad is not None:
-            raise NumericalError(
-                f"the mount forces are undefined at {bad:.6g} Hz (an element pole on the imaginary axis); "
-                "add damping to that element or leave that frequency out"
-            )
-        return _read_only(forces)
+        if src.mount_force is not None:
+            return src.mount_force
+        kernel = ForceKernel(src.system, min(FREQUENCY_BLOCK, max(self.f_hz.size, 1)))
+        return _checked(self.f_hz, kernel.forces(self.response, self.omega))
 
     def dof(self, name: str) -> ComplexArray:
         return _read_only(np.array(self.response[:, DOF_NAMES.index(name)], dtype=complex))
@@ -165,7 +183,7 @@ def check_frequency_grid(f_hz: ArrayLike, what: str = "frequency grid") -> Float
         raise InputError(f"the {what} is empty; give at least one frequency in Hz")
     # One pass for a valid grid: strictly increasing from a finite f[0] >= 0 to a finite end has no NaN
     # (a NaN difference fails the test) and no inf; any failure falls through to the checks that name it.
-    if f[0] >= 0 and np.isfinite(f[-1]) and (f.size == 1 or bool(np.all(np.diff(f) > 0))):
+    if f[0] >= 0 and np.isfinite(f[-1]) and (f.size == 1 or bool(np.all(f[1:] > f[:-1]))):
         return f
     if not np.all(np.isfinite(f)):
         raise InputError(f"the {what} holds a value that is not a finite number")
@@ -273,6 +291,7 @@ def frf(
     method: FrfMethod = "direct",
     *,
     points: Mapping[str, ArrayLike] | None = None,
+    mount_forces: bool = False,
 ) -> FrequencyResponse:
     """Frequency response to the system's excitation.
 
@@ -288,11 +307,17 @@ def frf(
         deflection in every method (exact in steady state).
     points : mapping of name to position, shape (3,) [m] relative to the CG, optional
         Body points whose displacement is reported.
+    mount_forces : bool, default False
+        Compute the mount forces in this call rather than on first access of
+        ``FrequencyResponse.mount_force``. The values are the same either way (to rounding); a modal
+        method then computes them in the same pass of its kernel as the CG response, which is cheaper
+        than the separate pass of a first access. An element pole on the grid then raises here.
 
     Returns
     -------
     FrequencyResponse
-        With the CG response; mount forces and point displacements are computed on first access.
+        With the CG response; point displacements, and mount forces unless asked for, are computed on
+        first access.
 
     Raises
     ------
@@ -315,25 +340,40 @@ def frf(
             "the system has no excitation; add 'excitation: {torque: [1 N*m, 0 N*m, 0 N*m]}' (or a force)"
         )
     positions = {str(key): np.array(value, dtype=float).reshape(3) for key, value in (points or {}).items()}
-    kg: ComplexArray | None = None
+    forces: ComplexArray | None = None
     finite = False
     if name == "direct":
-        q, kg = direct_response(system, f, force)
+        q, _ = direct_response(system, f, force)
     else:
         from mountlab.analysis._complex import eigensolution
-        from mountlab.analysis._modal_frf import body_response_finite
+        from mountlab.analysis._modal_frf import MODAL_BLOCK, body_response_finite, response_and_forces
         from mountlab.assembly import extended_system
 
-        q, finite = body_response_finite(eigensolution(extended_system(system, name)), 2.0 * np.pi * f, force)
+        sol = eigensolution(extended_system(system, name))
+        if mount_forces:
+            kernel = ForceKernel(system, min(MODAL_BLOCK, f.size))
+            q, forces, finite, forces_finite = response_and_forces(sol, 2.0 * np.pi * f, force, kernel)
+            if finite and not forces_finite:
+                forces = _checked(f, forces)  # raises, naming the frequency
+        else:
+            q, finite = body_response_finite(sol, 2.0 * np.pi * f, force)
     # The modal kernel checked its blocks while they were in cache; search only if one was not finite.
     bad = None if name != "direct" and finite else _first_bad(f, q)
     if bad is not None:
         raise _undefined(bad)
+    if mount_forces and forces is None:  # Method I: from q
+        forces = _checked(f, ForceKernel(system, min(FREQUENCY_BLOCK, f.size)).forces(q, 2.0 * np.pi * f))
     return FrequencyResponse(
         method=name,
         f_hz=_read_only(f),
         response=_read_only(q),
         point_names=tuple(positions),
         mount_names=tuple(m.name for m in system.mounts),
-        _outputs=_Outputs(system=system, f_hz=f, q=q, points=positions, general_k=kg),
+        _outputs=_Outputs(
+            system=system,
+            f_hz=f,
+            q=q,
+            points=positions,
+            mount_force=None if forces is None else _read_only(forces),
+        ),
     )
