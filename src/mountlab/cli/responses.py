@@ -85,7 +85,8 @@ def frf(
     system = load(file, allow_outside=allow_outside, units=units)
     note_inputs(system)
     system = at_case(system, case, geometric_stiffness)
-    result = frf_fn(system, f_hz, method.value, points=body_points)
+    # The forces in the same kernel pass when they will be written (--forces, or --uff, which has them).
+    result = frf_fn(system, f_hz, method.value, points=body_points, mount_forces=forces or uff is not None)
     if csv is not None:
         from mountlab.io.results import frf_csv_text, write_atomic
 
