@@ -42,10 +42,17 @@ def report_command(
             "--input", help="Also show the transient response to this load history (CSV, as for transient)."
         ),
     ] = None,
+    study_dir: Annotated[
+        Path | None,
+        typer.Option(
+            "--study",
+            help="Also show a finished study: the --out folder of mountlab study (needs the study extra).",
+        ),
+    ] = None,
     force: ForceOpt = False,
 ) -> None:
     """Write one self-contained HTML page (works offline) with the system, its modes, static, frequency
-    and time responses, coupling and fitted elements; needs the report extra."""
+    and time responses, load cases, coupling, fitted elements and a study; needs the report extra."""
     try:
         import jinja2  # noqa: F401
         import plotly  # noqa: F401
@@ -57,6 +64,7 @@ def report_command(
         ) from None
     from mountlab.analysis._frf import frequency_grid
     from mountlab.cli.responses import _input_history
+    from mountlab.io.study_results import read_study_results
     from mountlab.io.system_file import fit_results, load
     from mountlab.report import ReportOptions, build, collect
 
@@ -64,15 +72,20 @@ def report_command(
     frequency_grid(fmin, fmax, points, "log")  # the checks of the frf command, before any work
     check_sample_count(duration, dt)
     body_points = parse_points(point)
+    study = None if study_dir is None else read_study_results(study_dir)  # before any analysis
     system = load(file, allow_outside=allow_outside)
     note_inputs(system)
     history = None if input_csv is None else _input_history(input_csv, system, None, None)
     options = ReportOptions(
         fmin_hz=fmin, fmax_hz=fmax, points=points, duration_s=duration, dt_s=dt, points_on_body=body_points
     )
-    inputs = collect(system, file=file, options=options, history=history, fits=fit_results(system))
+    inputs = collect(
+        system, file=file, options=options, history=history, fits=fit_results(system), study=study
+    )
     point_args = tuple(a for p in point or () for a in ("--point", p))
     argv = ("mountlab", "report", str(file), "-o", str(output))
+    if study_dir is not None:
+        argv += ("--study", str(study_dir))
     page = build(
         inputs, argv=argv, point_args=point_args, input_csv=None if input_csv is None else str(input_csv)
     )

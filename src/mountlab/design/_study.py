@@ -131,6 +131,17 @@ class StudyResult:
             "chunks": self.chunks,
             "chunks_skipped": self.chunks_skipped,
             "summary": self.summary.to_dict(),
+            # The requirements' bounds (SI, Hz for frequencies; null for an open side), for reports that
+            # shade them on histograms of the stored variants.
+            "requirement_bounds": [
+                {
+                    "requirement": r.text,
+                    "output": r.output,
+                    "low": r.low if np.isfinite(r.low) else None,
+                    "high": r.high if np.isfinite(r.high) else None,
+                }
+                for r in self.requirements
+            ],
         }
 
 

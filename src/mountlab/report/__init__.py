@@ -8,18 +8,20 @@ or a page of one's own, from section renderers (each a function from result obje
 
     page = Report("mounts").add(modes_section(inputs, "powertrain.yaml"), static_section(inputs))
 
-Needs the ``report`` extra (plotly, jinja2). Sections for load cases and studies are not here yet; they
-will be new renderers returning a :class:`Section`, added with :meth:`Report.add` (or listed in
-:func:`build`), nothing else changes.
+Needs the ``report`` extra (plotly, jinja2). The load-cases section appears when the system has load
+cases (``collect`` solves each case's operating point), the study section when ``collect`` gets a study's
+results folder (``study=DIR``, the ``--out`` of ``mountlab study``; reading it needs the ``study`` extra).
 """
 
 from __future__ import annotations
 
 from typing import Any
 
+from mountlab.report._case_sections import load_cases_section
 from mountlab.report._collect import ReportInputs, ReportOptions, collect
 from mountlab.report._page import MAX_PAGE_BYTES, Figure, Report, Section
 from mountlab.report._response_sections import fits_section, frf_section, modes_section, time_section
+from mountlab.report._study_sections import study_section
 from mountlab.report._system_sections import coupling_section, header_section, static_section, system_section
 
 __all__ = [
@@ -35,8 +37,10 @@ __all__ = [
     "fits_section",
     "frf_section",
     "header_section",
+    "load_cases_section",
     "modes_section",
     "static_section",
+    "study_section",
     "system_section",
     "time_section",
 ]
@@ -49,7 +53,8 @@ def build(
     point_args: tuple[str, ...] = (),
     input_csv: str | None = None,
 ) -> Report:
-    """The full report of ``inputs``: header, system, static, modes, FRFs, time, coupling, fits.
+    """The full report of ``inputs``: header, system, static, load cases, modes, FRFs, time, coupling, fits,
+    study (load cases, fits and study when there are any).
 
     ``point_args`` and ``input_csv`` are the CLI arguments (``--point ...``, the history CSV) that make the
     CLI print the same numbers; they are recorded in the page for the check of its numbers.
@@ -60,6 +65,7 @@ def build(
         header_section(inputs, argv),
         system_section(inputs),
         static_section(inputs),
+        *(s for s in (load_cases_section(inputs),) if s is not None),
         modes_section(inputs, file),
         frf_section(inputs, file, point_args),
         time_section(inputs, file, point_args, input_csv),
@@ -68,4 +74,7 @@ def build(
     fits = fits_section(inputs)
     if fits is not None:
         sections.append(fits)
+    study = study_section(inputs)
+    if study is not None:
+        sections.append(study)
     return Report(title).add(*sections)

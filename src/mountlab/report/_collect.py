@@ -74,6 +74,10 @@ class ReportInputs:
         None when the excitation has no torque.
     fits : tuple of (str, FitResult)
         Fitted elements, labelled ``"MOUNT.AXIS"``.
+    operating_points : tuple of OperatingPoint
+        One per load case of the system that reached an equilibrium, in the file's order.
+    study : StudyResults or None
+        A finished study's results folder (``--study DIR``).
     notes : tuple of str
         Why a section is missing or shortened.
     """
@@ -89,6 +93,8 @@ class ReportInputs:
     transient: Any
     coupling: Any
     fits: tuple[tuple[str, Any], ...] = ()
+    operating_points: tuple[Any, ...] = ()
+    study: Any = None
     notes: tuple[str, ...] = field(default_factory=tuple)
 
     @property
@@ -111,6 +117,7 @@ def collect(
     options: ReportOptions | None = None,
     history: Any = None,
     fits: tuple[tuple[str, Any], ...] = (),
+    study: Any = None,
 ) -> ReportInputs:
     """Run the analyses of a report.
 
@@ -124,8 +131,12 @@ def collect(
         A load history for the transient section.
     fits : tuple of (label, FitResult)
         Fitted elements to show.
+    study : path or StudyResults, optional
+        The ``--out`` folder of a finished ``mountlab study`` (read with
+        :func:`mountlab.io.study_results.read_study_results`), or its results already read.
     """
     from mountlab.errors import InputError, MethodError
+    from mountlab.io.study_results import StudyResults, read_study_results
 
     opts = options or ReportOptions()
     notes: list[str] = []
@@ -160,6 +171,14 @@ def collect(
     except InputError as exc:
         coupling = None
         notes.append(f"coupling not shown: {exc}")
+    points = []
+    for case in system.load_cases:
+        try:
+            points.append(mountlab.operating_point(system, case.name))
+        except InputError as exc:  # no equilibrium: the others are still shown
+            notes.append(f"load case {case.name} not shown: {exc}")
+    if study is not None and not isinstance(study, StudyResults):
+        study = read_study_results(study)
     path = None if file is None else Path(file)
     return ReportInputs(
         system=system,
@@ -173,5 +192,7 @@ def collect(
         transient=transient,
         coupling=coupling,
         fits=tuple(fits),
+        operating_points=tuple(points),
+        study=study,
         notes=tuple(notes),
     )

@@ -63,6 +63,9 @@ class Section:
         Source key -> the document (JSON-compatible) whose numbers the section shows.
     sources : mapping of str to tuple of str
         Source key -> the ``mountlab`` CLI arguments that print that document with ``--json``.
+    files : mapping of str to str
+        Source key -> the file the document was read from as it stands (a study's ``summary.json``),
+        for documents no CLI command reprints.
     """
 
     id: str
@@ -71,6 +74,7 @@ class Section:
     figures: tuple[Figure, ...] = ()
     data: Mapping[str, Any] = field(default_factory=dict)
     sources: Mapping[str, tuple[str, ...]] = field(default_factory=dict)
+    files: Mapping[str, str] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -109,6 +113,10 @@ class Report:
     def sources(self) -> dict[str, list[str]]:
         return {key: list(argv) for s in self.sections for key, argv in s.sources.items()}
 
+    @property
+    def files(self) -> dict[str, str]:
+        return {key: path for s in self.sections for key, path in s.files.items()}
+
     def html(self) -> str:
         """The whole page: plotly.js embedded once, no network access."""
         import jinja2
@@ -120,7 +128,13 @@ class Report:
         folder = resources.files("mountlab.report") / "templates"
         env = jinja2.Environment(autoescape=False, undefined=jinja2.StrictUndefined)
         template = env.from_string((folder / "page.html.j2").read_text(encoding="utf-8"))
-        payload = {"figure_count": len(ids), "figure_ids": ids, "sources": self.sources, "data": self.data}
+        payload = {
+            "figure_count": len(ids),
+            "figure_ids": ids,
+            "sources": self.sources,
+            "files": self.files,
+            "data": self.data,
+        }
         data_json = json.dumps(payload, allow_nan=False, separators=(",", ":")).replace("</", "<\\/")
         return template.render(
             title=html.escape(self.title),
