@@ -201,7 +201,8 @@ def test_study_figures_against_the_parquet_files(setup: dict[str, Any]) -> None:
     bands = {"roll_purity": (0.5, None), "mode[rx].frequency_hz": (23.2, 23.4)}
     for k, (name, (low, high)) in enumerate(bands.items()):
         values = table.column(name).to_numpy()[ok]
-        counts, edges = np.histogram(values, bins=40)
+        # Rice's rule for 128 variants: ceil(2 * 128^(1/3)) = ceil(10.08) = 11 bins.
+        counts, edges = np.histogram(values, bins=11)
         hist = data["study.histograms"][name]
         assert hist["counts"] == counts.tolist()
         np.testing.assert_allclose(hist["edges"], edges, rtol=0, atol=0)
@@ -216,7 +217,9 @@ def test_study_figures_against_the_parquet_files(setup: dict[str, Any]) -> None:
         assert shape["x0"] == max(low, edges[0])
         assert shape["x1"] == (edges[-1] if high is None else min(high, edges[-1]))
     probs = specs["fig-study-probabilities"]["data"][0]
-    expected = [r["probability"] for r in summary["requirements"]] + [summary["all_requirements"]["probability"]]
+    expected = [r["probability"] for r in summary["requirements"]] + [
+        summary["all_requirements"]["probability"]
+    ]
     assert decode(probs["y"]).tolist() == expected
     sens = summary["sensitivities"]
     for trace in specs["fig-study-sensitivities"]["data"]:

@@ -83,7 +83,7 @@ def report_command(
         system, file=file, options=options, history=history, fits=fit_results(system), study=study
     )
     point_args = tuple(a for p in point or () for a in ("--point", p))
-    argv = ("mountlab", "report", str(file), "-o", str(output))
+    argv: tuple[str, ...] = ("mountlab", "report", str(file), "-o", str(output))
     if study_dir is not None:
         argv += ("--study", str(study_dir))
     page = build(

@@ -9,6 +9,7 @@ the stored variants (data key ``study.histograms``), binned here.
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
@@ -16,12 +17,13 @@ import numpy as np
 from mountlab.report._html import esc, figure, num, plain, table, text_cell
 from mountlab.report._page import Figure, Section
 
-__all__ = ["HISTOGRAM_BINS", "histogram_document", "histogram_outputs", "study_section"]
+__all__ = ["histogram_bins", "histogram_document", "histogram_outputs", "study_section"]
 
 KEY = "study"
 HIST_KEY = "study.histograms"
-# Bins of a histogram: enough to show the shape of a few thousand variants, and a fixed page cost.
-HISTOGRAM_BINS = 40
+# Bins of a histogram: Rice's rule ceil(2 n^(1/3)) for n variants, kept within 10..40 (a fixed page cost;
+# 40 bins show the shape of 8,000 and more variants).
+MIN_BINS, MAX_BINS = 10, 40
 # Histograms drawn when the study has no requirements: its first mode frequencies.
 UNREQUIRED_HISTOGRAMS = 4
 FONT = {"size": 15}
@@ -40,9 +42,14 @@ def histogram_outputs(summary: dict[str, Any]) -> list[str]:
     return [name for name in stats if name.endswith(".frequency_hz")][:UNREQUIRED_HISTOGRAMS]
 
 
+def histogram_bins(n: int) -> int:
+    """Bins for ``n`` values: Rice's rule, within ``MIN_BINS`` to ``MAX_BINS``."""
+    return int(min(MAX_BINS, max(MIN_BINS, math.ceil(2.0 * n ** (1.0 / 3.0) - 1e-9))))
+
+
 def histogram_document(study: Any) -> dict[str, Any]:
     """Per histogrammed output: bin ``edges``, ``centres`` and ``counts`` of the unambiguous variants
-    (``numpy.histogram`` with :data:`HISTOGRAM_BINS` equal bins from the smallest to the largest value)."""
+    (``numpy.histogram`` with :func:`histogram_bins` equal bins from the smallest to the largest value)."""
     used = study.unambiguous
     out: dict[str, Any] = {}
     for name in histogram_outputs(study.summary):
@@ -51,7 +58,7 @@ def histogram_document(study: Any) -> dict[str, Any]:
         values = np.asarray(study.columns[name], dtype=float)[used]
         if values.size == 0:
             continue
-        counts, edges = np.histogram(values, bins=HISTOGRAM_BINS)
+        counts, edges = np.histogram(values, bins=histogram_bins(values.size))
         out[name] = {
             "edges": edges.tolist(),
             "centres": (0.5 * (edges[1:] + edges[:-1])).tolist(),
@@ -77,7 +84,7 @@ def _histogram(name: str, hist: dict[str, Any], bounds: list[dict[str, Any]], pr
             x=hist["centres"],
             y=hist["counts"],
             width=edges[1] - edges[0],
-            marker={"color": PALETTE[0], "line": {"width": 0}},
+            marker={"color": PALETTE[0], "opacity": 0.85, "line": {"width": 0}},
             name="variants",
             meta={
                 "src": f"{HIST_KEY}:{name}/counts",
@@ -87,28 +94,24 @@ def _histogram(name: str, hist: dict[str, Any], bounds: list[dict[str, Any]], pr
             },
         )
     )
+    labels = []
     for b in bounds:
         if b["output"] != name:
             continue
+        p = probs.get(b["requirement"])
+        labels.append(b["requirement"] + ("" if p is None else f": P = {p:.3f}"))
         low = edges[0] if b["low"] is None else max(b["low"], edges[0])
         high = edges[-1] if b["high"] is None else min(b["high"], edges[-1])
         if low < high:
-            p = probs.get(b["requirement"])
-            label = b["requirement"] + ("" if p is None else f": P = {p:.3f}")
-            fig.add_vrect(
-                x0=low,
-                x1=high,
-                fillcolor=PALETTE[2],
-                opacity=0.18,
-                line_width=0,
-                annotation_text=label,
-                annotation_position="top left",
-            )
+            fig.add_vrect(x0=low, x1=high, fillcolor=PALETTE[2], opacity=0.2, line_width=0, layer="below")
+    n = int(sum(hist["counts"]))
+    title = f"{n:,} variants" + (f" (band: {'; '.join(labels)})" if labels else "")
     fig.update_layout(
         font=FONT,
+        title={"text": title, "font": {"size": 15}},
         bargap=0,
         showlegend=False,
-        margin={"t": 40, "l": 70, "r": 20, "b": 60},
+        margin={"t": 50, "l": 70, "r": 20, "b": 60},
         xaxis={"title": {"text": name + _unit(name)}},
         yaxis={"title": {"text": "variants"}},
     )
