@@ -290,11 +290,11 @@ def test_bad_study_folders_are_refused(setup: dict[str, Any], tmp_path: Path) ->
 
 def test_sections_from_python(setup: dict[str, Any]) -> None:
     import mountlab
-    from mountlab.io.study_results import read_study_results
     from mountlab.report import Report, ReportOptions, collect, load_cases_section, study_section
 
     system = mountlab.load(setup["system"])
-    results = read_study_results(setup["results"])
+    results = mountlab.read_study_folder(setup["results"])
+    assert isinstance(results, mountlab.StudyFolder)
     assert results.n_variants == 128 and results.columns["variant"].tolist() == list(range(128))
     inputs = collect(system, options=ReportOptions(points=20, duration_s=0.1), study=results)
     assert [p.case for p in inputs.operating_points] == list(CASES)

@@ -58,6 +58,8 @@ _EXPORTS: dict[str, str] = {
     "OptimizationResult": "mountlab.design._optimize",
     "load_spec": "mountlab.io.spec_file",
     "load_study": "mountlab.io.study_file",
+    "read_study_folder": "mountlab.io.study_folder",
+    "StudyFolder": "mountlab.io.study_folder",
     "study": "mountlab.design._study",
     "StudyResult": "mountlab.design._study",
     "StudySpec": "mountlab.model.study_spec",
@@ -167,6 +169,7 @@ if TYPE_CHECKING:
     from mountlab.io.nastran import dump_bdf, read_bdf, write_bdf
     from mountlab.io.spec_file import load_spec
     from mountlab.io.study_file import load_study
+    from mountlab.io.study_folder import StudyFolder, read_study_folder
     from mountlab.io.system_file import load, loads, schema
     from mountlab.io.write_system import dump_system, write_system
     from mountlab.model._rational import RationalStiffness

@@ -64,7 +64,7 @@ def report_command(
         ) from None
     from mountlab.analysis._frf import frequency_grid
     from mountlab.cli.responses import _input_history
-    from mountlab.io.study_results import read_study_results
+    from mountlab.io.study_folder import read_study_folder
     from mountlab.io.system_file import fit_results, load
     from mountlab.report import ReportOptions, build, collect
 
@@ -72,7 +72,7 @@ def report_command(
     frequency_grid(fmin, fmax, points, "log")  # the checks of the frf command, before any work
     check_sample_count(duration, dt)
     body_points = parse_points(point)
-    study = None if study_dir is None else read_study_results(study_dir)  # before any analysis
+    study = None if study_dir is None else read_study_folder(study_dir)  # before any analysis
     system = load(file, allow_outside=allow_outside)
     note_inputs(system)
     history = None if input_csv is None else _input_history(input_csv, system, None, None)

@@ -76,7 +76,7 @@ class ReportInputs:
         Fitted elements, labelled ``"MOUNT.AXIS"``.
     operating_points : tuple of OperatingPoint
         One per load case of the system that reached an equilibrium, in the file's order.
-    study : StudyResults or None
+    study : StudyFolder or None
         A finished study's results folder (``--study DIR``).
     notes : tuple of str
         Why a section is missing or shortened.
@@ -131,12 +131,12 @@ def collect(
         A load history for the transient section.
     fits : tuple of (label, FitResult)
         Fitted elements to show.
-    study : path or StudyResults, optional
+    study : path or StudyFolder, optional
         The ``--out`` folder of a finished ``mountlab study`` (read with
-        :func:`mountlab.io.study_results.read_study_results`), or its results already read.
+        :func:`mountlab.io.study_folder.read_study_folder`), or its results already read.
     """
     from mountlab.errors import InputError, MethodError
-    from mountlab.io.study_results import StudyResults, read_study_results
+    from mountlab.io.study_folder import StudyFolder, read_study_folder
 
     opts = options or ReportOptions()
     notes: list[str] = []
@@ -177,8 +177,8 @@ def collect(
             points.append(mountlab.operating_point(system, case.name))
         except InputError as exc:  # no equilibrium: the others are still shown
             notes.append(f"load case {case.name} not shown: {exc}")
-    if study is not None and not isinstance(study, StudyResults):
-        study = read_study_results(study)
+    if study is not None and not isinstance(study, StudyFolder):
+        study = read_study_folder(study)
     path = None if file is None else Path(file)
     return ReportInputs(
         system=system,

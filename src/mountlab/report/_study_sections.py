@@ -1,7 +1,7 @@
 """The study section: a finished study's statistics, histograms of its requirement outputs with the bands,
 the probability of meeting each requirement, and the sensitivities.
 
-Takes :class:`~mountlab.io.study_results.StudyResults` (``ReportInputs.study``, read from the ``--out``
+Takes :class:`~mountlab.io.study_folder.StudyFolder` (``ReportInputs.study``, read from the ``--out``
 folder of ``mountlab study``); computes no analysis. The numbers shown are those of the folder's
 ``summary.json`` (the ``mountlab study --json`` document, data key ``study``); the histograms are counts of
 the stored variants (data key ``study.histograms``), binned here.

@@ -2,7 +2,7 @@
 
 The folder holds ``manifest.json``, ``chunk-NNNNNN.parquet`` (see :mod:`mountlab.io.study_output`) and
 ``summary.json`` (the ``mountlab study --json`` document, written once every chunk is). A report reads it
-with :func:`read_study_results`; the variants come back as numpy columns, the summary as the document.
+with :func:`read_study_folder`; the variants come back as numpy columns, the summary as the document.
 """
 
 from __future__ import annotations
@@ -18,13 +18,13 @@ from numpy.typing import NDArray
 from mountlab.errors import InputError, SourceLocation
 from mountlab.io.study_output import _CHUNK, MANIFEST, SUMMARY
 
-__all__ = ["StudyResults", "read_study_results"]
+__all__ = ["StudyFolder", "read_study_folder"]
 
 FORMAT = "mountlab-study-1"
 
 
 @dataclass(frozen=True, eq=False)
-class StudyResults:
+class StudyFolder:
     """A study's results as stored.
 
     Attributes
@@ -65,7 +65,7 @@ def _json(path: Path, what: str, where: SourceLocation) -> dict[str, Any]:
     return data
 
 
-def read_study_results(folder: str | Path) -> StudyResults:
+def read_study_folder(folder: str | Path) -> StudyFolder:
     """The results in ``folder`` (the ``--out`` of a finished ``mountlab study``).
 
     Raises
@@ -126,4 +126,4 @@ def read_study_results(folder: str | Path) -> StudyResults:
         raise InputError(
             f"the study in {path} has no tracking_ambiguous column; is it from this mountlab?", where
         )
-    return StudyResults(folder=path, manifest=manifest, summary=summary, columns=columns)
+    return StudyFolder(folder=path, manifest=manifest, summary=summary, columns=columns)
