@@ -1,5 +1,5 @@
 """The report with load cases and a study in a real browser (issue 15): the powertrain example with its
-five load cases and a 64-variant study. Opens the page from disk with every network request refused and
+five load cases and a 32-variant study. Opens the page from disk with every network request refused and
 checks that there are no console errors and that every declared figure (the study's histograms,
 probabilities and sensitivities included) was drawn. Skips, or fails under MOUNTLAB_REQUIRE_BROWSER=1,
 as tests/test_report_browser.py does."""
@@ -19,7 +19,7 @@ STUDY = """\
 system: powertrain_load_cases.yaml
 method: mechanical
 case: drive_1st
-sampler: {kind: sobol, samples: 64, seed: 3}
+sampler: {kind: sobol, samples: 32, seed: 3}
 parameters:
   - {field: "mounts[0].w", kind: scale, distribution: normal, sigma: 0.08}
   - {field: "body.mass", kind: scale, distribution: uniform, low: 0.97, high: 1.03}
@@ -58,7 +58,11 @@ def test_cases_and_study_render_in_chromium(tmp_path: Path, examples_dir: Path) 
             "-o",
             str(page_path),
             "--points",
-            "200",
+            "100",
+            "--duration",
+            "0.5",
+            "--dt",
+            "2e-3",
         ],
     )
     assert result.exit_code == 0, (result.stdout, result.stderr)

@@ -304,3 +304,26 @@ def test_sections_from_python(setup: dict[str, Any]) -> None:
     assert [s.id for s in page.sections] == ["load-cases", "study"]
     assert len(page.figures) == 4
     assert page.data["case.1"] == inputs.operating_points[1].to_dict()
+
+
+def test_a_case_without_equilibrium_is_named(setup: dict[str, Any], monkeypatch: pytest.MonkeyPatch) -> None:
+    """A case whose equilibrium fails is left out with its reason in the header; the others are shown."""
+    import mountlab
+    from mountlab.errors import InputError
+    from mountlab.report import ReportOptions, build, collect
+
+    solve = mountlab.operating_point
+
+    def failing(system: Any, case: Any, **kwargs: Any) -> Any:
+        if case == "braking":
+            raise InputError("load case 'braking': no equilibrium (test)")
+        return solve(system, case, **kwargs)
+
+    monkeypatch.setattr(mountlab, "operating_point", failing)
+    system = mountlab.load(setup["system"])
+    inputs = collect(system, options=ReportOptions(points=20, duration_s=0.1))
+    assert [p.case for p in inputs.operating_points] == [c for c in CASES if c != "braking"]
+    assert any("load case braking not shown" in n and "no equilibrium (test)" in n for n in inputs.notes)
+    text = build(inputs).html()
+    assert "Not shown, no equilibrium: braking" in text
+    assert "Load case braking</h3>" not in text and "Load case cornering</h3>" in text

@@ -170,10 +170,21 @@ def _case_tables(doc: dict[str, Any], key: str) -> str:
 
 
 def load_cases_section(inputs: Any) -> Section | None:
-    """The operating points of the load cases (None when the system has none)."""
+    """The operating points of the load cases (None when the system has none; a case that reached no
+    equilibrium is named, its reason is in the header's notes)."""
     points = inputs.operating_points
-    if not points:
+    cases = [c.name for c in inputs.system.load_cases]
+    if not cases:
         return None
+    shown = {p.case for p in points}
+    missing = [c for c in cases if c not in shown]
+    if not points:
+        return Section(
+            id="load-cases",
+            title="Load cases",
+            body_html=f"<p>No load case reached an equilibrium ({esc(', '.join(missing))}); see the notes at "
+            "the top.</p>",
+        )
     docs = [p.to_dict() for p in points]
     data: dict[str, Any] = {}
     sources: dict[str, tuple[str, ...]] = {}
@@ -183,6 +194,11 @@ def load_cases_section(inputs: Any) -> Section | None:
         "system. Each case: <code>mountlab static FILE --case NAME</code>.</p>",
         _overview(docs),
     ]
+    if missing:
+        parts.append(
+            f'<p class="verdict-bad">Not shown, no equilibrium: {esc(", ".join(missing))} (see the notes at the '
+            "top).</p>"
+        )
     for i, doc in enumerate(docs):
         key = case_key(i)
         data[key] = doc

@@ -135,7 +135,7 @@ def collect(
         The ``--out`` folder of a finished ``mountlab study`` (read with
         :func:`mountlab.io.study_folder.read_study_folder`), or its results already read.
     """
-    from mountlab.errors import InputError, MethodError
+    from mountlab.errors import InputError, MethodError, NumericalError
     from mountlab.io.study_folder import StudyFolder, read_study_folder
 
     opts = options or ReportOptions()
@@ -175,7 +175,7 @@ def collect(
     for case in system.load_cases:
         try:
             points.append(mountlab.operating_point(system, case.name))
-        except InputError as exc:  # no equilibrium: the others are still shown
+        except (InputError, NumericalError) as exc:  # no equilibrium: the others are still shown
             notes.append(f"load case {case.name} not shown: {exc}")
     if study is not None and not isinstance(study, StudyFolder):
         study = read_study_folder(study)

@@ -287,6 +287,11 @@ def study_section(inputs: Any) -> Section | None:
             ],
         ),
     ]
+    parts.append(
+        '<p class="note">A study folder does not name its system file, so this report does not check that the '
+        "study varied the system above; its identity is a digest of the study file, the files it reads, "
+        "the sample count and the mountlab version.</p>"
+    )
     if summary["notes"]:
         parts.append('<ul class="note">' + "".join(f"<li>{esc(n)}</li>" for n in summary["notes"]) + "</ul>")
     figures: list[Figure] = []
