@@ -30,6 +30,7 @@ from mountlab.cli._app import (
     app,
     at_case,
 )
+from mountlab.cli._levels import AmplitudeOpt, LevelOpt, apply_amplitude, frf_levels
 from mountlab.cli._util import (
     MAX_FREQUENCIES,
     MAX_TIME_SAMPLES,
@@ -58,6 +59,8 @@ def frf(
     ] = 400,
     spacing: Annotated[Spacing, typer.Option("--spacing", help="lin or log spacing.")] = Spacing.lin,
     method: Annotated[FrfMethodChoice, typer.Option(help="Response method.")] = FrfMethodChoice.direct,
+    level: LevelOpt = None,
+    amplitude: AmplitudeOpt = None,
     case: CaseOpt = None,
     geometric_stiffness: GeometricOpt = False,
     forces: ForcesOpt = False,
@@ -84,7 +87,16 @@ def frf(
     body_points = parse_points(point)
     system = load(file, allow_outside=allow_outside, units=units)
     note_inputs(system)
-    system = at_case(system, case, geometric_stiffness)
+    if level and amplitude is not None:
+        from mountlab.errors import InputError
+
+        raise InputError(
+            "--amplitude fixes the amplitude of a linear analysis; --level computes it: drop one"
+        )
+    system = at_case(apply_amplitude(system, amplitude), case, geometric_stiffness)
+    if level:
+        frf_levels(system, file, f_hz, level, method.value, body_points, (csv, plot, uff), forces, json_out)
+        return
     result = frf_fn(system, f_hz, method.value, points=body_points)
     if csv is not None:
         from mountlab.io.results import frf_csv_text, write_atomic
@@ -217,6 +229,7 @@ def impulse(
         float, typer.Option("--dt", help=f"Time step [s] (at most {MAX_TIME_SAMPLES} samples in all).")
     ] = 1e-3,
     method: TimeMethodOpt = TimeMethodChoice.auto,
+    amplitude: AmplitudeOpt = None,
     case: CaseOpt = None,
     geometric_stiffness: GeometricOpt = False,
     forces: ForcesOpt = False,
@@ -235,7 +248,7 @@ def impulse(
     body_points = parse_points(point)
     system = load(file, allow_outside=allow_outside, units=units)
     note_inputs(system)
-    system = at_case(system, case, geometric_stiffness)
+    system = at_case(apply_amplitude(system, amplitude), case, geometric_stiffness)
     result = impulse_fn(system, duration, dt, method.value, points=body_points)
     _time_outputs(result, system, file, (csv, plot), (forces, body_points is not None), plot_units, json_out)
 

@@ -122,7 +122,24 @@ class CurveSpec(_Frozen):
         return self
 
 
+class AmplitudeLawSpec(_Frozen):
+    """Amplitude softening of the element: K(jw, a) = K(jw) r(a), r(a) = k_ratio_inf + (1 - k_ratio_inf) /
+    (1 + (a/a_c)^2) (Kraus 1984, Payne effect)."""
+
+    model: Literal["payne"] = Field(description="the scaling law; 'payne' (Kraus-type, exponent 2)")
+    k_ratio_inf: Ratio = Field(description="K(a -> infinity) / K(0), in (0, 1]")
+    a_c: Length = Field(description="amplitude of half the softening, e.g. '0.3 mm'")
+
+
 class _ElementSpec(_Frozen):
+    amplitude: AmplitudeLawSpec | None = Field(
+        default=None, description="amplitude dependence: {model: payne, k_ratio_inf: 0.65, a_c: 0.3 mm}"
+    )
+    reference_amplitude: Length | None = Field(
+        default=None,
+        description="displacement amplitude that linear analyses use for an amplitude-dependent element "
+        "(a table with an amplitude column, or 'amplitude:'); --amplitude overrides it",
+    )
     allow_active: bool = Field(
         default=False,
         description="true: accept an element that is not passive (Im K(jw) < 0 somewhere); every analysis "

@@ -16,6 +16,7 @@ import numpy as np
 
 from mountlab._units import short_repr
 from mountlab.errors import InputError, NumericalError, SourceLocation, UnrestrainedError
+from mountlab.io._amplitude_file import amplitude_element
 from mountlab.io._files import DATA_FILE_LIMIT, SYSTEM_FILE_LIMIT, check_input_file, read_input_text
 from mountlab.io._fits import _FIT_CACHE, fit_results, fitted_element  # noqa: F401 (re-exported)
 from mountlab.io._locate import Locator
@@ -223,6 +224,7 @@ class _Builder:
         self.locator = locator
         self.base_dir = base_dir
         self.file = file
+        self.mount_name = ""
 
     def error(self, message: str, *loc: str | int) -> InputError:
         return InputError(message, self.locator.locate(loc, skip=_SKIP))
@@ -324,11 +326,10 @@ class _Builder:
                 )
             seen[spec.name] = i
             self.lengths(spec.position, "mounts", i, "position")
+            self.mount_name = spec.name
             rotation = self.rotation(spec, i)
             u, v, w = (
-                self.passive(
-                    getattr(spec, axis), self.element(getattr(spec, axis), i, axis), spec.name, i, axis
-                )
+                amplitude_element(self, getattr(spec, axis), i, axis, spec.name, self.passive_element)
                 for axis in ("u", "v", "w")
             )
             curves, flags = axis_curves(self, spec, i)
@@ -352,6 +353,9 @@ class _Builder:
         if np.linalg.det(r) < 0:
             raise self.error("the axes u, v, w are left-handed; w must be u × v", "mounts", i, "axes")
         return r
+
+    def passive_element(self, spec: Any, i: int, axis: str) -> Element:
+        return self.passive(spec, self.element(spec, i, axis), self.mount_name, i, axis)
 
     def element(self, spec: Any, i: int, axis: str) -> Element:
         at = ("mounts", i, axis)
