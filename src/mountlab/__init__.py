@@ -73,6 +73,12 @@ _EXPORTS: dict[str, str] = {
     "StaticResponse": "mountlab.analysis._static",
     "operating_point": "mountlab.analysis._operating",
     "OperatingPoint": "mountlab.analysis._operating",
+    "frf_level": "mountlab.analysis._linearise",
+    "EquivalentLinearisation": "mountlab.analysis._linearise",
+    "LevelResponse": "mountlab.analysis._linearise",
+    "AmplitudeTable": "mountlab.model.amplitude",
+    "PayneScaled": "mountlab.model.amplitude",
+    "at_amplitude": "mountlab.model.amplitude",
     "LoadCase": "mountlab.model.load_cases",
     "StopCurve": "mountlab.model.curves",
     "Stop": "mountlab.model.curves",
@@ -123,6 +129,7 @@ if TYPE_CHECKING:
     from mountlab.analysis._axes import ElasticCentre, TorqueRollAxis, elastic_centre, torque_roll_axis
     from mountlab.analysis._complex import ComplexModes, complex_modes
     from mountlab.analysis._frf import FrequencyResponse, frf
+    from mountlab.analysis._linearise import EquivalentLinearisation, LevelResponse, frf_level
     from mountlab.analysis._modes import modes
     from mountlab.analysis._operating import OperatingPoint, operating_point
     from mountlab.analysis._real import RealModes, real_modes
@@ -162,6 +169,7 @@ if TYPE_CHECKING:
     from mountlab.io.system_file import load, loads, schema
     from mountlab.io.write_system import dump_system, write_system
     from mountlab.model._rational import RationalStiffness
+    from mountlab.model.amplitude import AmplitudeTable, PayneScaled, at_amplitude
     from mountlab.model.body import Body
     from mountlab.model.curves import Stop, StopCurve, TableCurve
     from mountlab.model.elements import Hydraulic, Hysteretic, KelvinVoigt, Maxwell, Table, TransferFunction

@@ -389,7 +389,7 @@ def _one_level(
                 count, since_start = count + 1, 1
                 continue
             since_start += 1
-            step = _newton_step(elements, amp, w, a, k, new, lambda kk: solve(i, kk)[1])
+            step = _newton_step(elements, amp, w, a, k, new, lambda kk, i=i: solve(i, kk)[1])
             trial_state = None
             for direction in (step, new - a):  # damped Newton, then a damped fixed point
                 beta = 1.0
