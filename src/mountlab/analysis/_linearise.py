@@ -180,7 +180,7 @@ class _SampledElement:
 
 
 def _check_levels(levels: float | Sequence[float]) -> tuple[float, ...]:
-    values = (float(levels),) if np.isscalar(levels) else tuple(float(v) for v in levels)  # type: ignore[arg-type]
+    values = (float(levels),) if isinstance(levels, int | float) else tuple(float(v) for v in levels)
     if not values:
         raise InputError("give at least one level, e.g. --level 1")
     if len(values) > MAX_LEVELS:
@@ -322,7 +322,7 @@ def _newton_step(
         step = np.linalg.solve(jac, -residual)
     except np.linalg.LinAlgError:
         return residual
-    return step if np.all(np.isfinite(step)) else residual
+    return np.asarray(step, dtype=float) if np.all(np.isfinite(step)) else residual
 
 
 def _one_level(

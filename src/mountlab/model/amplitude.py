@@ -320,8 +320,9 @@ def at_amplitude(system: System, amplitude: float | None) -> System:
         return system
     mounts = []
     for mount in system.mounts:
-        elements = tuple(
+        u, v, w = (
             e.with_amplitude(amplitude) if isinstance(e, AMPLITUDE_KINDS) else e for e in mount.elements
         )
+        elements: tuple[Element, Element, Element] = (u, v, w)
         mounts.append(dataclasses.replace(mount, elements=elements))
     return dataclasses.replace(system, mounts=tuple(mounts))
