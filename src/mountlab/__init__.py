@@ -74,6 +74,8 @@ _EXPORTS: dict[str, str] = {
     "operating_point": "mountlab.analysis._operating",
     "OperatingPoint": "mountlab.analysis._operating",
     "frf_level": "mountlab.analysis._linearise",
+    "nonlinear_transient": "mountlab.analysis._nonlinear_time",
+    "NonlinearTransient": "mountlab.analysis._nonlinear_time",
     "EquivalentLinearisation": "mountlab.analysis._linearise",
     "LevelResponse": "mountlab.analysis._linearise",
     "AmplitudeTable": "mountlab.model.amplitude",
@@ -131,6 +133,7 @@ if TYPE_CHECKING:
     from mountlab.analysis._frf import FrequencyResponse, frf
     from mountlab.analysis._linearise import EquivalentLinearisation, LevelResponse, frf_level
     from mountlab.analysis._modes import modes
+    from mountlab.analysis._nonlinear_time import NonlinearTransient, nonlinear_transient
     from mountlab.analysis._operating import OperatingPoint, operating_point
     from mountlab.analysis._real import RealModes, real_modes
     from mountlab.analysis._static import StaticResponse, static

@@ -28,6 +28,7 @@ locate each touch of a stop (time of first contact, engaged duration).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from itertools import pairwise
 from typing import Any, Literal
 
 import numpy as np
@@ -245,7 +246,7 @@ def _equations(system: System, case: str, history: LoadHistory) -> tuple[_Equati
     force0 = np.array([curve.evaluate(d)[0] for curve, d in zip(model.curves, delta0.tolist(), strict=True)])
     eq = _Equations(
         keep=keep, t=t, delta0=delta0, force0=force0, curves=model.curves, offset=np.array(offset),
-        viscous=np.array(viscous), mass_inv=np.linalg.inv(mass), a=big_a, b=big_b, c=big_c,
+        viscous=np.array(viscous), mass_inv=np.asarray(np.linalg.inv(mass), dtype=float), a=big_a, b=big_b, c=big_c,
         times=history.time_s, loads=history.load[:, keep],
     )  # fmt: skip
     return eq, point, model
@@ -335,7 +336,7 @@ def nonlinear_transient(
         engaged0 = event(t0, y0) > 0
         edges = np.concatenate([[t0], crossings, [t1]])
         state, engaged = engaged0, 0.0
-        for lo, hi in zip(edges[:-1], edges[1:], strict=True):
+        for lo, hi in pairwise(edges.tolist()):
             if state:
                 engaged += hi - lo
             state = not state

@@ -321,6 +321,14 @@ def transient(
         str, typer.Option("--harmonics", help="Amplitudes [N m] of firing orders k n/2, comma separated.")
     ] = "150,40,10",
     method: TimeMethodOpt = TimeMethodChoice.auto,
+    nonlinear: Annotated[
+        bool,
+        typer.Option(
+            "--nonlinear",
+            help="Integrate the nonlinear equations from the equilibrium of --case (static curves and stops "
+            "nonlinear, the dynamic part linear; implicit Radau). The load adds to the case's.",
+        ),
+    ] = False,
     case: CaseOpt = None,
     geometric_stiffness: GeometricOpt = False,
     forces: ForcesOpt = False,
@@ -347,7 +355,12 @@ def transient(
     body_points = parse_points(point)
     system = load(file, allow_outside=allow_outside, units=units)
     note_inputs(system)
-    system = at_case(system, case, geometric_stiffness)
+    unloaded = system
+    if nonlinear:
+        if geometric_stiffness or point:
+            raise InputError("--nonlinear takes neither --geometric-stiffness nor --point")
+    else:
+        system = at_case(system, case, geometric_stiffness)
     if input_csv is not None:
         history = _input_history(input_csv, system, duration, dt)
     else:
@@ -363,6 +376,11 @@ def transient(
             ),
         }[generator]()
         history = signals.scaled(t, shape, system.excitation.generalized)
+    if nonlinear:
+        from mountlab.cli._nonlinear import nonlinear_command
+
+        nonlinear_command(unloaded, file, case, history, csv, plot, json_out)
+        return
     progress_cb, finish = _progress(history.time_s.size)
     try:
         result = transient_fn(system, history, method.value, points=body_points, progress=progress_cb)
