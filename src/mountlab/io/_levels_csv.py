@@ -5,9 +5,12 @@ from __future__ import annotations
 
 import csv
 import io
+from typing import TYPE_CHECKING
 
-from mountlab.analysis._linearise import EquivalentLinearisation
 from mountlab.io.results import frf_csv_text
+
+if TYPE_CHECKING:
+    from mountlab.analysis._linearise import EquivalentLinearisation
 
 __all__ = ["levels_csv_text"]
 

@@ -2,9 +2,13 @@
 
 from __future__ import annotations
 
-from mountlab.analysis._nonlinear_time import NonlinearTransient
+from typing import TYPE_CHECKING
+
 from mountlab.io.results import _table_text
 from mountlab.model.system import DOF_NAMES
+
+if TYPE_CHECKING:
+    from mountlab.analysis._nonlinear_time import NonlinearTransient
 
 __all__ = ["nonlinear_csv_text"]
 

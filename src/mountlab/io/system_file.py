@@ -397,7 +397,8 @@ class _Builder:
                 *loc,
             )
         check_input_file(path, DATA_FILE_LIMIT, str(path))
-        self.inputs.append(str(resolved))
+        if str(resolved) not in self.inputs:  # the amplitude check opens a table file first
+            self.inputs.append(str(resolved))
         return path
 
     def passive(self, spec: Any, element: Element, name: str, i: int, axis: str) -> Element:

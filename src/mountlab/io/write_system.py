@@ -16,7 +16,9 @@ from typing import Any
 
 import numpy as np
 
+from mountlab.errors import InputError
 from mountlab.io.results import write_atomic
+from mountlab.model.amplitude import AmplitudeTable, PayneScaled
 from mountlab.model.body import orientation_angles, rotation_xyz
 from mountlab.model.curves import Curve, StopCurve, TableCurve
 from mountlab.model.elements import (
@@ -69,6 +71,22 @@ def _vector(values: np.ndarray, scale: float, unit: str) -> Any:
 
 def _element(element: Element) -> Any:
     stiff, damp = (1e3, "N/mm"), (1.0, "N*s/m")
+    if isinstance(element, PayneScaled):
+        node = _element(element.base)
+        law = {
+            "model": "payne",
+            "k_ratio_inf": _number(element.k_ratio_inf),
+            "a_c": _q(element.a_c, 1e-3, "mm"),
+        }
+        node["amplitude"] = _flow(law)
+        if element.reference_amplitude is not None:
+            node["reference_amplitude"] = _q(element.reference_amplitude, 1e-3, "mm")
+        return node
+    if isinstance(element, AmplitudeTable):
+        raise InputError(
+            f"{element.source}: an amplitude table cannot be written into a system file (it lives in its "
+            "CSV file); keep the original file's table entry"
+        )
     if isinstance(element, KelvinVoigt):
         return _flow({"k": _q(element.k, *stiff), "c": _q(element.c, *damp)})
     if isinstance(element, Hysteretic):
