@@ -209,3 +209,27 @@ def test_file_forms_and_cli(tmp_path: Path) -> None:
     plain = write(tmp_path, "{k: 100 N/mm, reference_amplitude: 0.1 mm}")
     out = runner.invoke(app, ["frf", str(plain)])
     assert out.exit_code == 2 and "reference_amplitude is for amplitude-dependent" in out.output
+
+
+def test_modes_amplitude_and_write_system(tmp_path: Path) -> None:
+    payne = write(
+        tmp_path,
+        "{k: 100 N/mm, c: 20 N*s/m, amplitude: {model: payne, k_ratio_inf: 0.65, a_c: 0.3 mm}, "
+        "reference_amplitude: 0.3 mm}",
+    )
+    runner = CliRunner()
+    out = runner.invoke(app, ["modes", str(payne), "--method", "mechanical", "--json"])
+    assert out.exit_code == 0, out.output
+    f_ref = json.loads(out.stdout)["modes"][0]["frequency_hz"]
+    out = runner.invoke(app, ["modes", str(payne), "--method", "mechanical", "--amplitude", "3 mm", "--json"])
+    f_big = json.loads(out.stdout)["modes"][0]["frequency_hz"]
+    # undamped sqrt(k r / m) / 2π closely (light damping): r(0.3 mm) = 0.825, r(3 mm) = 0.65 + 0.35/101
+    assert f_big / f_ref == pytest.approx(np.sqrt((0.65 + 0.35 / 101) / 0.825), rel=1e-4)
+    from mountlab.io.write_system import dump_system
+
+    again = mountlab.loads(dump_system(mountlab.load(payne)))
+    element = again.mounts[0].elements[2]
+    assert isinstance(element, PayneScaled)
+    assert (element.k_ratio_inf, element.a_c, element.reference_amplitude) == pytest.approx(
+        (0.65, 3e-4, 3e-4)
+    )

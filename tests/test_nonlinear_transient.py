@@ -6,13 +6,18 @@ in physical coordinates (inertia-track mass x_M), integrated with scipy's explic
 
 from __future__ import annotations
 
+import json
+from pathlib import Path
+
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
+from typer.testing import CliRunner
 
 import mountlab
 from mountlab import signals
 from mountlab.analysis._nonlinear_time import nonlinear_transient
+from mountlab.cli import app
 from mountlab.model import Body, Excitation, Hydraulic, KelvinVoigt, Mount, System
 from mountlab.model.curves import Stop, StopCurve
 from mountlab.model.load_cases import LoadCase
@@ -105,3 +110,26 @@ def test_non_causal_element_is_refused() -> None:
     t = signals.time_grid(0.01, 1e-3)
     with pytest.raises(mountlab.InputError, match="no time-domain model"):
         nonlinear_transient(sys_, "rest", signals.LoadHistory(t, np.zeros((t.size, 6))))
+
+
+EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "tip_in.yaml"
+
+
+def test_tip_in_example_through_the_cli(tmp_path: Path) -> None:
+    runner = CliRunner()
+    args = ["transient", str(EXAMPLE), "--nonlinear", "--case", "curb", "--generator", "step", "--amplitude",
+            "1450", "--rise-time", "0.08", "--duration", "0.25", "--dt", "1e-3"]  # fmt: skip
+    out = runner.invoke(app, [*args, "--json"])
+    assert out.exit_code == 0, out.output
+    data = json.loads(out.stdout)
+    assert data["case"] == "curb" and data["steps"] > 0
+    touched = {(s["axis"], s["side"]) for s in data["stops"] if s["first_touch_s"] is not None}
+    # the drive torque rolls the powertrain onto the rear restrictor's snubber (positive w, 4 mm)
+    assert ("rear.w", "positive") in touched
+    csv_path, png = tmp_path / "tip.csv", tmp_path / "tip.png"
+    out = runner.invoke(app, [*args, "--csv", str(csv_path), "--plot", str(png)])
+    assert out.exit_code == 0, out.output
+    assert "first touch" in out.output and png.stat().st_size > 0
+    assert csv_path.read_text().splitlines()[0].startswith("t [s],x [m]")
+    out = runner.invoke(app, ["transient", str(EXAMPLE), "--nonlinear", "--generator", "step"])
+    assert out.exit_code == 2 and "--case" in out.output

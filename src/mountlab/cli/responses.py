@@ -321,6 +321,14 @@ def transient(
         str, typer.Option("--harmonics", help="Amplitudes [N m] of firing orders k n/2, comma separated.")
     ] = "150,40,10",
     method: TimeMethodOpt = TimeMethodChoice.auto,
+    element_amplitude: Annotated[
+        str | None,
+        typer.Option(
+            "--element-amplitude",
+            help="Displacement amplitude for amplitude-dependent elements, with its unit (e.g. '0.1 mm'); "
+            "the --amplitude of frf, impulse and modes (here --amplitude scales the generator).",
+        ),
+    ] = None,
     nonlinear: Annotated[
         bool,
         typer.Option(
@@ -355,6 +363,7 @@ def transient(
     body_points = parse_points(point)
     system = load(file, allow_outside=allow_outside, units=units)
     note_inputs(system)
+    system = apply_amplitude(system, element_amplitude, "--element-amplitude")
     unloaded = system
     if nonlinear:
         if geometric_stiffness or point:

@@ -18,6 +18,7 @@ from mountlab.cli._app import (
     app,
     at_case,
 )
+from mountlab.cli._levels import AmplitudeOpt, apply_amplitude
 from mountlab.cli._util import console as _console
 from mountlab.cli._util import guard as _guard
 
@@ -92,6 +93,7 @@ def modes(
     reference_frequency: Annotated[
         float, typer.Option("--reference-frequency", help="Frequency [Hz] for mount stiffness (real modes).")
     ] = 0.0,
+    amplitude: AmplitudeOpt = None,
     case: CaseOpt = None,
     geometric_stiffness: GeometricOpt = False,
     json_out: JsonOpt = False,
@@ -104,7 +106,7 @@ def modes(
 
     if reference_frequency < 0:
         raise InputError(f"--reference-frequency is {reference_frequency:g} Hz; give a frequency >= 0 Hz")
-    system = load(file, allow_outside=allow_outside, units=units)
+    system = apply_amplitude(load(file, allow_outside=allow_outside, units=units), amplitude)
     real = "real modes need a symmetric stiffness; use --method mechanical, tf or tf-paper"
     system = at_case(system, case, geometric_stiffness, real if method.value == "real" else None)
     result = modes_fn(system, method.value, reference_frequency_hz=reference_frequency)

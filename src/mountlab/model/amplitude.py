@@ -134,7 +134,8 @@ class AmplitudeTable:
         parts = []
         f0, f1 = self.f_hz[0], self.f_hz[-1]
         if np.any(f < f0 * (1 - EDGE_SLACK)) or np.any(f > f1 * (1 + EDGE_SLACK)):
-            parts.append(f"frequency {f.min():.4g}-{f.max():.4g} Hz outside {f0:.4g}-{f1:.4g} Hz")
+            span = f"{f.min():.4g} Hz" if f.min() == f.max() else f"{f.min():.4g}-{f.max():.4g} Hz"
+            parts.append(f"frequency {span} outside {f0:.4g}-{f1:.4g} Hz")
         a0, a1 = self.amplitude[0], self.amplitude[-1]
         if np.any(a < a0 * (1 - EDGE_SLACK)) or np.any(a > a1 * (1 + EDGE_SLACK)):
             parts.append(
