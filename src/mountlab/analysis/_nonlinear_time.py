@@ -162,7 +162,15 @@ class _Equations:
         return values[:, 0], values[:, 1]
 
     def load_at(self, time: float) -> FloatArray:
-        return np.array([np.interp(time, self.times, self.loads[:, i]) for i in range(self.n)])
+        """The load history at ``time``, linear between samples, held beyond the ends."""
+        times = self.times
+        if time <= times[0]:
+            return np.asarray(self.loads[0], dtype=float)
+        if time >= times[-1]:
+            return np.asarray(self.loads[-1], dtype=float)
+        i = int(np.searchsorted(times, time, side="right")) - 1
+        w = (time - times[i]) / (times[i + 1] - times[i])
+        return np.asarray(self.loads[i] + w * (self.loads[i + 1] - self.loads[i]), dtype=float)
 
     def axis_forces(self, y: FloatArray) -> tuple[FloatArray, FloatArray]:
         n = self.n
@@ -209,10 +217,16 @@ def _split(element: Any, label: str) -> tuple[float, float, float, FloatArray, F
     order = den.size - 1
     if order == 0 or not np.any(remainder):
         return p[0] - k0, p[1], p[2], np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0))
-    from scipy.signal import tf2ss
-
-    a, b, c, _ = tf2ss(np.trim_zeros(remainder, "f"), den)
-    return p[0] - k0, p[1], p[2], np.asarray(a, float), np.asarray(b, float), np.asarray(c, float)
+    # Controllable canonical form of G(s) = r(s) / den(s), den monic of degree n: ż = A z + B x, G x = C z.
+    a = np.zeros((order, order))
+    a[0, :] = -den[1:]
+    a[1:, :-1] = np.eye(order - 1)
+    b = np.zeros((order, 1))
+    b[0, 0] = 1.0
+    c = np.zeros((1, order))
+    r = np.asarray(remainder, dtype=float)[-order:]
+    c[0, order - r.size :] = r
+    return p[0] - k0, p[1], p[2], a, b, c
 
 
 def _equations(system: System, case: str, history: LoadHistory) -> tuple[_Equations, Any, AxisModel]:
