@@ -12,9 +12,10 @@ one element per column; β halved until the residual falls, down to :data:`MIN_R
 Newton step descends, the relaxed fixed-point step a ← a + β (g(a) − a) with β halved the same way,
 and where neither descends the full fixed-point step a ← g(a)); it stops when every amplitude changes by less than
 ``tolerance`` relative in one more evaluation of g. The first frequency starts from the small-amplitude limit; each next one continues from its
-neighbour's solution. Near a softening resonance several solutions can exist: where the converged
-amplitudes leave the prediction from the neighbour by more than :data:`JUMP_RATIO`, the continuation
-has jumped to another branch and the result lists it in ``jumps``. A solve that makes no progress
+neighbour's solution. Near a softening resonance several solutions can exist: where an amplitude
+changes by more than :data:`JUMP_RATIO` between neighbours, the interval is bisected (continuing from
+the left) and, if the change does not spread out, the continuation has jumped to another branch: the
+result lists it in ``jumps`` with the refined interval. A solve that makes no progress
 for :data:`RESTART_ITERATIONS` iterations (its branch ended at a fold) restarts from multiples of the
 first response's amplitudes.
 """
@@ -55,9 +56,13 @@ DEFAULT_TOLERANCE = 1e-10
 DEFAULT_MAX_ITERATIONS = 200
 #: Smallest relaxation factor β of the damped fixed point.
 MIN_RELAXATION = 1.0 / 64.0
-#: Relative distance between the converged amplitude and its prediction from the neighbouring
-#: frequency's solution above which the continuation counts as having jumped to another branch.
+#: A relative change of an amplitude between neighbouring frequencies above which the interval is
+#: examined for a jump: bisected JUMP_BISECTIONS times (continuing from the left), it is a jump when
+#: the refined interval (1/16 of the step) still holds more than JUMP_PERSIST of the change; a steep
+#: but continuous branch spreads its change over the interval.
 JUMP_RATIO = 0.25
+JUMP_BISECTIONS = 4
+JUMP_PERSIST = 0.5
 #: Amplitudes below this fraction of the largest one are compared against the largest (they hardly
 #: change the response, and a relative test on a zero amplitude would never pass).
 AMPLITUDE_FLOOR = 1e-9
@@ -81,7 +86,7 @@ class Jump:
 
     def describe(self) -> str:
         return (
-            f"{self.f_from_hz:.4g} -> {self.f_to_hz:.4g} Hz: {self.axis} amplitude jumps "
+            f"{self.f_from_hz:.6g} -> {self.f_to_hz:.6g} Hz: {self.axis} amplitude jumps "
             f"{1e3 * self.amplitude_from:.4g} -> {1e3 * self.amplitude_to:.4g} mm"
         )
 
@@ -296,6 +301,11 @@ def _restarts(a: FloatArray, new: FloatArray) -> list[FloatArray]:
     return [base * factor for factor in (4.0, 0.25, 16.0, 2.0, 0.5, 8.0)]
 
 
+def _relative(a: FloatArray, b: FloatArray) -> float:
+    """Largest relative difference between two amplitude vectors."""
+    return float(np.max(np.abs(a - b) / np.maximum(np.maximum(a, b), 1e-300)))
+
+
 def _newton_step(
     elements: list[Any],
     amp: list[int],
@@ -351,33 +361,33 @@ def _one_level(
     jumps: list[Jump] = []
     a = np.zeros(n_amp)  # the small-amplitude limit: r(0) = 1, a table's smallest amplitude
 
-    def solve(w_index: int, k: ComplexArray) -> tuple[ComplexArray, FloatArray]:
-        d = fixed[w_index] + np.einsum("j,jab->ab", k, outer)
+    def solve(d_fixed: ComplexArray, k: ComplexArray, f_hz: float) -> tuple[ComplexArray, FloatArray]:
+        d = d_fixed + np.einsum("j,jab->ab", k, outer)
         try:
             x = np.linalg.solve(d, rhs.astype(complex))
         except np.linalg.LinAlgError:
             raise NumericalError(
-                f"the dynamic stiffness is singular at {f[w_index]:.6g} Hz (level {level:g}); add damping"
+                f"the dynamic stiffness is singular at {f_hz:.6g} Hz (level {level:g}); add damping"
             ) from None
         return x, np.abs(ta @ x)
 
-    for i in range(n_f):
-        w = float(omega[i])
+    def converge(
+        f_hz: float, d_fixed: ComplexArray, a: FloatArray
+    ) -> tuple[FloatArray, ComplexArray, ComplexArray, int]:
+        w = 2.0 * np.pi * f_hz
         k = _evaluate(elements, amp, w, a)
-        x, new = solve(i, k)
-        predicted = new
+        x, new = solve(d_fixed, k, f_hz)
         count, since_start, starts = 1, 1, _restarts(a, new)
         while True:
             scale = np.maximum(np.maximum(new, a), AMPLITUDE_FLOOR * max(float(new.max()), 1e-300))
-            residual = (new - a) / scale
-            change = float(np.max(np.abs(residual)))
+            change = float(np.max(np.abs(new - a) / scale))
             if not np.isfinite(change):
-                raise NumericalError(f"the response is not finite at {f[i]:.6g} Hz (level {level:g})")
+                raise NumericalError(f"the response is not finite at {f_hz:.6g} Hz (level {level:g})")
             if change <= tolerance:
-                break
+                return a, k, x, count
             if count >= max_iterations:
                 raise NumericalError(
-                    f"the equivalent linearisation did not converge at {f[i]:.6g} Hz (level {level:g}) in "
+                    f"the equivalent linearisation did not converge at {f_hz:.6g} Hz (level {level:g}) in "
                     f"{max_iterations} iterations (last relative change {change:.2e}, tolerance "
                     f"{tolerance:.0e}); refine the grid near that frequency or lower the level"
                 )
@@ -385,18 +395,18 @@ def _one_level(
                 # Stuck (e.g. on a branch that ended at a fold): start again from another guess.
                 a = starts.pop(0)
                 k = _evaluate(elements, amp, w, a)
-                x, new = solve(i, k)
+                x, new = solve(d_fixed, k, f_hz)
                 count, since_start = count + 1, 1
                 continue
             since_start += 1
-            step = _newton_step(elements, amp, w, a, k, new, lambda kk, i=i: solve(i, kk)[1])
+            step = _newton_step(elements, amp, w, a, k, new, lambda kk: solve(d_fixed, kk, f_hz)[1])
             trial_state = None
             for direction in (step, new - a):  # damped Newton, then a damped fixed point
                 beta = 1.0
                 while beta >= MIN_RELAXATION and trial_state is None:
                     trial = np.maximum(a + beta * direction, 0.0)
                     k_trial = _evaluate(elements, amp, w, trial)
-                    x_trial, new_trial = solve(i, k_trial)
+                    x_trial, new_trial = solve(d_fixed, k_trial, f_hz)
                     if float(np.max(np.abs(new_trial - trial) / scale)) < change:
                         trial_state = (trial, k_trial, x_trial, new_trial)
                     beta *= 0.5
@@ -404,17 +414,34 @@ def _one_level(
                     break
             if trial_state is None:  # no descent: the full fixed-point step (leaves a vanished branch)
                 k_trial = _evaluate(elements, amp, w, new)
-                x_trial, new_trial = solve(i, k_trial)
+                x_trial, new_trial = solve(d_fixed, k_trial, f_hz)
                 trial_state = (new, k_trial, x_trial, new_trial)
-            trial, k_trial, x_trial, new_trial = trial_state
-            a, k, x, new = trial, k_trial, x_trial, new_trial
+            a, k, x, new = trial_state
             count += 1
-        if i > 0:
-            gap = np.abs(a - predicted) / np.maximum(np.maximum(a, predicted), 1e-300)
-            worst = int(np.argmax(gap))
-            if gap[worst] > JUMP_RATIO:
-                jumps.append(Jump(float(f[i - 1]), float(f[i]), labels[worst], float(amplitudes[i - 1, worst]),
-                                  float(a[worst])))  # fmt: skip
+
+    def jump(f_lo: float, a_lo: FloatArray, f_hi: float, a_hi: FloatArray) -> Jump | None:
+        """Bisect [f_lo, f_hi], continuing from the left; a jump if the change stays concentrated."""
+        total = _relative(a_lo, a_hi)
+        for _ in range(JUMP_BISECTIONS):
+            mid = 0.5 * (f_lo + f_hi)
+            d_mid = _fixed_part(system, elements, amp, np.array([2.0 * np.pi * mid]), t)[0]
+            a_mid = converge(mid, d_mid, a_lo)[0]
+            if _relative(a_lo, a_mid) >= _relative(a_mid, a_hi):
+                f_hi, a_hi = mid, a_mid
+            else:
+                f_lo, a_lo = mid, a_mid
+        gap = np.abs(a_hi - a_lo) / np.maximum(np.maximum(a_hi, a_lo), 1e-300)
+        if float(gap.max()) < JUMP_PERSIST * total:
+            return None  # steep but continuous: the change spread over the refined interval
+        worst = int(np.argmax(gap))
+        return Jump(f_lo, f_hi, labels[worst], float(a_lo[worst]), float(a_hi[worst]))
+
+    for i in range(n_f):
+        a, k, x, count = converge(float(f[i]), fixed[i], a)
+        if i > 0 and _relative(amplitudes[i - 1], a) > JUMP_RATIO:
+            found = jump(float(f[i - 1]), amplitudes[i - 1], float(f[i]), a)
+            if found is not None:
+                jumps.append(found)
         q[i, keep] = x
         amplitudes[i] = a
         k_amp[i] = k

@@ -75,17 +75,22 @@ def frf_levels(
 
         write_atomic(csv, levels_csv_text(result, forces=forces, points=body_points is not None))
     if plot is not None:
+        import dataclasses
+
         from mountlab.plotting import plot_frf, save_figure
 
         axes = None
-        for level in result.levels:
+        for (
+            level
+        ) in result.levels:  # per unit of excitation (response / level): the curves meet at small levels
+            per_unit = dataclasses.replace(level.response, response=level.response.response / level.level)
             axes = plot_frf(
-                level.response, axes, label=f"level {level.level:g}", excitation_unit=_excitation_unit(system)
+                per_unit, axes, label=f"level {level.level:g}", excitation_unit=_excitation_unit(system)
             )
         assert axes is not None
         figure = axes[0].get_figure(root=True)
         assert figure is not None
-        figure.suptitle(f"{system.name or file}: equivalent linearisation, one curve per level")
+        figure.suptitle(f"{system.name or file}: equivalent linearisation, response / level")
         save_figure(figure, plot)
     commit_outputs()
     if json_out:
