@@ -88,6 +88,7 @@ def test_small_level_tends_to_linear_frf_at_reference_amplitude() -> None:
     # Payne law: amplitudes ~1e-11 m against a_c = 0.3 mm, r − 1 ~ 1e-15: equal to the linear FRF at r = 1.
     payne = one_dof(PayneScaled(KelvinVoigt(K0, C), 0.65, 3e-4, source="p"))
     eq = mountlab.frf_level(payne, f, level)
+    assert not eq.levels[0].jumps  # weakly nonlinear: one branch
     linear = mountlab.frf(one_dof(KelvinVoigt(K0, C)), f)
     assert np.allclose(eq.levels[0].response.response / level, linear.response, rtol=1e-9, atol=0)
     # mount forces of the equivalent system are K(ω, a) δ: the base force of the one mount is F-ish

@@ -63,6 +63,9 @@ MIN_RELAXATION = 1.0 / 64.0
 JUMP_RATIO = 0.25
 JUMP_BISECTIONS = 4
 JUMP_PERSIST = 0.5
+#: ... and when the amplitude-dependent stiffnesses differ by more than this (relative) across it: a
+#: fold needs the nonlinearity, a sharp notch of a linear response does not.
+JUMP_STIFFNESS = 1e-3
 #: Amplitudes below this fraction of the largest one are compared against the largest (they hardly
 #: change the response, and a relative test on a zero amplitude would never pass).
 AMPLITUDE_FLOOR = 1e-9
@@ -433,6 +436,10 @@ def _one_level(
         gap = np.abs(a_hi - a_lo) / np.maximum(np.maximum(a_hi, a_lo), 1e-300)
         if float(gap.max()) < JUMP_PERSIST * total:
             return None  # steep but continuous: the change spread over the refined interval
+        w_hi = 2.0 * np.pi * f_hi
+        k_lo, k_hi = _evaluate(elements, amp, w_hi, a_lo), _evaluate(elements, amp, w_hi, a_hi)
+        if float(np.max(np.abs(k_hi - k_lo) / np.abs(k_hi))) < JUMP_STIFFNESS:
+            return None  # the elements hardly change: a sharp linear feature (a notch), not a fold
         worst = int(np.argmax(gap))
         return Jump(f_lo, f_hi, labels[worst], float(a_lo[worst]), float(a_hi[worst]))
 

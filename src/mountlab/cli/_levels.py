@@ -43,8 +43,12 @@ def apply_amplitude(system: Any, text: str | None, option: str = "--amplitude") 
         value = parse_quantity(text, "length")
     except QuantityError as exc:
         raise InputError(f"{option}: {exc}") from None
-    if not value > 0:
-        raise InputError(f"{option} is {text!r}; give a positive amplitude, e.g. '0.1 mm'")
+    from mountlab.io._amplitude_file import MAX_AMPLITUDE
+
+    if not 0 < value <= MAX_AMPLITUDE:
+        raise InputError(
+            f"{option} is {text!r}; give a positive amplitude of at most {1e3 * MAX_AMPLITUDE:g} mm, e.g. '0.1 mm'"
+        )
     if not amplitude_elements(system):
         raise InputError(f"{option}: the system has no amplitude-dependent element; drop {option}")
     return at_amplitude(system, value)
