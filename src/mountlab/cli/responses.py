@@ -366,8 +366,11 @@ def transient(
     system = apply_amplitude(system, element_amplitude, "--element-amplitude")
     unloaded = system
     if nonlinear:
-        if geometric_stiffness or point:
-            raise InputError("--nonlinear takes neither --geometric-stiffness nor --point")
+        if geometric_stiffness or point or method is not TimeMethodChoice.auto:
+            raise InputError(
+                "--nonlinear integrates with its own implicit method (Radau) and reports mount forces; it "
+                "takes neither --method, --geometric-stiffness nor --point"
+            )
     else:
         system = at_case(system, case, geometric_stiffness)
     if input_csv is not None:
