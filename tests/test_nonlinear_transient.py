@@ -133,3 +133,5 @@ def test_tip_in_example_through_the_cli(tmp_path: Path) -> None:
     assert csv_path.read_text().splitlines()[0].startswith("t [s],x [m]")
     out = runner.invoke(app, ["transient", str(EXAMPLE), "--nonlinear", "--generator", "step"])
     assert out.exit_code == 2 and "--case" in out.output
+    out = runner.invoke(app, [*args, "--rtol", "1"])
+    assert out.exit_code == 2 and "--rtol" in out.output

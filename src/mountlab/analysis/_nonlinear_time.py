@@ -314,7 +314,7 @@ def nonlinear_transient(
     from scipy.integrate import solve_ivp
 
     if not 1e-12 <= rtol <= 1e-3:
-        raise InputError(f"rtol {rtol:g} must be in [1e-12, 1e-3]")
+        raise InputError(f"rtol {rtol:g} (--rtol) must be in [1e-12, 1e-3]")
     eq, point, model = _equations(system, case, history)
     n, nz = eq.n, eq.a.shape[0]
     y0 = np.zeros(2 * n + nz)

@@ -17,8 +17,8 @@ def nonlinear_command(
     file: Path,
     case: str | None,
     history: Any,
-    csv: Path | None,
-    plot: Path | None,
+    rtol: float,
+    outputs: tuple[Path | None, Path | None],
     json_out: bool,
 ) -> None:
     from mountlab.analysis._nonlinear_time import nonlinear_transient
@@ -26,7 +26,8 @@ def nonlinear_command(
 
     if case is None:
         raise InputError("--nonlinear starts at a load case's equilibrium: give --case NAME")
-    result = nonlinear_transient(system, case, history)
+    csv, plot = outputs
+    result = nonlinear_transient(system, case, history, rtol=rtol)
     if csv is not None:
         from mountlab.io._nonlinear_csv import nonlinear_csv_text
         from mountlab.io.results import write_atomic
@@ -51,7 +52,7 @@ def nonlinear_command(
     console = _console()
     console.print(
         f"nonlinear transient from load case {result.case}: {result.time_s.size} samples "
-        f"{result.time_s[0]:g}-{result.time_s[-1]:g} s, Radau, {result.steps} steps, "
+        f"{result.time_s[0]:g}-{result.time_s[-1]:g} s, Radau (rtol {rtol:g}), {result.steps} steps, "
         f"{result.evaluations} evaluations",
         markup=False,
     )

@@ -337,6 +337,10 @@ def transient(
             "nonlinear, the dynamic part linear; implicit Radau). The load adds to the case's.",
         ),
     ] = False,
+    rtol: Annotated[
+        float,
+        typer.Option("--rtol", help="--nonlinear: relative tolerance of the integrator, 1e-12 to 1e-3."),
+    ] = 1e-8,
     case: CaseOpt = None,
     geometric_stiffness: GeometricOpt = False,
     forces: ForcesOpt = False,
@@ -391,7 +395,7 @@ def transient(
     if nonlinear:
         from mountlab.cli._nonlinear import nonlinear_command
 
-        nonlinear_command(unloaded, file, case, history, csv, plot, json_out)
+        nonlinear_command(unloaded, file, case, history, rtol, (csv, plot), json_out)
         return
     progress_cb, finish = _progress(history.time_s.size)
     try:
