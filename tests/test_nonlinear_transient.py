@@ -18,7 +18,7 @@ import mountlab
 from mountlab import signals
 from mountlab.analysis._nonlinear_time import nonlinear_transient
 from mountlab.cli import app
-from mountlab.model import Body, Excitation, Hydraulic, KelvinVoigt, Mount, System
+from mountlab.model import Body, Excitation, Hydraulic, KelvinVoigt, Maxwell, Mount, System
 from mountlab.model.curves import Stop, StopCurve
 from mountlab.model.load_cases import LoadCase
 
@@ -70,11 +70,16 @@ def test_tip_in_with_stop_matches_independent_dop853() -> None:
     assert result.steps > 0 and result.peak_force[0, 2] == pytest.approx(np.max(np.abs(force)), rel=1e-5)
 
 
-def test_tiny_load_equals_linear_modal_transient_at_the_operating_point() -> None:
-    # At curb the 4.9 mm sag engages the stop: tangent KR + KSTOP, hydraulic scaled by that ratio. The
-    # element's K(0) = k_r equals the curve's rate at zero, so the nonlinear model linearises to the
-    # posed system exactly; loads 1e-6 of the stop-engaging level (~1e3 N) stay in the linear range.
-    sys_ = system(Hydraulic(KR, CR, MM, CM, KM), clearance=2e-3)
+# A Maxwell chain with relaxation times 1e-4, 1e-2 and 1 s (its static rate k0 = KR, as the curve's).
+MAXWELL = Maxwell(KR, ((5e4, 5e4 * 1e-4), (3e4, 3e4 * 1e-2), (2e4, 2e4 * 1.0)))
+
+
+@pytest.mark.parametrize("element", [Hydraulic(KR, CR, MM, CM, KM), MAXWELL], ids=["hydraulic", "maxwell"])
+def test_tiny_load_equals_linear_modal_transient_at_the_operating_point(element: object) -> None:
+    # At curb the 4.9 mm sag engages the stop: tangent KR + KSTOP, the element scaled by that ratio. The
+    # element's K(0) equals the curve's rate at zero, so the nonlinear model linearises to the posed
+    # system exactly; loads 1e-6 of the stop-engaging level (~1e3 N) stay in the linear range.
+    sys_ = system(element, clearance=2e-3)
     t = signals.time_grid(0.4, 5e-4)
     history = signals.scaled(t, signals.step(t, 1e-3, 0.01, 0.02), sys_.excitation.generalized)
     nonlinear = nonlinear_transient(sys_, "curb", history, rtol=1e-11)
@@ -123,6 +128,7 @@ def test_tip_in_example_through_the_cli(tmp_path: Path) -> None:
     assert out.exit_code == 0, out.output
     data = json.loads(out.stdout)
     assert data["case"] == "curb" and data["steps"] > 0
+    assert len(data["deflection"]["rear"]["w"]) == len(data["time_s"]) == 251
     touched = {(s["axis"], s["side"]) for s in data["stops"] if s["first_touch_s"] is not None}
     # the drive torque rolls the powertrain onto the rear restrictor's snubber (positive w, 4 mm)
     assert ("rear.w", "positive") in touched

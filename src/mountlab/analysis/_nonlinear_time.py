@@ -122,6 +122,14 @@ class NonlinearTransient:
                 name: {ax: self.mount_force[:, m, a].tolist() for a, ax in enumerate("xyz")}
                 for m, name in enumerate(self.mount_names)
             },
+            "deflection": {
+                name: {ax: self.deflection[:, m, a].tolist() for a, ax in enumerate(AXES)}
+                for m, name in enumerate(self.mount_names)
+            },
+            "axis_force": {
+                name: {ax: self.axis_force[:, m, a].tolist() for a, ax in enumerate(AXES)}
+                for m, name in enumerate(self.mount_names)
+            },
             "peak_force": {n: dict(zip(AXES, self.peak_force[m].tolist(), strict=True))
                            for m, n in enumerate(self.mount_names)},
             "peak_deflection": {n: dict(zip(AXES, self.peak_deflection[m].tolist(), strict=True))
@@ -217,16 +225,23 @@ def _split(element: Any, label: str) -> tuple[float, float, float, FloatArray, F
     order = den.size - 1
     if order == 0 or not np.any(remainder):
         return p[0] - k0, p[1], p[2], np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0))
-    # Controllable canonical form of G(s) = r(s) / den(s), den monic of degree n: ż = A z + B x, G x = C z.
+    # Controllable canonical form of G(s) = r(s) / den(s), den monic of degree n, in the scaled variable
+    # σ = s / ω0 with ω0 = |den(0)|^(1/n), so that the companion coefficients are O(1) even for poles at
+    # kHz: G(s) = C (sI − ω0 Ã)⁻¹ B with Ã the companion matrix of den(ω0 σ)/ω0ⁿ and C the scaled r.
+    w0 = abs(float(den[-1])) ** (1.0 / order) if den[-1] != 0 else 1.0
+    powers = w0 ** np.arange(order + 1)
+    den_s = den / powers  # coefficient of s^(n-k) divided by ω0^k
+    r = np.zeros(order)
+    rem = np.asarray(remainder, dtype=float)[-order:]
+    r[order - rem.size :] = rem
+    r_s = r / powers[:order]  # coefficient of s^(n-1-k) divided by ω0^k
     a = np.zeros((order, order))
-    a[0, :] = -den[1:]
+    a[0, :] = -den_s[1:]
     a[1:, :-1] = np.eye(order - 1)
     b = np.zeros((order, 1))
     b[0, 0] = 1.0
-    c = np.zeros((1, order))
-    r = np.asarray(remainder, dtype=float)[-order:]
-    c[0, order - r.size :] = r
-    return p[0] - k0, p[1], p[2], a, b, c
+    c = r_s.reshape(1, order)
+    return p[0] - k0, p[1], p[2], w0 * a, b, c
 
 
 def _equations(system: System, case: str, history: LoadHistory) -> tuple[_Equations, Any, AxisModel]:
