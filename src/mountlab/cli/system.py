@@ -201,6 +201,7 @@ def static(
         bool,
         typer.Option("--all", help="A table over every load case: largest deflection, nearest stop, pose."),
     ] = False,
+    amplitude: AmplitudeOpt = None,
     json_out: JsonOpt = False,
 ) -> None:
     """Static deflection of the body and of each mount under the file's excitation (and, with --gravity,
@@ -208,7 +209,7 @@ def static(
     from mountlab.analysis._static import static as static_fn
     from mountlab.io.system_file import load
 
-    system = load(file, allow_outside=allow_outside, units=units)
+    system = apply_amplitude(load(file, allow_outside=allow_outside, units=units), amplitude)
     if case is not None or all_cases:
         from mountlab.cli._cases import static_cases
 
