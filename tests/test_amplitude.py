@@ -234,3 +234,26 @@ def test_modes_amplitude_and_write_system(tmp_path: Path) -> None:
     assert (element.k_ratio_inf, element.a_c, element.reference_amplitude) == pytest.approx(
         (0.65, 3e-4, 3e-4)
     )
+
+
+def test_level_at_an_operating_point_of_the_example() -> None:
+    # The bundled example: Payne mounts with reference amplitudes and load cases. At the drive_1st
+    # operating point each element is scaled by its curve's tangent ratio, Payne law kept; a small level
+    # equals the linear FRF of that posed system with every Payne element at r = 1 (a -> 0), to 1e-9.
+    example = Path(__file__).resolve().parents[1] / "examples" / "powertrain_amplitude.yaml"
+    system = mountlab.load(example)
+    posed = mountlab.operating_point(system, "drive_1st").system
+    f = np.linspace(2.0, 40.0, 60)
+    eq = mountlab.frf_level(posed, f, 1e-7)
+    assert not eq.levels[0].jumps
+    amplitudes = eq.levels[0].amplitude
+    assert amplitudes.shape == (60, 3) and np.all(amplitudes < 1e-8)
+    limit = at_amplitude(posed, 1e-14)  # r = 1 to 1e-20
+    linear = mountlab.frf(limit, f)
+    assert np.allclose(eq.levels[0].response.response / 1e-7, linear.response, rtol=1e-9, atol=0)
+    runner = CliRunner()
+    out = runner.invoke(
+        app, ["frf", str(example), "--case", "drive_1st", "--level", "5", "--points", "20", "--json"]
+    )
+    assert out.exit_code == 0, out.output
+    assert set(json.loads(out.stdout)["levels"][0]["amplitude_m"]) == {"transmission.w", "front.w", "rear.w"}
