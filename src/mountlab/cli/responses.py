@@ -30,6 +30,7 @@ from mountlab.cli._app import (
     app,
     at_case,
 )
+from mountlab.cli._levels import AmplitudeOpt, LevelOpt, apply_amplitude, frf_levels
 from mountlab.cli._util import (
     MAX_FREQUENCIES,
     MAX_TIME_SAMPLES,
@@ -58,6 +59,8 @@ def frf(
     ] = 400,
     spacing: Annotated[Spacing, typer.Option("--spacing", help="lin or log spacing.")] = Spacing.lin,
     method: Annotated[FrfMethodChoice, typer.Option(help="Response method.")] = FrfMethodChoice.direct,
+    level: LevelOpt = None,
+    amplitude: AmplitudeOpt = None,
     case: CaseOpt = None,
     geometric_stiffness: GeometricOpt = False,
     forces: ForcesOpt = False,
@@ -84,7 +87,16 @@ def frf(
     body_points = parse_points(point)
     system = load(file, allow_outside=allow_outside, units=units)
     note_inputs(system)
-    system = at_case(system, case, geometric_stiffness)
+    if level and amplitude is not None:
+        from mountlab.errors import InputError
+
+        raise InputError(
+            "--amplitude fixes the amplitude of a linear analysis; --level computes it: drop one"
+        )
+    system = at_case(apply_amplitude(system, amplitude), case, geometric_stiffness)
+    if level:
+        frf_levels(system, file, f_hz, level, method.value, body_points, (csv, plot, uff), forces, json_out)
+        return
     # The forces in the same kernel pass when they will be written (--forces, or --uff, which has them).
     result = frf_fn(system, f_hz, method.value, points=body_points, mount_forces=forces or uff is not None)
     if csv is not None:
@@ -218,6 +230,7 @@ def impulse(
         float, typer.Option("--dt", help=f"Time step [s] (at most {MAX_TIME_SAMPLES} samples in all).")
     ] = 1e-3,
     method: TimeMethodOpt = TimeMethodChoice.auto,
+    amplitude: AmplitudeOpt = None,
     case: CaseOpt = None,
     geometric_stiffness: GeometricOpt = False,
     forces: ForcesOpt = False,
@@ -236,7 +249,7 @@ def impulse(
     body_points = parse_points(point)
     system = load(file, allow_outside=allow_outside, units=units)
     note_inputs(system)
-    system = at_case(system, case, geometric_stiffness)
+    system = at_case(apply_amplitude(system, amplitude), case, geometric_stiffness)
     result = impulse_fn(system, duration, dt, method.value, points=body_points)
     _time_outputs(result, system, file, (csv, plot), (forces, body_points is not None), plot_units, json_out)
 
@@ -309,6 +322,26 @@ def transient(
         str, typer.Option("--harmonics", help="Amplitudes [N m] of firing orders k n/2, comma separated.")
     ] = "150,40,10",
     method: TimeMethodOpt = TimeMethodChoice.auto,
+    element_amplitude: Annotated[
+        str | None,
+        typer.Option(
+            "--element-amplitude",
+            help="Displacement amplitude for amplitude-dependent elements, with its unit (e.g. '0.1 mm'); "
+            "the --amplitude of frf, impulse and modes (here --amplitude scales the generator).",
+        ),
+    ] = None,
+    nonlinear: Annotated[
+        bool,
+        typer.Option(
+            "--nonlinear",
+            help="Integrate the nonlinear equations from the equilibrium of --case (static curves and stops "
+            "nonlinear, the dynamic part linear; implicit Radau). The load adds to the case's.",
+        ),
+    ] = False,
+    rtol: Annotated[
+        float,
+        typer.Option("--rtol", help="--nonlinear: relative tolerance of the integrator, 1e-12 to 1e-3."),
+    ] = 1e-8,
     case: CaseOpt = None,
     geometric_stiffness: GeometricOpt = False,
     forces: ForcesOpt = False,
@@ -335,7 +368,16 @@ def transient(
     body_points = parse_points(point)
     system = load(file, allow_outside=allow_outside, units=units)
     note_inputs(system)
-    system = at_case(system, case, geometric_stiffness)
+    system = apply_amplitude(system, element_amplitude, "--element-amplitude")
+    unloaded = system
+    if nonlinear:
+        if geometric_stiffness or point or method is not TimeMethodChoice.auto:
+            raise InputError(
+                "--nonlinear integrates with its own implicit method (Radau) and reports mount forces; it "
+                "takes neither --method, --geometric-stiffness nor --point"
+            )
+    else:
+        system = at_case(system, case, geometric_stiffness)
     if input_csv is not None:
         history = _input_history(input_csv, system, duration, dt)
     else:
@@ -351,6 +393,11 @@ def transient(
             ),
         }[generator]()
         history = signals.scaled(t, shape, system.excitation.generalized)
+    if nonlinear:
+        from mountlab.cli._nonlinear import nonlinear_command
+
+        nonlinear_command(unloaded, file, case, history, rtol, (csv, plot), json_out)
+        return
     progress_cb, finish = _progress(history.time_s.size)
     try:
         result = transient_fn(system, history, method.value, points=body_points, progress=progress_cb)
