@@ -465,7 +465,7 @@ def _one_level(
         response=_read_only(q),
         point_names=tuple(positions),
         mount_names=tuple(m.name for m in system.mounts),
-        _outputs=_Outputs(system=equivalent, f_hz=f, q=q, points=positions, general_k=None),
+        _outputs=_Outputs(system=equivalent, f_hz=f, q=q, points=positions),
     )
     return LevelResponse(
         level=level,
