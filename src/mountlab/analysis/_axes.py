@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from mountlab.analysis._common import dof_dict, refuse_geometric
+from mountlab.analysis._common import dof_dict, refuse_bodies, refuse_geometric
 from mountlab.analysis._finite import checked
 from mountlab.assembly import mass_matrix, stiffness_matrix
 from mountlab.errors import InputError, UnrestrainedError
@@ -140,6 +140,7 @@ def torque_roll_axis(system: System, torque: ArrayLike | None = None) -> TorqueR
     InputError
         No torque, or none in the kept rotational dofs.
     """
+    refuse_bodies(system, "the torque roll axis")
     t = _system_torque(system, torque)
     vector = _tra_vector(system, t)
     direction = vector[3:].copy()
@@ -290,6 +291,7 @@ def elastic_centre(
     UnrestrainedError
         The mounts leave a kept translation free (K_tt singular), so there is no elastic centre.
     """
+    refuse_bodies(system, "the elastic centre")
     refuse_geometric(system, "the elastic centre")
     keep = system.dof_indices
     a = np.array([i for i in keep if i < 3], dtype=int)

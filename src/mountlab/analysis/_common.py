@@ -80,3 +80,13 @@ def mass_weighted_cosine(mass: FloatArray, a: FloatArray, b: FloatArray) -> floa
     num = abs(np.vdot(a, mass @ b))
     den = np.sqrt(abs(np.vdot(a, mass @ a)) * abs(np.vdot(b, mass @ b)))
     return float(num / den) if den > 0 else 0.0
+
+
+def refuse_bodies(system: System, what: str) -> None:
+    """Raise :class:`~mountlab.errors.MethodError` if ``system`` has more than one body and ``what``
+    does not handle several bodies yet (it would silently analyse the first body alone)."""
+    if system.n_bodies > 1:
+        raise MethodError(
+            f"{what} works on a single body so far; the system has {system.n_bodies} bodies "
+            f"({', '.join(system.body_names)}); its assembled matrices are in mountlab.assembly"
+        )

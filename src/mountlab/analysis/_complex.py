@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from mountlab.analysis._common import dof_dict, warn_if_active
+from mountlab.analysis._common import dof_dict, refuse_bodies, warn_if_active
 from mountlab.analysis._finite import MAGNITUDE_HINT, checked
 from mountlab.analysis._modal_frf import modal_response as modal_response  # moved: modal FRF kernel
 from mountlab.assembly import ExtendedSystem, extended_system
@@ -285,6 +285,7 @@ def mode_kind(real: bool, participation: float) -> str:
 @checked("complex modes")
 def complex_modes(system: System, method: str = "mechanical") -> ComplexModes:
     """Complex eigensolution of the extended system of ``method`` (Method III or II)."""
+    refuse_bodies(system, "complex modes")
     warn_if_active(system)
     ext = extended_system(system, method)
     sol = eigensolution(ext)

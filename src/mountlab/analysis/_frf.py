@@ -15,7 +15,7 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from mountlab.analysis._common import warn_if_active
+from mountlab.analysis._common import refuse_bodies, warn_if_active
 from mountlab.assembly import (
     FREQUENCY_BLOCK,
     axis_matrix,
@@ -300,6 +300,7 @@ def frf(
         The response is not finite somewhere on the grid (undamped resonance, element pole, singular
         dynamic stiffness), or the eigensolution of a modal method failed.
     """
+    refuse_bodies(system, "the frequency response")
     warn_if_active(system)
     from mountlab.assembly import METHOD_ALIASES
 

@@ -11,6 +11,7 @@ from numpy.typing import NDArray
 from mountlab.analysis._common import (
     dof_dict,
     mass_weighted_cosine,
+    refuse_bodies,
     refuse_geometric,
     tra_direction,
     warn_if_active,
@@ -105,6 +106,7 @@ def real_modes(system: System, reference_frequency_hz: float = 0.0) -> RealModes
         0 (default) takes static stiffness.
     """
     warn_if_active(system)
+    refuse_bodies(system, "real modes")
     refuse_geometric(system, "real modes")
     m = mass_matrix(system)
     k = stiffness_matrix(system, 2.0 * np.pi * reference_frequency_hz)

@@ -25,7 +25,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from mountlab.analysis._common import warn_if_active
+from mountlab.analysis._common import refuse_bodies, warn_if_active
 from mountlab.analysis._complex import REAL_EIGENVALUE_TOLERANCE, Eigensolution, eigensolution
 from mountlab.analysis._finite import checked
 from mountlab.assembly import (
@@ -234,6 +234,7 @@ def impulse(
     method : {"auto", "mechanical", "tf", "tf-paper"} or an alias
         ``"auto"``: Method III if every element has a mechanical model, else Method II.
     """
+    refuse_bodies(system, "impulse responses")
     warn_if_active(system)
     pattern = system.excitation.generalized
     if not np.any(pattern):
@@ -290,6 +291,7 @@ def transient(
     progress : callable, optional
         Called with the fraction done (0..1) between chunks of a long run; the library never prints.
     """
+    refuse_bodies(system, "transient responses")
     warn_if_active(system)
     name, modal = _modal(system, method)
     sol = modal.sol

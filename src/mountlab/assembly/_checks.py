@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
+from mountlab.assembly._bodies import dof_labels
 from mountlab.assembly._matrices import mass_matrix, reference_stiffness_matrix
 from mountlab.model.system import DOF_NAMES, System
 
@@ -29,7 +30,8 @@ def free_motions(system: System, ratio: float = UNRESTRAINED_EIGENVALUE_RATIO) -
     if top <= 0:
         return ["every direction (the mounts carry no stiffness)"]
     free = np.flatnonzero(values < ratio * top)
-    return [describe_motion(vectors[:, i], np.diag(m)) for i in free]
+    labels = DOF_NAMES if system.n_bodies == 1 else dof_labels(system)
+    return [describe_motion(vectors[:, i], np.diag(m), labels=labels) for i in free]
 
 
 def _generalized_eigh(k: np.ndarray, m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -43,13 +45,19 @@ def _generalized_eigh(k: np.ndarray, m: np.ndarray) -> tuple[np.ndarray, np.ndar
     return values, inv.T @ w
 
 
-def describe_motion(shape: FloatArray, weights: FloatArray | None = None, threshold: float = 0.3) -> str:
-    """Human description of a 6-dof motion, e.g. ``'0.98 rx + 0.20 y'`` (components >= threshold x max)."""
+def describe_motion(
+    shape: FloatArray,
+    weights: FloatArray | None = None,
+    threshold: float = 0.3,
+    labels: tuple[str, ...] = DOF_NAMES,
+) -> str:
+    """Human description of a motion, e.g. ``'0.98 rx + 0.20 y'`` (components >= threshold x max);
+    ``labels`` name the components (``"subframe.z"`` for several bodies)."""
     v = np.asarray(shape, dtype=float)
     w = np.abs(v) if weights is None else np.abs(v) * np.sqrt(np.abs(weights))
     if not np.any(w):
         return "no motion"
     scale = v / np.max(np.abs(v))
     order = np.argsort(-w)
-    parts = [f"{scale[i]:+.2f} {DOF_NAMES[i]}" for i in order if w[i] >= threshold * w.max()]
+    parts = [f"{scale[i]:+.2f} {labels[i]}" for i in order if w[i] >= threshold * w.max()]
     return " ".join(parts).lstrip("+")

@@ -62,15 +62,15 @@ class ExtendedSystem:
         M_e, C_e, K_e over q_e = [q (n_body kept dofs); extra second-order coordinates] (scaled).
     A, B : ndarray, shape (n_s, n_s)
         State-space pencil, n_s = 2 n_e + n_w.
-    forcing : tuple of ndarray, shape (n_s, 6)
+    forcing : tuple of ndarray, shape (n_s, n_q)
         g(t) = Σ_i forcing[i] @ f^(i)(t); length 1 except for ``"tf-paper"`` (σ_fd holds ḟ, f̈).
     internal_labels : tuple of str
         One per extra coordinate (second-order ones first, then first-order states).
     internal_scale : ndarray, shape (n_internal,)
         Physical value = scale × scaled coordinate ([m] for x_M, [N] for forces, [-] for w).
     n_first_order : int
-    body_basis : ndarray, shape (6, n_body)
-        Selection of the kept body dofs: q = body_basis @ p[body_rows].
+    body_basis : ndarray, shape (n_q, n_body)
+        Selection of the kept body dofs: q = body_basis @ p[body_rows]; n_q = 6 per body.
     """
 
     method: str
@@ -87,8 +87,13 @@ class ExtendedSystem:
 
     @property
     def n_body(self) -> int:
-        """Number of kept body dofs (6 unless the system restricts ``dofs``)."""
+        """Number of kept body dofs (6 per body unless the system restricts ``dofs``)."""
         return int(self.body_basis.shape[1])
+
+    @property
+    def n_coordinates(self) -> int:
+        """n_q: the bodies' coordinates, 6 per body (kept or not)."""
+        return int(self.body_basis.shape[0])
 
     @property
     def n_second_order(self) -> int:
@@ -105,15 +110,15 @@ class ExtendedSystem:
 
     @property
     def body_output(self) -> FloatArray:
-        """C_q, shape (6, n_s): the six body displacements q = C_q p (zeros for dropped dofs)."""
-        out = np.zeros((6, self.n_states))
+        """C_q, shape (n_q, n_s): the body displacements q = C_q p (zeros for dropped dofs)."""
+        out = np.zeros((self.n_coordinates, self.n_states))
         out[:, self.body_rows] = self.body_basis
         return out
 
     @property
     def velocity_output(self) -> FloatArray:
-        """C_v, shape (6, n_s): the six body velocities q̇ = C_v p."""
-        out = np.zeros((6, self.n_states))
+        """C_v, shape (n_q, n_s): the body velocities q̇ = C_v p."""
+        out = np.zeros((self.n_coordinates, self.n_states))
         out[:, self.body_rows - self.n_second_order] = self.body_basis
         return out
 
@@ -235,7 +240,7 @@ def _state_space(
         b[2 * n :, 2 * n :] = -f_w
     forcing = []
     for g in f_e:
-        full = np.zeros((ns, 6))
+        full = np.zeros((ns, basis.shape[0]))
         full[:n] = g
         forcing.append(full)
     return ExtendedSystem(
@@ -254,7 +259,7 @@ def _state_space(
 
 
 def _body_forcing(n: int, basis: FloatArray) -> FloatArray:
-    g = np.zeros((n, 6))
+    g = np.zeros((n, basis.shape[0]))
     g[: basis.shape[1]] = basis.T
     return g
 
@@ -344,7 +349,7 @@ def _mechanical_massless(
     b[2 * n2 :, :n2] = cz2
     b[2 * n2 :, n2 : 2 * n2] = kz2
     b[2 * n2 :, 2 * n2 :] = kzz
-    forcing = np.zeros((ns, 6))
+    forcing = np.zeros((ns, basis.shape[0]))
     forcing[:nb] = basis.T
     heavy_labels = [labels[i - nb] for i in heavy[nb:]]
     light_labels = [labels[i - nb] for i in massless]
@@ -475,7 +480,7 @@ def _paper(system: System) -> ExtendedSystem:
     k = np.zeros((n, n))
     m[:nb, :nb], c[:nb, :nb], k[:nb, :nb] = m_body, c0, k0
     k[:nb, nb:] = tmat * kappa  # r = κ r̃
-    sigma = [np.zeros((n, 6)) for _ in range(3)]
+    sigma = [np.zeros((n, basis.shape[0])) for _ in range(3)]
     sigma[0][:nb] = basis.T
     labels: list[str] = []
     for i, (t, den, num_asc, kap, label) in enumerate(coords):

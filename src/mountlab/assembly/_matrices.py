@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from mountlab.assembly._bodies import assemble
 from mountlab.model.body import skew_L
 from mountlab.model.system import System
 
@@ -75,8 +76,8 @@ class ElementMap:
 
 
 def axis_matrix(system: System) -> ElementMap:
-    """Stack every element's axis vector (3 per mount)."""
-    vectors = np.vstack([m.axis_vectors for m in system.mounts])
+    """Stack every element's axis vector (3 per mount), shape (n_elements, 6 n_bodies)."""
+    vectors = assemble(system).vectors
     directions = np.vstack([m.rotation.T for m in system.mounts])
     index = np.repeat(np.arange(len(system.mounts)), 3)
     labels = tuple(f"{m.name}.{a}" for m in system.mounts for a in ("u", "v", "w"))
@@ -84,8 +85,8 @@ def axis_matrix(system: System) -> ElementMap:
 
 
 def mass_matrix(system: System) -> FloatArray:
-    """M, shape (6, 6)."""
-    return system.body.mass_matrix
+    """M, shape (6 n_bodies, 6 n_bodies), block-diagonal."""
+    return assemble(system).mass
 
 
 def element_stiffnesses(system: System, omega: FloatArray) -> ComplexArray:
@@ -237,14 +238,15 @@ def transmitted_forces(
     to_global = _global_map(emap)  # (n_el, 3 n_mounts)
     t = emap.vectors
     n_el, n_gen = t.shape[0], split.general.size
+    width = 2 * t.shape[1]  # q as interleaved (re, im): 12 per body
     turn = np.array([[0.0, 1.0], [-1.0, 0.0]])  # (re, im) times j
     pieces = []
     for i, pairing in ((0, np.eye(2)), (1, turn), (2, -np.eye(2))):
         weights = split.coefficients[:, i]
         if i == 0 or np.any(weights):
-            a = to_global[split.polynomial].T @ (weights[:, None] * t[split.polynomial])  # (3 n_mounts, 6)
+            a = to_global[split.polynomial].T @ (weights[:, None] * t[split.polynomial])  # (3 n_mounts, n_q)
             pieces.append((i, np.kron(a.T, pairing)))
-    to_defl = _interleaved(t[split.general].T)  # (12, 2 n_gen)
+    to_defl = _interleaved(t[split.general].T)  # (2 n_q, 2 n_gen)
     maps = np.vstack([m for _, m in pieces] + [_interleaved(to_global[split.general])])
     powers = [i for i, _ in pieces]
     w_all = np.asarray(omega, dtype=float)
@@ -259,13 +261,13 @@ def transmitted_forces(
         x = terms[:n]
         qb = qf[lo : lo + n]
         for slot, power in enumerate(powers):
-            target = x[:, 12 * slot : 12 * slot + 12]
+            target = x[:, width * slot : width * slot + width]
             if power == 0:
                 target[...] = qb
             else:
                 np.multiply(qb, (w**power)[:, None], out=target)
         if n_gen:
-            general = x[:, 12 * len(powers) :]
+            general = x[:, width * len(powers) :]
             np.matmul(qb, to_defl, out=general)
             general.view(complex)[...] *= kg[lo : lo + n]
         block_matmul(x, maps, flat[lo : lo + n])

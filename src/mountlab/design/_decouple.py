@@ -38,7 +38,7 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from mountlab.analysis._common import refuse_geometric
+from mountlab.analysis._common import refuse_bodies, refuse_geometric
 from mountlab.analysis._complex import BODY_KINDS, ComplexModes
 from mountlab.analysis._finite import checked
 from mountlab.analysis._modes import modes
@@ -373,6 +373,7 @@ def decouple(
         for every candidate design (:func:`mountlab.operating_point`); the result's ``system`` is the
         unloaded design.
     """
+    refuse_bodies(system, "decoupling")
     from scipy.optimize import least_squares
 
     from mountlab.analysis._operating import operating_point

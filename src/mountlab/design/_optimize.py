@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from mountlab.analysis._common import refuse_bodies
 from mountlab.analysis._complex import ComplexModes
 from mountlab.analysis._finite import checked
 from mountlab.analysis._modes import modes
@@ -137,6 +138,7 @@ def evaluate_design(system: System, spec: DesignSpec) -> DesignEvaluation:
 
     With ``spec.case`` the modes are those of the operating point of that load case.
     """
+    refuse_bodies(system, "a design evaluation")
     kept = _kept(system)
     for dof in [b.dof for b in spec.bands] + [p.dof for p in spec.purity]:
         _dof_index(system, dof)
@@ -298,6 +300,7 @@ def optimize(system: System, spec: DesignSpec) -> OptimizationResult:
       as cheaply), then an SLSQP polish with explicit constraints from its best point, kept if it is not
       worse in the penalised measure.
     """
+    refuse_bodies(system, "optimisation")
     from scipy.optimize import differential_evolution, minimize
 
     clock = time.perf_counter()

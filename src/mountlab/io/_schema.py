@@ -97,6 +97,8 @@ class StopsSpec(_Frozen):
 
 # Most load cases in one file.
 MAX_LOAD_CASES = 1000
+# Bodies in one system file: 6 dofs each, so 100 bodies are 600 dofs, far beyond a mounting layout.
+MAX_BODIES = 100
 
 
 class CurveSpec(_Frozen):
@@ -157,10 +159,17 @@ class BodySpec(_Frozen):
     )
 
 
+class NamedBodySpec(BodySpec):
+    """One of several bodies (``bodies:``); ``cg`` in the frame of the mount positions."""
+
+    name: str
+
+
 class ExcitationSpec(_Frozen):
     torque: Vector3Torque | None = Field(default=None, description="torque about the CG [N m]")
     force: Vector3Force | None = Field(default=None, description="force [N]")
     point: Vector3Length | None = Field(default=None, description="where the force acts (default: the CG)")
+    body: str | None = Field(default=None, description="the loaded body (default: the first body)")
 
 
 class KelvinVoigtSpec(_ElementSpec):
@@ -310,6 +319,10 @@ class MountSpec(_Frozen):
     u: ElementSpec
     v: ElementSpec
     w: ElementSpec
+    connects: Annotated[list[str], Field(min_length=2, max_length=2)] | None = Field(
+        default=None,
+        description="the two bodies joined, [A, B]; B may be 'ground' (default: [first body, ground])",
+    )
 
     @model_validator(mode="after")
     def _one_orientation(self) -> MountSpec:
@@ -333,7 +346,7 @@ class LoadCaseSpec(_Frozen):
 
 
 class SystemSpec(_Frozen):
-    """A rigid body on tri-axial mounts."""
+    """Rigid bodies on tri-axial mounts: one ``body``, or several ``bodies``."""
 
     units: Literal["SI"] | None = Field(
         default=None,
@@ -344,8 +357,20 @@ class SystemSpec(_Frozen):
         default=None,
         description="body dofs kept (default all six), e.g. [y, z, rx] for a plane model; the others are held",
     )
-    body: BodySpec
+    body: BodySpec | None = None
+    bodies: Annotated[list[NamedBodySpec], Field(min_length=1, max_length=MAX_BODIES)] | None = Field(
+        default=None, description="several rigid bodies, each with a name (instead of 'body')"
+    )
     excitation: ExcitationSpec | None = None
     gravity: Vector3Acceleration | None = Field(default=None, description="gravity vector in global axes")
     load_cases: Annotated[list[LoadCaseSpec], Field(max_length=MAX_LOAD_CASES)] | None = None
     mounts: list[MountSpec]
+
+    @model_validator(mode="after")
+    def _one_body_key(self) -> SystemSpec:
+        if (self.body is None) == (self.bodies is None):
+            raise ValueError(
+                "give either 'body' (one rigid body) or 'bodies' (a list of named bodies), "
+                + ("not both" if self.body is not None else "one of them is required")
+            )
+        return self

@@ -16,6 +16,7 @@ import numpy as np
 
 from mountlab._units import short_repr
 from mountlab.errors import InputError, NumericalError, SourceLocation, UnrestrainedError
+from mountlab.io._bodies_file import check_connections, excitation_cg, system_bodies
 from mountlab.io._files import DATA_FILE_LIMIT, SYSTEM_FILE_LIMIT, check_input_file, read_input_text
 from mountlab.io._fits import _FIT_CACHE, fit_results, fitted_element  # noqa: F401 (re-exported)
 from mountlab.io._locate import Locator
@@ -227,13 +228,15 @@ class _Builder:
     def error(self, message: str, *loc: str | int) -> InputError:
         return InputError(message, self.locator.locate(loc, skip=_SKIP))
 
-    def body(self, spec: BodySpec) -> Body:
+    def body(self, spec: BodySpec, *at: str | int) -> Body:
+        """The body at ``at`` (default ``("body",)``), with its CG at the origin."""
+        at = at or ("body",)
         if not spec.mass > 0:
-            raise self.error(f"mass must be positive, got {spec.mass:g} kg", "body", "mass")
-        self.mass(spec.mass, "body", "mass")
+            raise self.error(f"mass must be positive, got {spec.mass:g} kg", *at, "mass")
+        self.mass(spec.mass, *at, "mass")
         if spec.cg is not None:
-            self.lengths(spec.cg, "body", "cg")
-        return Body(mass=spec.mass, inertia=self.inertia(spec.inertia))
+            self.lengths(spec.cg, *at, "cg")
+        return Body(mass=spec.mass, inertia=self.inertia(spec.inertia, *at))
 
     def within(self, value: float, low: float, high: float, what: str, unit: str, *loc: str | int) -> None:
         """``low <= |value| <= high`` (``low`` 0: no lower bound), or an error naming the limit."""
@@ -260,7 +263,7 @@ class _Builder:
         else:
             self.within(value, 0.0, limits.MAX_DAMPING, "damping", "N*s/m", *loc)
 
-    def inertia(self, spec: InertiaSpec) -> np.ndarray:
+    def inertia(self, spec: InertiaSpec, *at: str | int) -> np.ndarray:
         tensor = np.array(
             [[spec.xx, spec.xy, spec.xz], [spec.xy, spec.yy, spec.yz], [spec.xz, spec.yz, spec.zz]],
             dtype=float,
@@ -268,13 +271,13 @@ class _Builder:
         for key in ("xx", "yy", "zz", "xy", "xz", "yz"):
             value = getattr(spec, key)
             low = limits.MIN_INERTIA if key[0] == key[1] else 0.0
-            self.within(value, low, limits.MAX_INERTIA, "moment of inertia", "kg*m^2", "body", "inertia", key)
+            self.within(value, low, limits.MAX_INERTIA, "moment of inertia", "kg*m^2", *at, "inertia", key)
         principal = np.linalg.eigvalsh(tensor)
         if not principal[0] > 0:
             raise self.error(
                 f"the inertia tensor is not positive definite (principal moments {_fmt(principal)} kg m^2); "
                 "every principal moment must be positive: check the signs and sizes of xy, xz, yz",
-                "body",
+                *at,
                 "inertia",
             )
         a, b, c = principal
@@ -282,7 +285,7 @@ class _Builder:
             raise self.error(
                 f"the principal moments {_fmt(principal)} kg m^2 violate the triangle inequality "
                 f"({c:.6g} > {a:.6g} + {b:.6g}); no rigid body has them: check xx, yy, zz",
-                "body",
+                *at,
                 "inertia",
             )
         return tensor
@@ -298,7 +301,7 @@ class _Builder:
         torque = np.zeros(3) if spec.torque is None else np.array(spec.torque)
         force = np.zeros(3) if spec.force is None else np.array(spec.force)
         point = cg.copy() if spec.point is None else np.array(spec.point)
-        return Excitation(torque=torque, force=force, point=point - cg)
+        return Excitation(torque=torque, force=force, point=point - cg, body=spec.body)
 
     def mounts(self, specs: list[MountSpec], cg: np.ndarray) -> tuple[Mount, ...]:
         if not specs:
@@ -332,7 +335,9 @@ class _Builder:
                 for axis in ("u", "v", "w")
             )
             curves, flags = axis_curves(self, spec, i)
-            mounts.append(Mount(spec.name, np.array(spec.position) - cg, rotation, (u, v, w), curves, flags))
+            connects = None if spec.connects is None else (spec.connects[0], spec.connects[1])
+            position = np.array(spec.position) - cg
+            mounts.append(Mount(spec.name, position, rotation, (u, v, w), curves, flags, connects))
         return tuple(mounts)
 
     def rotation(self, spec: MountSpec, i: int) -> np.ndarray:
@@ -538,10 +543,10 @@ def _build(
     spec: SystemSpec, locator: Locator, base_dir: Path, file: str | None, *, allow_outside: bool = False
 ) -> System:
     builder = _Builder(locator, base_dir, file, si=spec.units == "SI", allow_outside=allow_outside)
-    body = builder.body(spec.body)
-    cg = np.zeros(3) if spec.body.cg is None else np.array(spec.body.cg)
+    bodies, cg = system_bodies(builder, spec)
+    check_connections(builder, spec, bodies)
     mounts = builder.mounts(spec.mounts, cg)
-    excitation = builder.excitation(spec.excitation, cg)
+    excitation = builder.excitation(spec.excitation, excitation_cg(spec, bodies, cg))
     dofs = DOF_NAMES
     if spec.dofs is not None:
         if not spec.dofs or len(set(spec.dofs)) != len(spec.dofs):
@@ -551,7 +556,8 @@ def _build(
         dofs = tuple(spec.dofs)
     gravity, cases = load_cases(builder, spec, file)
     system = System(
-        body=body,
+        body=bodies[0],
+        other_bodies=tuple(bodies[1:]),
         mounts=mounts,
         excitation=excitation,
         name=spec.name,

@@ -130,6 +130,8 @@ def _mount(mount: Mount, active: tuple[str, ...] = ()) -> Any:
     node = CommentedMap()
     node["name"] = mount.name
     node["position"] = _vector(mount.position, 1e-3, "mm")
+    if mount.connects is not None:
+        node["connects"] = _flow(list(mount.connects))
     angles = orientation_angles(mount.rotation)
     if np.max(np.abs(rotation_xyz(angles) - mount.rotation)) <= ORIENTATION_TOLERANCE:
         node["orientation"] = _flow([f"{_number(np.degrees(a))} deg" for a in angles])
@@ -158,20 +160,34 @@ def dump_system(system: System) -> str:
     dofs = tuple(getattr(system, "dofs", DOF_NAMES))
     if dofs != DOF_NAMES:
         doc["dofs"] = _flow(list(dofs))
-    inertia = system.body.inertia
     names = {"xx": (0, 0), "yy": (1, 1), "zz": (2, 2), "xy": (0, 1), "xz": (0, 2), "yz": (1, 2)}
-    body = CommentedMap()
-    body["mass"] = _q(system.body.mass, 1.0, "kg")
-    body["inertia"] = _flow({k: _q(inertia[i, j], 1.0, "kg*m^2") for k, (i, j) in names.items()})
-    doc["body"] = body
+    several = system.n_bodies > 1
+    nodes = []
+    for item in system.bodies:
+        body = CommentedMap()
+        if several:
+            body["name"] = item.name
+        body["mass"] = _q(item.mass, 1.0, "kg")
+        body["inertia"] = _flow({k: _q(item.inertia[i, j], 1.0, "kg*m^2") for k, (i, j) in names.items()})
+        if several:
+            body["cg"] = _vector(item.cg, 1e-3, "mm")
+        nodes.append(body)
+    if several:
+        doc["bodies"] = nodes
+    else:
+        doc["body"] = nodes[0]
     exc = system.excitation
     if not exc.is_zero:
         excitation = CommentedMap()
         excitation["torque"] = _vector(exc.torque, 1.0, "N*m")
+        loaded = system.bodies[system.body_index(exc.body)]
         if np.any(exc.force):
             excitation["force"] = _vector(exc.force, 1.0, "N")
             if np.any(exc.point):
-                excitation["point"] = _vector(exc.point, 1e-3, "mm")
+                # The file's point is in the frame of the positions; the model's is CG-relative.
+                excitation["point"] = _vector(exc.point + loaded.cg, 1e-3, "mm")
+        if exc.body is not None:
+            excitation["body"] = exc.body
         doc["excitation"] = excitation
     if system.gravity is not None:
         doc["gravity"] = _vector(system.gravity, 1.0, "m/s^2")
@@ -189,7 +205,8 @@ def dump_system(system: System) -> str:
         doc["load_cases"] = cases
     doc["mounts"] = [_mount(m, system.active_elements) for m in system.mounts]
     source = f" from {system.source}" if system.source else ""
-    doc.yaml_set_start_comment(f"System file written by mountlab{source}.\nPositions are relative to the CG.")
+    frame = "the first body's CG" if several else "the CG"
+    doc.yaml_set_start_comment(f"System file written by mountlab{source}.\nPositions are relative to {frame}.")
     yaml = YAML(typ="rt")
     yaml.width = 4096  # one line per element, as in the examples
     yaml.indent(mapping=2, sequence=4, offset=2)

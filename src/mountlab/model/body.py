@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import NDArray
@@ -22,13 +22,21 @@ class Body:
     inertia : ndarray, shape (3, 3) [kg m^2]
         Inertia tensor about the CG in global axes, as it enters M (Eq. 20d-f): off-diagonal entries are the
         tensor components, i.e. minus the products of inertia ∫xy dm.
+    name : str
+        The body's name in a system of several bodies (default ``"body"``); ``"ground"`` is reserved.
+    cg : ndarray, shape (3,) [m]
+        The CG in the system's frame, the frame of the mount positions (default the origin: a single body's
+        mount positions are CG-relative; a file of several bodies puts the origin at the first body's CG).
     """
 
     mass: float
     inertia: FloatArray
+    name: str = "body"
+    cg: FloatArray = field(default_factory=lambda: np.zeros(3))
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "inertia", np.array(self.inertia, dtype=float).reshape(3, 3))
+        object.__setattr__(self, "cg", np.array(self.cg, dtype=float).reshape(3))
 
     @property
     def mass_matrix(self) -> FloatArray:

@@ -13,12 +13,14 @@ from mountlab.model.curves import Curve
 from mountlab.model.elements import Element
 from mountlab.model.load_cases import LoadCase
 
-__all__ = ["AXES", "DOF_NAMES", "Excitation", "Mount", "System"]
+__all__ = ["AXES", "DOF_NAMES", "GROUND", "Excitation", "Mount", "System"]
 
 FloatArray = NDArray[np.float64]
 
 DOF_NAMES: tuple[str, ...] = ("x", "y", "z", "rx", "ry", "rz")
 AXES: tuple[str, ...] = ("u", "v", "w")
+# The name of the ground (the base) as the second side of a mount; no body may be called so.
+GROUND = "ground"
 
 
 @dataclass(frozen=True, eq=False)
@@ -29,7 +31,8 @@ class Mount:
     ----------
     name : str
     position : ndarray, shape (3,) [m]
-        Elastic-centre position of the mount relative to the body CG, global axes.
+        Elastic-centre position of the mount in the system's frame (global axes): relative to the body CG
+        for a single body (whose ``cg`` is the origin), and in general where both sides attach.
     rotation : ndarray, shape (3, 3)
         Columns are the mount's local axes u, v, w in global coordinates (orthonormal, right-handed).
     elements : tuple of 3 Element
@@ -38,6 +41,9 @@ class Mount:
         The static force-deflection curve of each axis; None: linear with the element's static rate.
     scale_dynamic : tuple of 3 bool
         Whether an operating point scales the axis's element by k_t(δ₀)/k_t(0) (default True).
+    connects : tuple of 2 str, or None
+        The bodies the mount joins, ``(A, B)``: it acts on δ = Eᵀ(u_A − u_B) at its position, −E K δ on A
+        and +E K δ on B; B may be :data:`GROUND`. None (default): the system's first body to ground.
     """
 
     name: str
@@ -46,6 +52,7 @@ class Mount:
     elements: tuple[Element, Element, Element]
     curves: tuple[Curve | None, Curve | None, Curve | None] = (None, None, None)
     scale_dynamic: tuple[bool, bool, bool] = (True, True, True)
+    connects: tuple[str, str] | None = None
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "position", np.array(self.position, dtype=float).reshape(3))
@@ -56,6 +63,14 @@ class Mount:
             raise ValueError("a mount has exactly three curves and scale_dynamic flags (u, v, w)")
         object.__setattr__(self, "curves", tuple(self.curves))
         object.__setattr__(self, "scale_dynamic", tuple(bool(b) for b in self.scale_dynamic))
+        if self.connects is not None:
+            pair = tuple(str(b) for b in self.connects)
+            if len(pair) != 2 or pair[0] == pair[1] or pair[0] == GROUND:
+                raise ValueError(
+                    f"mount {self.name!r}: connects names two different bodies [A, B] (B may be "
+                    f"{GROUND!r}), got {list(pair)}"
+                )
+            object.__setattr__(self, "connects", pair)
 
     @property
     def transformation(self) -> FloatArray:
@@ -77,12 +92,15 @@ class Excitation:
     torque : ndarray, shape (3,) [N m]
     force : ndarray, shape (3,) [N]
     point : ndarray, shape (3,) [m]
-        Where the force acts, relative to the CG.
+        Where the force acts, relative to the CG of the loaded body.
+    body : str or None
+        The loaded body's name; None (default): the system's first body.
     """
 
     torque: FloatArray = field(default_factory=lambda: np.zeros(3))
     force: FloatArray = field(default_factory=lambda: np.zeros(3))
     point: FloatArray = field(default_factory=lambda: np.zeros(3))
+    body: str | None = None
 
     def __post_init__(self) -> None:
         for name in ("torque", "force", "point"):
@@ -100,11 +118,12 @@ class Excitation:
 
 @dataclass(frozen=True, eq=False)
 class System:
-    """A rigid body on mounts, with its excitation. Make variants with ``dataclasses.replace``.
+    """Rigid bodies on mounts, with their excitation. Make variants with ``dataclasses.replace``.
 
     Parameters
     ----------
     body : Body
+        The first (or only) body; single-body results (``ke_fraction``, ``response``) are its.
     mounts : tuple of Mount
     excitation : Excitation
     name : str
@@ -127,6 +146,9 @@ class System:
         :func:`mountlab.operating_point` with ``geometric_stiffness=True``. Accepted by Method I and the
         complex-mode methods (mechanical, tf, tf-paper) and everything built on them; refused by real
         modes, the linear static response, the torque roll axis and elastic centre, and the design tools.
+    other_bodies : tuple of Body
+        The bodies after the first (default none); names are unique over all bodies and not ``"ground"``.
+        The coordinates are q = [q_1; …; q_n], six per body at its CG (:attr:`bodies` order).
     """
 
     body: Body
@@ -140,15 +162,19 @@ class System:
     gravity: FloatArray | None = None
     load_cases: tuple[LoadCase, ...] = ()
     geometric_stiffness: FloatArray | None = None
+    other_bodies: tuple[Body, ...] = ()
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "mounts", tuple(self.mounts))
+        object.__setattr__(self, "other_bodies", tuple(self.other_bodies))
+        _check_bodies(self)
         object.__setattr__(self, "load_cases", tuple(self.load_cases))
         if self.gravity is not None:
             object.__setattr__(self, "gravity", np.array(self.gravity, dtype=float).reshape(3))
         if self.geometric_stiffness is not None:
+            n = 6 * self.n_bodies
             object.__setattr__(
-                self, "geometric_stiffness", np.array(self.geometric_stiffness, dtype=float).reshape(6, 6)
+                self, "geometric_stiffness", np.array(self.geometric_stiffness, dtype=float).reshape(n, n)
             )
         names = [case.name for case in self.load_cases]
         if len(set(names)) != len(names):
@@ -160,14 +186,45 @@ class System:
         object.__setattr__(self, "dofs", tuple(d for d in DOF_NAMES if d in dofs))
 
     @property
+    def bodies(self) -> tuple[Body, ...]:
+        """Every body, the first one first."""
+        return (self.body, *self.other_bodies)
+
+    @property
+    def n_bodies(self) -> int:
+        return 1 + len(self.other_bodies)
+
+    @property
+    def body_names(self) -> tuple[str, ...]:
+        return tuple(b.name for b in self.bodies)
+
+    def body_index(self, name: str | None) -> int:
+        """Position of the body called ``name`` in :attr:`bodies` (None: the first body)."""
+        if name is None:
+            return 0
+        names = self.body_names
+        if name not in names:
+            raise ValueError(f"no body {name!r}; the bodies are: {', '.join(names)}")
+        return names.index(name)
+
+    def mount_bodies(self, mount: Mount) -> tuple[int, int | None]:
+        """Indices (A, B) of the bodies a mount joins; B is None for the ground."""
+        if mount.connects is None:
+            return 0, None
+        a, b = mount.connects
+        return self.body_index(a), None if b == GROUND else self.body_index(b)
+
+    @property
     def dof_indices(self) -> NDArray[np.int_]:
-        """Indices (into x, y, z, rx, ry, rz) of the kept dofs."""
-        return np.array([DOF_NAMES.index(d) for d in self.dofs], dtype=int)
+        """Indices into q (6 per body: x, y, z, rx, ry, rz) of the kept dofs: the first body's ``dofs``,
+        all six of every other body."""
+        first = [DOF_NAMES.index(d) for d in self.dofs]
+        return np.array(first + list(range(6, 6 * self.n_bodies)), dtype=int)
 
     @property
     def body_basis(self) -> FloatArray:
-        """S, shape (6, n_kept): q = S q_kept (a selection of the identity's columns)."""
-        return np.asarray(np.eye(6)[:, self.dof_indices], dtype=float)
+        """S, shape (6 n_bodies, n_kept): q = S q_kept (a selection of the identity's columns)."""
+        return np.asarray(np.eye(6 * self.n_bodies)[:, self.dof_indices], dtype=float)
 
     def elements(self) -> list[tuple[Mount, str, Element]]:
         """Every (mount, axis name, element), in mount order then u, v, w."""
@@ -191,5 +248,15 @@ class System:
 
     @property
     def n_dof(self) -> int:
-        """Number of kept body dofs."""
-        return len(self.dofs)
+        """Number of kept body dofs (over all bodies)."""
+        return len(self.dofs) + 6 * len(self.other_bodies)
+
+
+def _check_bodies(system: System) -> None:
+    """Unique body names, not the ground's; mounts and the excitation name existing bodies."""
+    names = system.body_names
+    if len(set(names)) != len(names) or GROUND in names:
+        raise ValueError(f"body names must be unique and not {GROUND!r}, got {list(names)}")
+    for mount in system.mounts:
+        system.mount_bodies(mount)
+    system.body_index(system.excitation.body)

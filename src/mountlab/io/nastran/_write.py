@@ -206,6 +206,11 @@ def dump_bdf(
         sampled as PBUSHT tables; required for either.
     """
     u = unit_system(units)
+    if system.n_bodies > 1:
+        raise InputError(
+            f"the Nastran writer handles one body; the system has {system.n_bodies} "
+            f"({', '.join(system.body_names)}): export a single-body system"
+        )
     if sol not in (103, 111):
         raise InputError(f"--sol {sol}: give 103 (modes) or 111 (modal frequency response)")
     if sol == 111 and f_hz is None:

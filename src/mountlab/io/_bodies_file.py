@@ -1,0 +1,102 @@
+"""The bodies of a system file: ``body:`` (one body named "body") or ``bodies:`` (several, named).
+
+Called by :mod:`mountlab.io.system_file`. Positions in the file are in one frame; the model's frame has
+its origin at the first body's CG (a single body's mount positions stay CG-relative, as before), and
+each body keeps its CG in that frame.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Protocol
+
+import numpy as np
+
+from mountlab._units import short_repr
+from mountlab.errors import InputError
+from mountlab.io._schema import BodySpec, SystemSpec
+from mountlab.model.body import Body
+from mountlab.model.system import GROUND
+
+__all__ = ["check_connections", "excitation_cg", "system_bodies"]
+
+
+class _Builder(Protocol):
+    def error(self, message: str, *loc: str | int) -> InputError: ...
+
+    def body(self, spec: BodySpec, *at: str | int) -> Body: ...
+
+
+def _cg(spec: BodySpec) -> np.ndarray:
+    return np.zeros(3) if spec.cg is None else np.array(spec.cg, dtype=float)
+
+
+def system_bodies(builder: _Builder, spec: SystemSpec) -> tuple[list[Body], np.ndarray]:
+    """The bodies (CGs relative to the first body's CG) and the first body's CG in the file's frame."""
+    if spec.bodies is None:
+        assert spec.body is not None  # the schema requires one of the two
+        return [builder.body(spec.body)], _cg(spec.body)
+    origin = _cg(spec.bodies[0])
+    bodies: list[Body] = []
+    seen: dict[str, int] = {}
+    for i, item in enumerate(spec.bodies):
+        name = item.name
+        if not name.strip() or name == GROUND:
+            why = "is empty" if not name.strip() else f"{GROUND!r} is the name of the base"
+            raise builder.error(
+                f"the body name {why}; give each body a name such as 'powertrain'", "bodies", i, "name"
+            )
+        if name in seen:
+            raise builder.error(
+                f"body name {short_repr(name)} is already used by bodies[{seen[name]}]; names must be unique",
+                "bodies",
+                i,
+                "name",
+            )
+        seen[name] = i
+        body = builder.body(item, "bodies", i)
+        bodies.append(dataclasses.replace(body, name=name, cg=_cg(item) - origin))
+    return bodies, origin
+
+
+def check_connections(builder: _Builder, spec: SystemSpec, bodies: list[Body]) -> None:
+    """Every ``connects`` names two different bodies (the second may be the ground); the excitation's
+    ``body`` names a body."""
+    names = [b.name for b in bodies]
+    for i, mount in enumerate(spec.mounts):
+        if mount.connects is None:
+            continue
+        a, b = mount.connects
+        for j, name in enumerate((a, b)):
+            allowed = names + ([GROUND] if j == 1 else [])
+            if name not in allowed:
+                raise builder.error(
+                    f"no body {short_repr(name)}; connects names [A, B] among: {', '.join(allowed)}"
+                    + (" (the ground is always the second)" if name == GROUND else ""),
+                    "mounts",
+                    i,
+                    "connects",
+                    j,
+                )
+        if a == b:
+            raise builder.error(
+                f"the mount connects {short_repr(a)} to itself; name two different bodies",
+                "mounts",
+                i,
+                "connects",
+            )
+    if spec.excitation is not None and spec.excitation.body is not None and spec.excitation.body not in names:
+        raise builder.error(
+            f"no body {short_repr(spec.excitation.body)}; the bodies are: {', '.join(names)}",
+            "excitation",
+            "body",
+        )
+
+
+def excitation_cg(spec: SystemSpec, bodies: list[Body], origin: np.ndarray) -> np.ndarray:
+    """The loaded body's CG in the file's frame (the excitation point is relative to it)."""
+    name = None if spec.excitation is None else spec.excitation.body
+    for body in bodies:
+        if body.name == name:
+            return np.asarray(body.cg + origin, dtype=float)
+    return np.asarray(bodies[0].cg + origin, dtype=float)
