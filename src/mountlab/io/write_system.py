@@ -206,7 +206,9 @@ def dump_system(system: System) -> str:
     doc["mounts"] = [_mount(m, system.active_elements) for m in system.mounts]
     source = f" from {system.source}" if system.source else ""
     frame = "the first body's CG" if several else "the CG"
-    doc.yaml_set_start_comment(f"System file written by mountlab{source}.\nPositions are relative to {frame}.")
+    doc.yaml_set_start_comment(
+        f"System file written by mountlab{source}.\nPositions are relative to {frame}."
+    )
     yaml = YAML(typ="rt")
     yaml.width = 4096  # one line per element, as in the examples
     yaml.indent(mapping=2, sequence=4, offset=2)
