@@ -126,7 +126,9 @@ def test_k_symmetric_positive_definite_and_forces_balance() -> None:
 def _receptance(system: System, omega: FloatArray, force: FloatArray) -> NDArray[np.complex128]:
     """Method I, solved here: (D(ω) − ω² M) q = f over the kept coordinates."""
     d = dynamic_stiffness_matrix(system, omega) - omega[:, None, None] ** 2 * mass_matrix(system)
-    return np.linalg.solve(d, np.broadcast_to(force, (omega.size, force.size))[..., None])[..., 0]
+    return np.asarray(
+        np.linalg.solve(d, np.broadcast_to(force, (omega.size, force.size))[..., None])[..., 0], dtype=complex
+    )
 
 
 def test_heavy_stiff_subframe_gives_the_one_body_response() -> None:

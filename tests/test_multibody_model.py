@@ -176,7 +176,7 @@ def test_unported_analyses_refuse_several_bodies(tmp_path: Path) -> None:
 
     system = loads(_two_bodies(), file="two.yaml")
     for call in (
-        lambda: mountlab.frf(system, np.array([10.0])),
+        lambda: mountlab.impulse(system, 1.0, 0.01),
         lambda: mountlab.static(system),
         lambda: mountlab.torque_roll_axis(system),
     ):

@@ -90,3 +90,30 @@ def refuse_bodies(system: System, what: str) -> None:
             f"{what} works on a single body so far; the system has {system.n_bodies} bodies "
             f"({', '.join(system.body_names)}); its assembled matrices are in mountlab.assembly"
         )
+
+
+def split_fractions(fractions: FloatArray, n_bodies: int) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Kinetic-energy fractions over every body's dofs, shape (n_modes, 6 n_bodies) summing to 1 per mode,
+    as (the first body's, normalised within it (n_modes, 6); every body's (n_modes, n_bodies, 6), as they
+    are; each body's share (n_modes, n_bodies)). A mode without first-body energy has zeros there."""
+    per_body = fractions.reshape(fractions.shape[0], n_bodies, 6)
+    share = per_body.sum(axis=2)
+    if n_bodies == 1:  # already normalised within the one body
+        return np.asarray(fractions, dtype=float), np.asarray(per_body, dtype=float), np.ones_like(share)
+    first_share = share[:, :1]
+    first = np.divide(per_body[:, 0], first_share, out=np.zeros_like(per_body[:, 0]), where=first_share > 0)
+    return np.asarray(first, dtype=float), np.asarray(per_body, dtype=float), np.asarray(share, dtype=float)
+
+
+def bodies_dict(values: FloatArray, names: tuple[str, ...]) -> dict[str, dict[str, float]]:
+    """``{BODY: {x, y, z, rx, ry, rz}}`` from values of shape (n_bodies, 6)."""
+    return {name: dof_dict(row) for name, row in zip(names, values, strict=True)}
+
+
+def dominant_labels(fractions: FloatArray, names: tuple[str, ...]) -> tuple[str, ...]:
+    """The coordinate with the largest fraction in each mode: a dof name for one body, ``"BODY.DOF"`` for
+    several (fractions of shape (n_modes, 6 n_bodies))."""
+    index = np.argmax(fractions, axis=1)
+    if len(names) == 1:
+        return tuple(DOF_NAMES[int(i)] for i in index)
+    return tuple(f"{names[int(i) // 6]}.{DOF_NAMES[int(i) % 6]}" for i in index)

@@ -13,12 +13,12 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from mountlab.analysis._common import dof_dict, refuse_bodies, warn_if_active
+from mountlab.analysis._common import bodies_dict, dof_dict, dominant_labels, split_fractions, warn_if_active
 from mountlab.analysis._finite import MAGNITUDE_HINT, checked
 from mountlab.analysis._modal_frf import modal_response as modal_response  # moved: modal FRF kernel
-from mountlab.assembly import ExtendedSystem, extended_system
+from mountlab.assembly import ExtendedSystem, extended_system, mass_matrix
 from mountlab.errors import NumericalError
-from mountlab.model.system import DOF_NAMES, System
+from mountlab.model.system import System
 
 __all__ = [
     "BODY_KINDS",
@@ -179,17 +179,19 @@ class ComplexModes:
         |λ_r| / 2π (paper notes item 6).
     damping_ratios : ndarray, shape (n,)
         −Re λ_r / |λ_r|.
-    mode_shapes : ndarray, shape (6, n) complex
-        Body part u of the right eigenvector U = [λu; u], scaled so its largest component is 1.
+    mode_shapes : ndarray, shape (6 n_bodies, n) complex
+        Body part u of the right eigenvector U = [λu; u] (every body's coordinates), scaled so its largest
+        component is 1.
     internal_shapes : ndarray, shape (n_internal, n) complex
         Internal coordinates on the same scale, physical units ([m] for x_M, [N] for forces).
     internal_labels : tuple of str
-    adjoint_shapes : ndarray, shape (6, n) complex
+    adjoint_shapes : ndarray, shape (6 n_bodies, n) complex
         Body part v of the adjoint eigenvector, largest component 1.
     ke_fractions, ke_fractions_adjoint : ndarray, shape (n, 6)
-        ξ_ri = M_ii |u_i|² / Σ_k M_kk |u_k|² over the body dofs (paper notes item 7), from u and from v.
+        ξ_ri = M_ii |u_i|² / Σ_k M_kk |u_k|² over the first body's dofs (paper notes item 7), from u and
+        from v; internal coordinates excluded.
     dominant : tuple of str
-        Dof with the largest right-vector fraction.
+        Dof with the largest right-vector fraction (``"BODY.DOF"`` for several bodies).
     body_participation : ndarray, shape (n,)
         2 |λ² vᵀ M u| with Vᵀ A U = 1: the sensitivity −2 (dλ/λ)/(dm/m) of the eigenvalue to a scaling of
         the body inertia; 1 for an undamped body mode, near 0 for a mode of the mounts' internal dynamics.
@@ -201,6 +203,11 @@ class ComplexModes:
         ζ < −``UNSTABLE_DAMPING_TOLERANCE``: the mode grows (negative damping, e.g. an active element).
     residual_right, residual_left, biorthonormality, biorthonormality_b : float
         See :class:`Eigensolution`.
+    body_names : tuple of str
+    ke_fractions_bodies : ndarray, shape (n, n_bodies, 6)
+        ξ over every body's dofs as fractions of the mode's total body kinetic energy (sum 1 per mode).
+    body_share : ndarray, shape (n, n_bodies)
+        Each body's share of that energy.
     """
 
     method: str
@@ -221,8 +228,12 @@ class ComplexModes:
     residual_left: float
     biorthonormality: float
     biorthonormality_b: float
+    body_names: tuple[str, ...]
+    ke_fractions_bodies: FloatArray
+    body_share: FloatArray
 
     def to_dict(self) -> dict[str, Any]:
+        several = len(self.body_names) > 1
         return {
             "method": self.method,
             "modes": [
@@ -240,6 +251,14 @@ class ComplexModes:
                     "unstable": bool(self.unstable[r]),
                     "body_participation": float(self.body_participation[r]),
                 }
+                | (
+                    {
+                        "ke_fraction_bodies": bodies_dict(self.ke_fractions_bodies[r], self.body_names),
+                        "body_share": dict(zip(self.body_names, self.body_share[r].tolist(), strict=True)),
+                    }
+                    if several
+                    else {}
+                )
                 for r in range(self.eigenvalues.size)
             ],
             "residuals": {
@@ -285,11 +304,10 @@ def mode_kind(real: bool, participation: float) -> str:
 @checked("complex modes")
 def complex_modes(system: System, method: str = "mechanical") -> ComplexModes:
     """Complex eigensolution of the extended system of ``method`` (Method III or II)."""
-    refuse_bodies(system, "complex modes")
     warn_if_active(system)
     ext = extended_system(system, method)
     sol = eigensolution(ext)
-    mass = system.body.mass_matrix  # full 6x6: dropped dofs have zero shape components
+    mass = mass_matrix(system)  # every body's 6x6 block: dropped dofs have zero shape components
     lam = sol.eigenvalues
     real = np.abs(lam.imag) <= REAL_EIGENVALUE_TOLERANCE * np.abs(lam)
     keep = np.flatnonzero(real | (lam.imag > 0))
@@ -314,8 +332,9 @@ def complex_modes(system: System, method: str = "mechanical") -> ComplexModes:
     internal[:n2] *= ext.internal_scale[:n2, None]
     adjoint = _unit_largest(v_body)
     mass_diag = np.diag(mass)
-    fractions = _fractions(mass_diag, u_body)
-    fractions_adj = _fractions(mass_diag, v_body)
+    all_fractions = _fractions(mass_diag, u_body)
+    fractions, per_body, share = split_fractions(all_fractions, system.n_bodies)
+    fractions_adj = split_fractions(_fractions(mass_diag, v_body), system.n_bodies)[0]
     values = lam[keep]
     kinds = tuple(mode_kind(bool(real[i]), float(p)) for i, p in zip(keep, participation, strict=True))
     damping = -values.real / np.abs(values)
@@ -330,7 +349,7 @@ def complex_modes(system: System, method: str = "mechanical") -> ComplexModes:
         adjoint_shapes=adjoint,
         ke_fractions=fractions,
         ke_fractions_adjoint=fractions_adj,
-        dominant=tuple(DOF_NAMES[int(i)] for i in np.argmax(fractions, axis=1)),
+        dominant=dominant_labels(all_fractions, system.body_names),
         body_participation=participation,
         kinds=kinds,
         unstable=np.asarray(damping < -UNSTABLE_DAMPING_TOLERANCE, dtype=bool),
@@ -338,12 +357,15 @@ def complex_modes(system: System, method: str = "mechanical") -> ComplexModes:
         residual_left=sol.residual_left,
         biorthonormality=sol.biorthonormality,
         biorthonormality_b=sol.biorthonormality_b,
+        body_names=system.body_names,
+        ke_fractions_bodies=per_body,
+        body_share=share,
     )
 
 
 def direct_state_response(ext: ExtendedSystem, omega: FloatArray, force: FloatArray) -> ComplexArray:
     """(jωA + B)⁻¹ G(ω) by an LU solve per frequency: an independent check of :func:`modal_response`."""
-    out = np.zeros((len(omega), 6), dtype=complex)
+    out = np.zeros((len(omega), ext.n_coordinates), dtype=complex)
     for i, w in enumerate(np.asarray(omega, dtype=float)):
         g = sum(((1j * w) ** p) * (gi @ force) for p, gi in enumerate(ext.forcing))
         out[i] = ext.body_output @ np.linalg.solve(1j * w * ext.A + ext.B, g)

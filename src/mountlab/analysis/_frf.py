@@ -15,12 +15,13 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from mountlab.analysis._common import refuse_bodies, warn_if_active
+from mountlab.analysis._common import warn_if_active
 from mountlab.assembly import (
     FREQUENCY_BLOCK,
     axis_matrix,
     block_matmul,
     general_stiffnesses,
+    load_vector,
     mass_matrix,
     point_displacements,
     stiffness_split,
@@ -79,16 +80,19 @@ class FrequencyResponse:
     method : str
     f_hz : ndarray, shape (n,) [Hz]
     response : ndarray, shape (n, 6) complex [m, rad per unit excitation]
-        CG displacement q(ω) = [x, y, z, θx, θy, θz].
+        CG displacement q(ω) = [x, y, z, θx, θy, θz] of the first body.
+    body_names : tuple of str
+    body_responses : ndarray, shape (n, n_bodies, 6) complex
+        Every body's CG displacement (``body_responses[:, 0]`` is ``response``).
     point_names : tuple of str
     point_displacement : ndarray, shape (n, n_points, 3) complex [m]
-        [I, L(r_p)] q(ω) of each named point (translation plus rotation × r_p).
+        [I, L(r_p)] q(ω) of each named point of the first body (translation plus rotation × r_p).
     point_acceleration : ndarray, shape (n, n_points, 3) complex [m/s²]
         −ω² times the point displacement.
     mount_names : tuple of str
     mount_force : ndarray, shape (n, n_mounts, 3) complex [N]
-        Force each mount transmits to the base, global x, y, z: K_j(jω) times each element's deflection
-        t_j q(ω), in every method (exact in steady state).
+        Force each mount transmits to the base (to its second body), global x, y, z: K_j(jω) times each
+        element's deflection t_j q(ω), in every method (exact in steady state).
     """
 
     method: str
@@ -97,6 +101,13 @@ class FrequencyResponse:
     point_names: tuple[str, ...]
     mount_names: tuple[str, ...]
     _outputs: _Outputs = field(repr=False)
+    body_names: tuple[str, ...] = ("body",)
+
+    @cached_property
+    def body_responses(self) -> ComplexArray:
+        """Every body's CG displacement, shape (n, n_bodies, 6) complex."""
+        q = self._outputs.q
+        return _read_only(np.array(q.reshape(q.shape[0], -1, 6), dtype=complex))
 
     @property
     def omega(self) -> FloatArray:
@@ -125,7 +136,7 @@ class FrequencyResponse:
             An element's K_j(jω) is not finite on the grid (a pole on the imaginary axis).
         """
         src = self._outputs
-        forces = transmitted_forces(src.system, self.omega, self.response, src.general_k)
+        forces = transmitted_forces(src.system, self.omega, src.q, src.general_k)
         bad = _first_bad(self.f_hz, forces)
         if bad is not None:
             raise NumericalError(
@@ -137,6 +148,17 @@ class FrequencyResponse:
     def dof(self, name: str) -> ComplexArray:
         return _read_only(np.array(self.response[:, DOF_NAMES.index(name)], dtype=complex))
 
+    def bodies_to_dict(self) -> dict[str, dict[str, dict[str, list[float]]]]:
+        """``{BODY: {DOF: {re, im}}}`` of every body's CG response (``frf --json``'s ``bodies``)."""
+        values = self.body_responses
+        return {
+            body: {
+                dof: {"re": values[:, b, i].real.tolist(), "im": values[:, b, i].imag.tolist()}
+                for i, dof in enumerate(DOF_NAMES)
+            }
+            for b, body in enumerate(self.body_names)
+        }
+
     def to_dict(self) -> dict[str, Any]:
         def cplx(values: ComplexArray) -> dict[str, list[float]]:
             return {"re": values.real.tolist(), "im": values.imag.tolist()}
@@ -146,6 +168,8 @@ class FrequencyResponse:
             "frequency_hz": self.f_hz.tolist(),
             "response": {name: cplx(self.response[:, i]) for i, name in enumerate(DOF_NAMES)},
         }
+        if len(self.body_names) > 1:
+            out["bodies"] = self.bodies_to_dict()
         if self.point_names:
             out["points"] = {
                 name: {ax: cplx(self.point_displacement[:, p, a]) for a, ax in enumerate("xyz")}
@@ -236,7 +260,8 @@ def direct_response(
     maps_flat = maps.reshape(2 * n_gen + 3, 2 * nk * nk)
     kg_flat = kg.view(float)
     rhs = force[keep].astype(complex)
-    q = np.zeros((omega.size, 6), dtype=complex)
+    n_q = 6 * system.n_bodies
+    q = np.zeros((omega.size, n_q), dtype=complex)
     size = min(block, omega.size)
     dyn = np.empty((size, nk, nk), dtype=complex)
     terms = np.empty((size, 2 * n_gen + 3))
@@ -260,7 +285,7 @@ def direct_response(
                 except np.linalg.LinAlgError:
                     raise _undefined(float(f_hz[lo + i])) from None
             raise _undefined(float(f_hz[lo])) from None  # the batch failed though no single one did
-        if nk == 6:
+        if nk == n_q:
             q[lo : lo + n] = solved
         else:
             q[lo : lo + n, keep] = solved
@@ -300,7 +325,6 @@ def frf(
         The response is not finite somewhere on the grid (undamped resonance, element pole, singular
         dynamic stiffness), or the eigensolution of a modal method failed.
     """
-    refuse_bodies(system, "the frequency response")
     warn_if_active(system)
     from mountlab.assembly import METHOD_ALIASES
 
@@ -310,7 +334,7 @@ def frf(
             f"unknown frequency-response method {method!r}; use one of {', '.join(FRF_METHODS)}"
         )
     f = np.array(check_frequency_grid(f_hz), dtype=float)  # a copy: the result's grid is read-only
-    force = system.excitation.generalized
+    force = load_vector(system)
     if not np.any(force):
         raise InputError(
             "the system has no excitation; add 'excitation: {torque: [1 N*m, 0 N*m, 0 N*m]}' (or a force)"
@@ -333,7 +357,8 @@ def frf(
     return FrequencyResponse(
         method=name,
         f_hz=_read_only(f),
-        response=_read_only(q),
+        response=_read_only(q[:, :6] if system.n_bodies > 1 else q),
+        body_names=system.body_names,
         point_names=tuple(positions),
         mount_names=tuple(m.name for m in system.mounts),
         _outputs=_Outputs(system=system, f_hz=f, q=q, points=positions, general_k=kg),

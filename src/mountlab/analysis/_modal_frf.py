@@ -225,7 +225,7 @@ def modal_response(
 ) -> tuple[ComplexArray, ComplexArray]:
     """p(ω) = U (jωI − Λ)⁻¹ Vᵀ G(ω) (Eq. 33, paper notes item 10) for a load f e^{jωt}.
 
-    Returns the body response q (n_omega, 6) and the internal coordinates (n_omega, n_internal),
+    Returns the body response q (n_omega, 6 per body) and the internal coordinates (n_omega, n_internal),
     the latter in physical units.
     """
     ext = sol.extended
@@ -235,4 +235,5 @@ def modal_response(
     scale[:n2] = ext.internal_scale[:n2]
     output = np.vstack([ext.body_output, scale[:, None] * np.eye(ext.n_states)[ext.internal_rows]])
     both = pole_residue(sol, force, output).evaluate(omega)
-    return both[:, :6], both[:, 6:]
+    n_q = ext.n_coordinates
+    return both[:, :n_q], both[:, n_q:]

@@ -9,17 +9,19 @@ import numpy as np
 from numpy.typing import NDArray
 
 from mountlab.analysis._common import (
+    bodies_dict,
     dof_dict,
+    dominant_labels,
     mass_weighted_cosine,
-    refuse_bodies,
     refuse_geometric,
+    split_fractions,
     tra_direction,
     warn_if_active,
 )
 from mountlab.analysis._finite import checked
 from mountlab.assembly import mass_matrix, stiffness_matrix
 from mountlab.assembly._checks import _generalized_eigh
-from mountlab.model.system import DOF_NAMES, System
+from mountlab.model.system import System
 
 __all__ = ["RealModes", "real_modes"]
 
@@ -36,18 +38,25 @@ class RealModes:
         Frequency at which the mount stiffness was taken [Hz].
     natural_frequencies_hz : ndarray, shape (n,) [Hz]
         Ascending; n = number of kept dofs (6 unless the file restricts ``dofs``).
-    mode_shapes : ndarray, shape (6, n)
-        Column r is mode r, mass-normalised (φᵀMφ = 1), largest component positive.
+    mode_shapes : ndarray, shape (6 n_bodies, n)
+        Column r is mode r over every body's coordinates, mass-normalised (φᵀMφ = 1), largest component
+        positive.
     ke_fractions : ndarray, shape (n, 6)
-        ``ke_fractions[r, i]`` = φ_ir (Mφ_r)_i: kinetic-energy fraction of dof i in mode r; rows sum to 1.
+        ``ke_fractions[r, i]`` = φ_ir (Mφ_r)_i: kinetic-energy fraction of dof i of the first body in mode
+        r, normalised within that body; rows sum to 1.
     dominant : tuple of str
-        Dof with the largest fraction in each mode.
+        Dof with the largest fraction in each mode (``"BODY.DOF"`` for several bodies).
     tra_direction : ndarray, shape (6,)
         Torque roll axis M⁻¹[0; T] for the file's torque (zeros if it has none).
     tra_alignment : ndarray, shape (n,)
         Mass-weighted cosine between each mode and the TRA (1 = the mode is a pure TRA rotation).
     residual : float
         max_r ‖Kφ_r − ω_r² M φ_r‖ / (‖K‖ ‖φ_r‖).
+    body_names : tuple of str
+    ke_fractions_bodies : ndarray, shape (n, n_bodies, 6)
+        The fractions over every body's dofs, as fractions of the mode's total kinetic energy (sum 1).
+    body_share : ndarray, shape (n, n_bodies)
+        Each body's share of the mode's kinetic energy.
     """
 
     reference_frequency_hz: float
@@ -58,6 +67,9 @@ class RealModes:
     tra_direction: FloatArray
     tra_alignment: FloatArray
     residual: float
+    body_names: tuple[str, ...]
+    ke_fractions_bodies: FloatArray
+    body_share: FloatArray
     method: str = "real"
 
     @property
@@ -66,6 +78,7 @@ class RealModes:
         return np.zeros_like(self.natural_frequencies_hz)
 
     def to_dict(self) -> dict[str, Any]:
+        several = len(self.body_names) > 1
         return {
             "method": self.method,
             "reference_frequency_hz": self.reference_frequency_hz,
@@ -80,8 +93,17 @@ class RealModes:
                     "kind": "body",
                     "unstable": False,
                     "tra_alignment": float(self.tra_alignment[r]),
-                    "shape": dof_dict(self.mode_shapes[:, r]),
+                    "shape": dof_dict(self.mode_shapes[:6, r]),
                 }
+                | (
+                    {
+                        "ke_fraction_bodies": bodies_dict(self.ke_fractions_bodies[r], self.body_names),
+                        "body_share": dict(zip(self.body_names, self.body_share[r].tolist(), strict=True)),
+                        "shape_bodies": bodies_dict(self.mode_shapes[:, r].reshape(-1, 6), self.body_names),
+                    }
+                    if several
+                    else {}
+                )
                 for r, f in enumerate(self.natural_frequencies_hz)
             ],
             "tra_direction": dof_dict(self.tra_direction),
@@ -106,13 +128,12 @@ def real_modes(system: System, reference_frequency_hz: float = 0.0) -> RealModes
         0 (default) takes static stiffness.
     """
     warn_if_active(system)
-    refuse_bodies(system, "real modes")
     refuse_geometric(system, "real modes")
     m = mass_matrix(system)
     k = stiffness_matrix(system, 2.0 * np.pi * reference_frequency_hz)
     keep = system.dof_indices
     values, reduced = _generalized_eigh(k[np.ix_(keep, keep)], m[np.ix_(keep, keep)])
-    vectors = system.body_basis @ reduced  # (6, n_kept): dropped dofs are zero
+    vectors = system.body_basis @ reduced  # (6 n_bodies, n_kept): dropped dofs are zero
     values = np.clip(values, 0.0, None)
     order = np.argsort(values)
     values, vectors = values[order], vectors[:, order]
@@ -124,11 +145,14 @@ def real_modes(system: System, reference_frequency_hz: float = 0.0) -> RealModes
         np.max(np.linalg.norm(k @ vectors - m @ vectors * values, axis=0) / np.linalg.norm(vectors, axis=0))
         / max(np.linalg.norm(k, 2), 1e-300)
     )
-    fractions = ke_fraction_matrix(m, vectors)
-    dominant = tuple(DOF_NAMES[int(i)] for i in np.argmax(fractions, axis=1))
-    tra = tra_direction(m, system.excitation.torque)
+    all_fractions = ke_fraction_matrix(m, vectors)
+    fractions, per_body, share = split_fractions(all_fractions, system.n_bodies)
+    dominant = dominant_labels(all_fractions, system.body_names)
+    # The torque roll axis is the first body's own (its inertia, the excitation's torque).
+    m1 = m[:6, :6]
+    tra = tra_direction(m1, system.excitation.torque)
     if np.any(tra):
-        alignment = np.array([mass_weighted_cosine(m, vectors[:, r], tra) for r in range(vectors.shape[1])])
+        alignment = np.array([mass_weighted_cosine(m1, vectors[:6, r], tra) for r in range(vectors.shape[1])])
     else:
         alignment = np.zeros(vectors.shape[1])
     return RealModes(
@@ -140,4 +164,7 @@ def real_modes(system: System, reference_frequency_hz: float = 0.0) -> RealModes
         tra_direction=tra,
         tra_alignment=alignment,
         residual=residual,
+        body_names=system.body_names,
+        ke_fractions_bodies=per_body,
+        body_share=share,
     )

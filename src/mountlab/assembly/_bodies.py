@@ -22,7 +22,7 @@ from numpy.typing import NDArray
 from mountlab.model.body import skew_L
 from mountlab.model.system import DOF_NAMES, System
 
-__all__ = ["Assembly", "assemble", "dof_labels"]
+__all__ = ["Assembly", "assemble", "body_blocks", "dof_labels", "load_vector"]
 
 FloatArray = NDArray[np.float64]
 
@@ -104,3 +104,17 @@ def _lever(rotation: FloatArray, r: FloatArray) -> FloatArray:
 def dof_labels(system: System) -> tuple[str, ...]:
     """``"BODY.DOF"`` for every coordinate of q (6 per body), e.g. ``"subframe.rz"``."""
     return tuple(f"{name}.{dof}" for name in system.body_names for dof in DOF_NAMES)
+
+
+def load_vector(system: System) -> FloatArray:
+    """f, shape (6 n_bodies,): the excitation's generalised load [F; T + r × F] (Eq. 11) in the block of
+    the loaded body (``excitation.body``, default the first)."""
+    out = np.zeros(6 * system.n_bodies)
+    i = system.body_index(system.excitation.body)
+    out[6 * i : 6 * i + 6] = system.excitation.generalized
+    return out
+
+
+def body_blocks(values: NDArray[np.generic], n_bodies: int) -> NDArray[np.generic]:
+    """``values`` with a last axis of 6 n_bodies coordinates as (..., n_bodies, 6)."""
+    return values.reshape(*values.shape[:-1], n_bodies, 6)

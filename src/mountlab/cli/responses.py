@@ -109,6 +109,8 @@ def frf(
             name: {"re": result.response[:, i].real.tolist(), "im": result.response[:, i].imag.tolist()}
             for i, name in enumerate(DOF_NAMES)
         }
+        if len(result.body_names) > 1:
+            data["bodies"] = result.bodies_to_dict()
         _export_json(result, data, forces, body_points is not None, complex_values=True)
         return
     import numpy as np

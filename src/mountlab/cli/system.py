@@ -53,7 +53,8 @@ def validate(
         return
     console = _console()
     cases = f", {len(system.load_cases)} load cases in equilibrium" if system.load_cases else ""
-    console.print(f"{file}: valid, {len(system.mounts)} mounts{cases}", markup=False)
+    bodies = f"{system.n_bodies} bodies ({', '.join(system.body_names)}), " if system.n_bodies > 1 else ""
+    console.print(f"{file}: valid, {bodies}{len(system.mounts)} mounts{cases}", markup=False)
     for mount, axis, element in system.elements():
         curve = mount.curves["uvw".index(axis)]
         static = "" if curve is None else f"; static {curve.describe()}"
@@ -134,11 +135,26 @@ def modes(
         )
     from rich.markup import escape
 
+    several = len(result.body_names) > 1
+    shares: list[list[str]] = [[] for _ in kinds]
+    if several:
+        if adjoint:
+            raise InputError("--adjoint shows one body's fractions; for several bodies use --json")
+        # Each row: the KE of the body with the largest share, normalised within it, and every share.
+        import numpy as np
+
+        top = np.argmax(result.body_share, axis=1)
+        rows = np.arange(top.size)
+        fractions = result.ke_fractions_bodies[rows, top] / result.body_share[rows, top][:, None]
+        shares = [[f"{100 * v:.1f}" for v in row] for row in result.body_share]
+        title += "; KE of the body with the largest share, within it"
     table = Table(title=escape(title))
     for header in ("mode", "f [Hz]", "zeta [%]", "kind", "dominant"):
         table.add_column(escape(header), justify="left" if header in ("kind", "dominant") else "right")
     for name in DOF_NAMES:
         table.add_column(f"KE {name} %", justify="right")
+    for name in result.body_names if several else ():
+        table.add_column(escape(f"{name} %"), justify="right")
     for r, f in enumerate(result.natural_frequencies_hz):
         table.add_row(
             str(r + 1),
@@ -147,6 +163,7 @@ def modes(
             kinds[r],
             result.dominant[r],
             *(f"{100 * v:.1f}" for v in fractions[r]),
+            *shares[r],
         )
     console = _console()
     console.print(table)
