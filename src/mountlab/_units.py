@@ -45,6 +45,7 @@ DIMENSIONS: dict[str, tuple[str, str]] = {
     "frequency": ("1 / [time]", "10 Hz"),
     "time": ("[time]", "0.01 s"),
     "acceleration": ("[length] / [time] ** 2", "9.80665 m/s^2"),
+    "angular_acceleration": ("1 / [time] ** 2", "10 rad/s^2"),
     "dimensionless": ("", "0.1"),
 }
 # The SI unit of each kind, as written in a fix.
@@ -60,6 +61,7 @@ SI_UNITS: dict[str, str] = {
     "frequency": "Hz",
     "time": "s",
     "acceleration": "m/s^2",
+    "angular_acceleration": "rad/s^2",
     "dimensionless": "",
 }
 # Most digits in one number of an input file: more is a typo or an attack (pint would evaluate it).
@@ -333,6 +335,11 @@ def _parse_with_pint(text: str, kind: str, example: str) -> float:
                 "or '0.5236 rad'"
             )
         return float(quantity.to("radian").magnitude)
+    if kind == "angular_acceleration":
+        # rad/s^2 or deg/s^2 (an angle over time squared), or a bare 1/s^2 read as rad/s^2.
+        if angular not in (0, 1):
+            raise QuantityError(f"{_short(text)} is not an angular acceleration; write it such as '{example}'")
+        return float(quantity.to_base_units().magnitude)
     if angular:
         if kind == "frequency" and angular == 1:
             # rpm, cycle/s, turn/s, rad/s, deg/s: Hz are turns per second (pint's 1/s is rad/s).

@@ -15,6 +15,7 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from mountlab.analysis._base import base_follow, base_load
 from mountlab.analysis._common import warn_if_active
 from mountlab.assembly import (
     FREQUENCY_BLOCK,
@@ -62,6 +63,7 @@ class _Outputs:
     q: ComplexArray
     points: dict[str, FloatArray]
     general_k: ComplexArray | None  # K_j(jω) of the non-polynomial elements, when Method I computed them
+    base: ComplexArray | None = None  # R q_g(ω) under base excitation (q is then the relative response)
 
 
 @dataclass(frozen=True, eq=False)
@@ -102,12 +104,25 @@ class FrequencyResponse:
     mount_names: tuple[str, ...]
     _outputs: _Outputs = field(repr=False)
     body_names: tuple[str, ...] = ("body",)
+    relative: bool = False
 
     @cached_property
     def body_responses(self) -> ComplexArray:
-        """Every body's CG displacement, shape (n, n_bodies, 6) complex."""
+        """Every body's CG displacement, shape (n, n_bodies, 6) complex: absolute, or relative to the base
+        with ``relative`` (the same without base excitation)."""
         q = self._outputs.q
+        base = self._outputs.base
+        if base is not None and not self.relative:
+            q = q + base
         return _read_only(np.array(q.reshape(q.shape[0], -1, 6), dtype=complex))
+
+    @cached_property
+    def base_responses(self) -> ComplexArray:
+        """Under base excitation, each body's motion if it followed the ground rigidly, shape
+        (n, n_bodies, 6) complex (zeros otherwise); transmissibility is ``body_responses`` over it."""
+        src = self._outputs
+        base = np.zeros_like(src.q) if src.base is None else src.base
+        return _read_only(np.array(base.reshape(base.shape[0], -1, 6), dtype=complex))
 
     @property
     def omega(self) -> FloatArray:
@@ -159,6 +174,18 @@ class FrequencyResponse:
             for b, body in enumerate(self.body_names)
         }
 
+    def base_to_dict(self) -> dict[str, Any]:
+        """``relative`` and ``base``: ``{BODY: {DOF: {re, im}}}`` of the rigid follow-up (base excitation)."""
+        values = self.base_responses
+        base = {
+            body: {
+                dof: {"re": values[:, b, i].real.tolist(), "im": values[:, b, i].imag.tolist()}
+                for i, dof in enumerate(DOF_NAMES)
+            }
+            for b, body in enumerate(self.body_names)
+        }
+        return {"relative": self.relative, "base": base}
+
     def to_dict(self) -> dict[str, Any]:
         def cplx(values: ComplexArray) -> dict[str, list[float]]:
             return {"re": values.real.tolist(), "im": values.imag.tolist()}
@@ -170,6 +197,8 @@ class FrequencyResponse:
         }
         if len(self.body_names) > 1:
             out["bodies"] = self.bodies_to_dict()
+        if self._outputs.base is not None:
+            out |= self.base_to_dict()
         if self.point_names:
             out["points"] = {
                 name: {ax: cplx(self.point_displacement[:, p, a]) for a, ax in enumerate("xyz")}
@@ -298,8 +327,9 @@ def frf(
     method: FrfMethod = "direct",
     *,
     points: Mapping[str, ArrayLike] | None = None,
+    relative: bool = False,
 ) -> FrequencyResponse:
-    """Frequency response to the system's excitation.
+    """Frequency response to the system's excitation (loads, or a harmonic base motion).
 
     Parameters
     ----------
@@ -312,7 +342,10 @@ def frf(
         (Eq. 33 as corrected in paper notes item 10). Mount forces are K_j(jω) times the element
         deflection in every method (exact in steady state).
     points : mapping of name to position, shape (3,) [m] relative to the CG, optional
-        Body points whose displacement is reported.
+        Body points (of the first body) whose displacement is reported.
+    relative : bool
+        Under base excitation (``excitation.base``), report the responses relative to the base's rigid
+        motion instead of absolute ones (:mod:`mountlab.analysis._base`).
 
     Returns
     -------
@@ -334,11 +367,15 @@ def frf(
             f"unknown frequency-response method {method!r}; use one of {', '.join(FRF_METHODS)}"
         )
     f = np.array(check_frequency_grid(f_hz), dtype=float)  # a copy: the result's grid is read-only
-    force = load_vector(system)
+    base = system.excitation.base
+    force = load_vector(system) if base is None else base_load(system)
     if not np.any(force):
         raise InputError(
             "the system has no excitation; add 'excitation: {torque: [1 N*m, 0 N*m, 0 N*m]}' (or a force)"
         )
+    if relative and base is None:
+        raise InputError("relative responses (--relative) need a base excitation (excitation.base)")
+    follow = None if base is None else base_follow(system, f)
     positions = {str(key): np.array(value, dtype=float).reshape(3) for key, value in (points or {}).items()}
     kg: ComplexArray | None = None
     finite = False
@@ -354,12 +391,14 @@ def frf(
     bad = None if name != "direct" and finite else _first_bad(f, q)
     if bad is not None:
         raise _undefined(bad)
+    shown = q if follow is None or relative else q + follow
     return FrequencyResponse(
         method=name,
         f_hz=_read_only(f),
-        response=_read_only(q[:, :6] if system.n_bodies > 1 else q),
+        response=_read_only(shown[:, :6] if system.n_bodies > 1 else shown),
         body_names=system.body_names,
+        relative=relative,
         point_names=tuple(positions),
         mount_names=tuple(m.name for m in system.mounts),
-        _outputs=_Outputs(system=system, f_hz=f, q=q, points=positions, general_k=kg),
+        _outputs=_Outputs(system=system, f_hz=f, q=q, points=positions, general_k=kg, base=follow),
     )

@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from mountlab.analysis._common import dof_dict, refuse_bodies, refuse_geometric, warn_if_active
+from mountlab.analysis._common import dof_dict, refuse_base, refuse_bodies, refuse_geometric, warn_if_active
 from mountlab.analysis._finite import checked
 from mountlab.assembly import axis_matrix, element_stiffnesses, mount_forces, stiffness_matrix
 from mountlab.errors import InputError
@@ -68,6 +68,7 @@ class StaticResponse:
 def static(system: System) -> StaticResponse:
     """Static response K(0) q = f to the system's excitation applied as a constant load."""
     refuse_bodies(system, "the static response")
+    refuse_base(system, "the static response")
     warn_if_active(system)
     refuse_geometric(system, "the linear static response")
     f = system.excitation.generalized

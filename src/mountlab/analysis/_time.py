@@ -25,7 +25,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from mountlab.analysis._common import refuse_bodies, warn_if_active
+from mountlab.analysis._common import refuse_base, refuse_bodies, warn_if_active
 from mountlab.analysis._complex import REAL_EIGENVALUE_TOLERANCE, Eigensolution, eigensolution
 from mountlab.analysis._finite import checked
 from mountlab.assembly import (
@@ -235,6 +235,7 @@ def impulse(
         ``"auto"``: Method III if every element has a mechanical model, else Method II.
     """
     refuse_bodies(system, "impulse responses")
+    refuse_base(system, "impulse responses")
     warn_if_active(system)
     pattern = system.excitation.generalized
     if not np.any(pattern):
@@ -292,6 +293,7 @@ def transient(
         Called with the fraction done (0..1) between chunks of a long run; the library never prints.
     """
     refuse_bodies(system, "transient responses")
+    refuse_base(system, "transient responses")
     warn_if_active(system)
     name, modal = _modal(system, method)
     sol = modal.sol

@@ -41,6 +41,9 @@ class Assembly:
         Row j maps q to the deflection of element j along its axis.
     connections : tuple of (int, int or None)
         The bodies (A, B) of each mount; B None for the ground.
+    rigid_follow : ndarray, shape (6 n_bodies, 6)
+        R: every body's coordinates when the whole set moves rigidly with q_g = [d; θ] at the origin
+        (body i: [I, L(c_i); 0, I] q_g); it strains no element (t_j R is the ground-side map of element j).
     """
 
     n_bodies: int
@@ -48,6 +51,7 @@ class Assembly:
     mass: FloatArray
     vectors: FloatArray
     connections: tuple[tuple[int, int | None], ...]
+    rigid_follow: FloatArray
 
     @property
     def n_coordinates(self) -> int:
@@ -87,12 +91,17 @@ def _build(system: System) -> Assembly:
             block[:, 6 * b : 6 * b + 6] = -_lever(mount.rotation, mount.position - bodies[b].cg)
         rows.append(block)
     vectors = np.vstack(rows) if rows else np.zeros((0, 6 * n))
+    follow = np.zeros((6 * n, 6))
+    for i, body in enumerate(bodies):
+        follow[6 * i : 6 * i + 6] = np.eye(6)
+        follow[6 * i : 6 * i + 3, 3:] = skew_L(body.cg)
     return Assembly(
         n_bodies=n,
         body_names=system.body_names,
         mass=mass,
         vectors=vectors,
         connections=tuple(connections),
+        rigid_follow=follow,
     )
 
 

@@ -71,6 +71,9 @@ def frf(
         ),
     ] = None,
     force: ForceOpt = False,
+    relative: Annotated[
+        bool, typer.Option("--relative", help="Under base excitation: responses relative to the base motion.")
+    ] = False,
     json_out: JsonOpt = False,
 ) -> None:
     """Frequency response of the CG to the file's excitation (direct inversion or modal superposition)."""
@@ -85,7 +88,7 @@ def frf(
     system = load(file, allow_outside=allow_outside, units=units)
     note_inputs(system)
     system = at_case(system, case, geometric_stiffness)
-    result = frf_fn(system, f_hz, method.value, points=body_points)
+    result = frf_fn(system, f_hz, method.value, points=body_points, relative=relative)
     if csv is not None:
         from mountlab.io.results import frf_csv_text, write_atomic
 
@@ -111,6 +114,8 @@ def frf(
         }
         if len(result.body_names) > 1:
             data["bodies"] = result.bodies_to_dict()
+        if system.excitation.base is not None:
+            data |= result.base_to_dict()
         _export_json(result, data, forces, body_points is not None, complex_values=True)
         return
     import numpy as np

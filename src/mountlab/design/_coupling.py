@@ -22,7 +22,13 @@ from mountlab.analysis._axes import (
     elastic_centre,
     torque_roll_axis,
 )
-from mountlab.analysis._common import dof_dict, mass_weighted_cosine, refuse_bodies, warn_if_active
+from mountlab.analysis._common import (
+    dof_dict,
+    mass_weighted_cosine,
+    refuse_base,
+    refuse_bodies,
+    warn_if_active,
+)
 from mountlab.analysis._complex import BODY_KINDS, ComplexModes
 from mountlab.analysis._finite import checked
 from mountlab.analysis._frf import FrequencyResponse, FrfMethod, frf
@@ -510,6 +516,7 @@ def coupling(
         The mounts leave a kept translation free.
     """
     refuse_bodies(system, "the coupling indices")
+    refuse_base(system, "the coupling indices")
     warn_if_active(system)
     if not 0.0 <= tolerance < 1.0:
         raise InputError(f"the decoupling tolerance is {tolerance:g}; give an energy fraction in [0, 1)")

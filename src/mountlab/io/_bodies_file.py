@@ -14,15 +14,27 @@ import numpy as np
 
 from mountlab._units import short_repr
 from mountlab.errors import InputError
-from mountlab.io._schema import BodySpec, SystemSpec
+from mountlab.io._schema import BodySpec, ExcitationSpec, SystemSpec
+from mountlab.model.base_motion import BaseMotion
 from mountlab.model.body import Body
 from mountlab.model.system import GROUND
 
-__all__ = ["check_connections", "excitation_cg", "system_bodies"]
+__all__ = ["base_motion", "check_connections", "excitation_cg", "system_bodies"]
+
+# Largest base acceleration [m/s²] (100 g) and angular acceleration [rad/s²]: beyond them a unit slip is
+# far more likely than a real road or shaker input.
+MAX_BASE_ACCELERATION = 1.0e3
+MAX_BASE_ANGULAR_ACCELERATION = 1.0e4
 
 
 class _Builder(Protocol):
     def error(self, message: str, *loc: str | int) -> InputError: ...
+
+    def within(
+        self, value: float, low: float, high: float, what: str, unit: str, *loc: str | int
+    ) -> None: ...
+
+    def lengths(self, values: list[float], *loc: str | int) -> None: ...
 
     def body(self, spec: BodySpec, *at: str | int) -> Body: ...
 
@@ -100,3 +112,38 @@ def excitation_cg(spec: SystemSpec, bodies: list[Body], origin: np.ndarray) -> n
         if body.name == name:
             return np.asarray(body.cg + origin, dtype=float)
     return np.asarray(bodies[0].cg + origin, dtype=float)
+
+
+def base_motion(builder: _Builder, spec: ExcitationSpec, origin: np.ndarray) -> BaseMotion | None:
+    """The excitation's ``base`` (its point ``at`` moved into the model's frame), or None."""
+    base = spec.base
+    if base is None:
+        return None
+    if spec.torque is not None or spec.force is not None or spec.point is not None or spec.body is not None:
+        raise builder.error(
+            "a base excitation replaces the loads: give either 'base' or torque/force/point/body, not both",
+            "excitation",
+            "base",
+        )
+    for key, bound, unit in (
+        ("acceleration", MAX_BASE_ACCELERATION, "m/s^2"),
+        ("angular_acceleration", MAX_BASE_ANGULAR_ACCELERATION, "rad/s^2"),
+    ):
+        for j, value in enumerate(getattr(base, key) or ()):
+            builder.within(value, 0.0, bound, key, unit, "excitation", "base", key, j)
+    if base.at is not None:
+        builder.lengths(base.at, "excitation", "base", "at")
+    motion = BaseMotion(
+        acceleration=np.zeros(3) if base.acceleration is None else np.array(base.acceleration),
+        angular_acceleration=np.zeros(3)
+        if base.angular_acceleration is None
+        else np.array(base.angular_acceleration),
+        at=(np.zeros(3) if base.at is None else np.array(base.at)) - origin,
+    )
+    if motion.is_zero:
+        raise builder.error(
+            "the base motion is zero; give e.g. 'acceleration: [0 m/s^2, 0 m/s^2, 1 m/s^2]'",
+            "excitation",
+            "base",
+        )
+    return motion

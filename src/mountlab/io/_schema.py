@@ -69,6 +69,7 @@ Force = _quantity("force", "force")
 Torque = _quantity("torque", "torque")
 Frequency = _quantity("frequency", "frequency")
 Acceleration = _quantity("acceleration", "acceleration")
+AngularAcceleration = _quantity("angular_acceleration", "angular acceleration")
 Ratio = _quantity("dimensionless", "dimensionless number")
 
 Vector3Length = Annotated[list[Length], Field(min_length=3, max_length=3)]
@@ -76,6 +77,7 @@ Vector3Force = Annotated[list[Force], Field(min_length=3, max_length=3)]
 Vector3Torque = Annotated[list[Torque], Field(min_length=3, max_length=3)]
 Vector3Angle = Annotated[list[Angle], Field(min_length=3, max_length=3)]
 Vector3Acceleration = Annotated[list[Acceleration], Field(min_length=3, max_length=3)]
+Vector3AngularAcceleration = Annotated[list[AngularAcceleration], Field(min_length=3, max_length=3)]
 UnitVector = Annotated[list[Ratio], Field(min_length=3, max_length=3)]
 
 
@@ -165,11 +167,22 @@ class NamedBodySpec(BodySpec):
     name: str
 
 
+class BaseSpec(_Frozen):
+    """A harmonic rigid motion of the ground, per unit amplitude: accelerations about a point."""
+
+    acceleration: Vector3Acceleration | None = Field(default=None, description="at the point 'at'")
+    angular_acceleration: Vector3AngularAcceleration | None = None
+    at: Vector3Length | None = Field(default=None, description="in the frame of the mount positions")
+
+
 class ExcitationSpec(_Frozen):
     torque: Vector3Torque | None = Field(default=None, description="torque about the CG [N m]")
     force: Vector3Force | None = Field(default=None, description="force [N]")
     point: Vector3Length | None = Field(default=None, description="where the force acts (default: the CG)")
     body: str | None = Field(default=None, description="the loaded body (default: the first body)")
+    base: BaseSpec | None = Field(
+        default=None, description="a prescribed motion of the ground instead of loads"
+    )
 
 
 class KelvinVoigtSpec(_ElementSpec):

@@ -16,7 +16,7 @@ import numpy as np
 
 from mountlab._units import short_repr
 from mountlab.errors import InputError, NumericalError, SourceLocation, UnrestrainedError
-from mountlab.io._bodies_file import check_connections, excitation_cg, system_bodies
+from mountlab.io._bodies_file import base_motion, check_connections, excitation_cg, system_bodies
 from mountlab.io._files import DATA_FILE_LIMIT, SYSTEM_FILE_LIMIT, check_input_file, read_input_text
 from mountlab.io._fits import _FIT_CACHE, fit_results, fitted_element  # noqa: F401 (re-exported)
 from mountlab.io._locate import Locator
@@ -547,6 +547,8 @@ def _build(
     check_connections(builder, spec, bodies)
     mounts = builder.mounts(spec.mounts, cg)
     excitation = builder.excitation(spec.excitation, excitation_cg(spec, bodies, cg))
+    if spec.excitation is not None and spec.excitation.base is not None:
+        excitation = Excitation(base=base_motion(builder, spec.excitation, cg))
     dofs = DOF_NAMES
     if spec.dofs is not None:
         if not spec.dofs or len(set(spec.dofs)) != len(spec.dofs):

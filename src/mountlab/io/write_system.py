@@ -177,7 +177,15 @@ def dump_system(system: System) -> str:
     else:
         doc["body"] = nodes[0]
     exc = system.excitation
-    if not exc.is_zero:
+    if exc.base is not None:
+        motion = CommentedMap()
+        motion["acceleration"] = _vector(exc.base.acceleration, 1.0, "m/s^2")
+        if np.any(exc.base.angular_acceleration):
+            motion["angular_acceleration"] = _vector(exc.base.angular_acceleration, 1.0, "rad/s^2")
+        if np.any(exc.base.at):
+            motion["at"] = _vector(exc.base.at, 1e-3, "mm")
+        doc["excitation"] = {"base": motion}
+    elif not exc.is_zero:
         excitation = CommentedMap()
         excitation["torque"] = _vector(exc.torque, 1.0, "N*m")
         loaded = system.bodies[system.body_index(exc.body)]

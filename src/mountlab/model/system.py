@@ -8,6 +8,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from mountlab.errors import InputError, SourceLocation
+from mountlab.model.base_motion import BaseMotion
 from mountlab.model.body import Body, skew_L
 from mountlab.model.curves import Curve
 from mountlab.model.elements import Element
@@ -95,16 +96,23 @@ class Excitation:
         Where the force acts, relative to the CG of the loaded body.
     body : str or None
         The loaded body's name; None (default): the system's first body.
+    base : BaseMotion or None
+        A prescribed harmonic rigid motion of the ground instead of a load (torque and force zero).
     """
 
     torque: FloatArray = field(default_factory=lambda: np.zeros(3))
     force: FloatArray = field(default_factory=lambda: np.zeros(3))
     point: FloatArray = field(default_factory=lambda: np.zeros(3))
     body: str | None = None
+    base: BaseMotion | None = None
 
     def __post_init__(self) -> None:
         for name in ("torque", "force", "point"):
             object.__setattr__(self, name, np.array(getattr(self, name), dtype=float).reshape(3))
+        if self.base is not None and (np.any(self.torque) or np.any(self.force)):
+            raise ValueError(
+                "a base excitation replaces the load: give either base or torque/force, not both"
+            )
 
     @property
     def generalized(self) -> FloatArray:
@@ -113,7 +121,7 @@ class Excitation:
 
     @property
     def is_zero(self) -> bool:
-        return not np.any(self.generalized)
+        return not np.any(self.generalized) and (self.base is None or self.base.is_zero)
 
 
 @dataclass(frozen=True, eq=False)

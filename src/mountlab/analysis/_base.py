@@ -1,0 +1,51 @@
+"""Base (ground) excitation in the frequency domain, by the relative formulation.
+
+With the ground moving rigidly, q_g = [d; θ] at the system's origin, each body's rigid follow-up is
+R q_g (body i: [I, L(c_i); 0, I] q_g, assembly), and every element's deflection is unchanged by the common
+rigid motion: t_j R = g_j, the ground-side map of element j (zero for a mount between two bodies). So with
+q = q_rel + R q_g the absolute equation (−ω²M + D(ω)) q = Σ_ground K_j t_j g_jᵀ q_g becomes
+
+    (−ω²M + D(ω)) q_rel = ω² M R q_g = −M R a_g,
+
+an ordinary load −M R a_g, constant for a base given by its acceleration amplitudes a_g (per unit amplitude,
+harmonic): every method (I, II, III, modal or direct) solves it unchanged, and internal coordinates act on
+the deflections as before (they are functions of δ, which the rigid motion leaves alone). The absolute
+response adds R q_g with q_g = −a_g/ω².
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from mountlab.assembly import assemble, mass_matrix
+from mountlab.errors import InputError
+from mountlab.model.system import System
+
+__all__ = ["base_follow", "base_load"]
+
+FloatArray = NDArray[np.float64]
+ComplexArray = NDArray[np.complex128]
+
+
+def base_load(system: System) -> FloatArray:
+    """−M R a_g, shape (6 n_bodies,): the load of the relative formulation per unit base amplitude."""
+    base = system.excitation.base
+    assert base is not None
+    follow = assemble(system).rigid_follow
+    return np.asarray(-(mass_matrix(system) @ (follow @ base.generalized)), dtype=float)
+
+
+def base_follow(system: System, f_hz: FloatArray) -> ComplexArray:
+    """R q_g(ω), shape (n, 6 n_bodies): each body's motion if it followed the ground rigidly [m, rad];
+    q_g = −a_g/ω² (harmonic, per unit acceleration amplitude)."""
+    base = system.excitation.base
+    assert base is not None
+    omega = 2.0 * np.pi * np.asarray(f_hz, dtype=float)
+    if np.any(omega <= 0):
+        raise InputError(
+            "base excitation is given by accelerations, whose displacement −a/ω² is unbounded at 0 Hz; "
+            "start the frequency grid above 0 Hz (--fmin > 0)"
+        )
+    follow = assemble(system).rigid_follow @ base.generalized
+    return np.asarray(-follow[None, :] / (omega**2)[:, None], dtype=complex)
