@@ -338,7 +338,9 @@ def _parse_with_pint(text: str, kind: str, example: str) -> float:
     if kind == "angular_acceleration":
         # rad/s^2 or deg/s^2 (an angle over time squared), or a bare 1/s^2 read as rad/s^2.
         if angular not in (0, 1):
-            raise QuantityError(f"{_short(text)} is not an angular acceleration; write it such as '{example}'")
+            raise QuantityError(
+                f"{_short(text)} is not an angular acceleration; write it such as '{example}'"
+            )
         return float(quantity.to_base_units().magnitude)
     if angular:
         if kind == "frequency" and angular == 1:
