@@ -86,15 +86,18 @@ def _build(system: System) -> Assembly:
         a, b = system.mount_bodies(mount)
         connections.append((a, b))
         block = np.zeros((3, 6 * n))
-        block[:, 6 * a : 6 * a + 6] = _lever(mount.rotation, mount.position - bodies[a].cg)
+        block[:, 6 * a : 6 * a + 6] = _lever(mount.rotation, mount.position - bodies[a].cg, bodies[a].axes)
         if b is not None:
-            block[:, 6 * b : 6 * b + 6] = -_lever(mount.rotation, mount.position - bodies[b].cg)
+            block[:, 6 * b : 6 * b + 6] = -_lever(
+                mount.rotation, mount.position - bodies[b].cg, bodies[b].axes
+            )
         rows.append(block)
     vectors = np.vstack(rows) if rows else np.zeros((0, 6 * n))
     follow = np.zeros((6 * n, 6))
     for i, body in enumerate(bodies):
-        follow[6 * i : 6 * i + 6] = np.eye(6)
+        follow[6 * i : 6 * i + 3, :3] = np.eye(3)
         follow[6 * i : 6 * i + 3, 3:] = skew_L(body.cg)
+        follow[6 * i + 3 : 6 * i + 6, 3:] = body.axes.T  # rotation coordinates about the body's axes
     return Assembly(
         n_bodies=n,
         body_names=system.body_names,
@@ -105,9 +108,10 @@ def _build(system: System) -> Assembly:
     )
 
 
-def _lever(rotation: FloatArray, r: FloatArray) -> FloatArray:
-    """Eᵀ [I, L(r)], shape (3, 6): deflections along the mount's axes from one body's q (Eqs. 10, 14)."""
-    return np.asarray(rotation.T @ np.hstack([np.eye(3), skew_L(r)]), dtype=float)
+def _lever(rotation: FloatArray, r: FloatArray, axes: FloatArray) -> FloatArray:
+    """Eᵀ [I, L(r) A], shape (3, 6): deflections along the mount's axes from one body's q (Eqs. 10, 14);
+    A (the body's rotation axes, identity but for a torque rod) turns its rotation coordinates global."""
+    return np.asarray(rotation.T @ np.hstack([np.eye(3), skew_L(r) @ axes]), dtype=float)
 
 
 def dof_labels(system: System) -> tuple[str, ...]:

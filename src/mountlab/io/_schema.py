@@ -344,6 +344,29 @@ class MountSpec(_Frozen):
         return self
 
 
+class BushingSpec(_Frozen):
+    """A torque rod's bushing: the elements along the rod (u) and across it (v = ẑ × u, w = u × v)."""
+
+    u: ElementSpec
+    v: ElementSpec
+    w: ElementSpec
+
+
+class TorqueRodSpec(_Frozen):
+    """A light rigid link with a bushing at each end (five coordinates: its spin is free)."""
+
+    name: str
+    connects: Annotated[list[str], Field(min_length=2, max_length=2)] = Field(
+        description="[A, B]: the first end on A, the second on B (B may be 'ground')"
+    )
+    ends: Annotated[list[Vector3Length], Field(min_length=2, max_length=2)] = Field(
+        description="the two bushing centres, in the frame of the mount positions"
+    )
+    mass: Mass
+    inertia: Inertia | None = Field(default=None, description="about the transverse axes; default m L^2/12")
+    bushings: Annotated[list[BushingSpec], Field(min_length=2, max_length=2)]
+
+
 class LoadCaseSpec(_Frozen):
     """A static load case: dead loads at the CG in global axes."""
 
@@ -378,6 +401,7 @@ class SystemSpec(_Frozen):
     gravity: Vector3Acceleration | None = Field(default=None, description="gravity vector in global axes")
     load_cases: Annotated[list[LoadCaseSpec], Field(max_length=MAX_LOAD_CASES)] | None = None
     mounts: list[MountSpec]
+    torque_rods: Annotated[list[TorqueRodSpec], Field(max_length=MAX_BODIES)] | None = None
 
     @model_validator(mode="after")
     def _one_body_key(self) -> SystemSpec:

@@ -21,6 +21,7 @@ from mountlab.io._files import DATA_FILE_LIMIT, SYSTEM_FILE_LIMIT, check_input_f
 from mountlab.io._fits import _FIT_CACHE, fit_results, fitted_element  # noqa: F401 (re-exported)
 from mountlab.io._locate import Locator
 from mountlab.io._operating_file import axis_curves, load_cases
+from mountlab.io._rods_file import torque_rods
 from mountlab.io._schema import (
     AxesSpec,
     BodySpec,
@@ -60,7 +61,7 @@ from mountlab.model.elements import (
     check_transfer_function,
 )
 from mountlab.model.passivity import passivity_violation
-from mountlab.model.system import DOF_NAMES, Excitation, Mount, System
+from mountlab.model.system import DOF_NAMES, Excitation, Mount, System, rod_mounts
 
 __all__ = ["load", "loads", "schema"]
 
@@ -358,8 +359,8 @@ class _Builder:
             raise self.error("the axes u, v, w are left-handed; w must be u × v", "mounts", i, "axes")
         return r
 
-    def element(self, spec: Any, i: int, axis: str) -> Element:
-        at = ("mounts", i, axis)
+    def element(self, spec: Any, i: int, axis: str, where: tuple[str | int, ...] = ()) -> Element:
+        at = (*(where or ("mounts", i)), axis)
         if isinstance(spec, KelvinVoigtSpec):
             self.nonnegative(spec.k, "stiffness", "N/m", *at, "k")
             self.nonnegative(spec.c, "damping", "N s/m", *at, "c")
@@ -401,7 +402,9 @@ class _Builder:
         self.inputs.append(str(resolved))
         return path
 
-    def passive(self, spec: Any, element: Element, name: str, i: int, axis: str) -> Element:
+    def passive(
+        self, spec: Any, element: Element, name: str, i: int, axis: str, where: tuple[str | int, ...] = ()
+    ) -> Element:
         """``element``, if passive or allowed to be active (recorded); else an error at the element."""
         if isinstance(spec, FitSpec):
             return element  # made passive by the fit, on the fit's own grid
@@ -412,7 +415,8 @@ class _Builder:
             self.active.append(f"{name}.{axis}")
             return element
         tag = _element_tag(spec)
-        loc = ("mounts", i, axis) if tag in ("kelvin-voigt", "hysteretic") else ("mounts", i, axis, tag)
+        head = (*(where or ("mounts", i)), axis)
+        loc = head if tag in ("kelvin-voigt", "hysteretic") else (*head, tag)
         raise self.error(
             f"{violation.describe()}; correct it, or write 'allow_active: true' in the element to accept it",
             *loc,
@@ -546,6 +550,9 @@ def _build(
     bodies, cg = system_bodies(builder, spec)
     check_connections(builder, spec, bodies)
     mounts = builder.mounts(spec.mounts, cg)
+    rods = torque_rods(builder, spec, bodies, cg)
+    bodies += [rod.body() for rod in rods]
+    mounts += tuple(m for rod in rods for m in rod_mounts(rod))
     excitation = builder.excitation(spec.excitation, excitation_cg(spec, bodies, cg))
     if spec.excitation is not None and spec.excitation.base is not None:
         excitation = Excitation(base=base_motion(builder, spec.excitation, cg))
@@ -569,6 +576,7 @@ def _build(
         input_files=tuple(builder.inputs),
         gravity=gravity,
         load_cases=cases,
+        torque_rods=tuple(rods),
     )
     from mountlab.assembly._checks import free_motions
 

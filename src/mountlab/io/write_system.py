@@ -29,6 +29,7 @@ from mountlab.model.elements import (
     TransferFunction,
 )
 from mountlab.model.system import DOF_NAMES, Mount, System
+from mountlab.model.torque_rod import TorqueRod
 
 __all__ = ["ORIENTATION_TOLERANCE", "dump_system", "write_system"]
 
@@ -149,6 +150,28 @@ def _mount(mount: Mount, active: tuple[str, ...] = ()) -> Any:
     return node
 
 
+def _rod(rod: TorqueRod, active: tuple[str, ...]) -> Any:
+    from ruamel.yaml.comments import CommentedMap
+
+    node = CommentedMap()
+    node["name"] = rod.name
+    node["connects"] = _flow(list(rod.connects))
+    node["ends"] = [_vector(end, 1e-3, "mm") for end in rod.ends]
+    node["mass"] = _q(rod.mass, 1.0, "kg")
+    if rod.inertia is not None:
+        node["inertia"] = _q(rod.inertia, 1.0, "kg*m^2")
+    bushings = []
+    for j, bushing in enumerate(rod.bushings):
+        item = CommentedMap()
+        for axis, element in zip(("u", "v", "w"), bushing, strict=True):
+            item[axis] = _element(element)
+            if f"{rod.name}.{j + 1}.{axis}" in active:
+                item[axis]["allow_active"] = True
+        bushings.append(item)
+    node["bushings"] = bushings
+    return node
+
+
 def dump_system(system: System) -> str:
     """The system file (YAML) of ``system``; ``mountlab.loads(dump_system(s))`` rebuilds the same matrices."""
     from ruamel.yaml import YAML
@@ -161,9 +184,13 @@ def dump_system(system: System) -> str:
     if dofs != DOF_NAMES:
         doc["dofs"] = _flow(list(dofs))
     names = {"xx": (0, 0), "yy": (1, 1), "zz": (2, 2), "xy": (0, 1), "xz": (0, 2), "yz": (1, 2)}
-    several = system.n_bodies > 1
+    rod_names = {rod.name for rod in system.torque_rods}
+    rod_mount_names = {name for rod in system.torque_rods for name in rod.mount_names()}
+    several = system.n_bodies - len(rod_names) > 1 or system.body.name != "body"
     nodes = []
     for item in system.bodies:
+        if item.name in rod_names:
+            continue
         body = CommentedMap()
         if several:
             body["name"] = item.name
@@ -211,7 +238,11 @@ def dump_system(system: System) -> str:
                 node["gravity"] = case.gravity
             cases.append(node)
         doc["load_cases"] = cases
-    doc["mounts"] = [_mount(m, system.active_elements) for m in system.mounts]
+    doc["mounts"] = [
+        _mount(m, system.active_elements) for m in system.mounts if m.name not in rod_mount_names
+    ]
+    if system.torque_rods:
+        doc["torque_rods"] = [_rod(rod, system.active_elements) for rod in system.torque_rods]
     source = f" from {system.source}" if system.source else ""
     frame = "the first body's CG" if several else "the CG"
     doc.yaml_set_start_comment(

@@ -27,16 +27,29 @@ class Body:
     cg : ndarray, shape (3,) [m]
         The CG in the system's frame, the frame of the mount positions (default the origin: a single body's
         mount positions are CG-relative; a file of several bodies puts the origin at the first body's CG).
+    axes : ndarray, shape (3, 3)
+        Columns: the axes of the body's rotation coordinates θx, θy, θz in global coordinates (default the
+        global axes); ``inertia`` is then about these axes. A torque rod uses its own (u, v, w).
+    dofs : tuple of str
+        The body's kept coordinates (default all six); the first body's are the system's ``dofs``.
     """
 
     mass: float
     inertia: FloatArray
     name: str = "body"
     cg: FloatArray = field(default_factory=lambda: np.zeros(3))
+    axes: FloatArray = field(default_factory=lambda: np.eye(3))
+    dofs: tuple[str, ...] = ("x", "y", "z", "rx", "ry", "rz")
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "inertia", np.array(self.inertia, dtype=float).reshape(3, 3))
         object.__setattr__(self, "cg", np.array(self.cg, dtype=float).reshape(3))
+        object.__setattr__(self, "axes", np.array(self.axes, dtype=float).reshape(3, 3))
+        names = ("x", "y", "z", "rx", "ry", "rz")
+        dofs = tuple(self.dofs)
+        if not dofs or len(set(dofs)) != len(dofs) or any(d not in names for d in dofs):
+            raise ValueError(f"body {self.name!r}: dofs must be distinct names among {', '.join(names)}")
+        object.__setattr__(self, "dofs", tuple(d for d in names if d in dofs))
 
     @property
     def mass_matrix(self) -> FloatArray:

@@ -13,8 +13,9 @@ from mountlab.model.body import Body, skew_L
 from mountlab.model.curves import Curve
 from mountlab.model.elements import Element
 from mountlab.model.load_cases import LoadCase
+from mountlab.model.torque_rod import TorqueRod
 
-__all__ = ["AXES", "DOF_NAMES", "GROUND", "Excitation", "Mount", "System"]
+__all__ = ["AXES", "DOF_NAMES", "GROUND", "Excitation", "Mount", "System", "rod_mounts"]
 
 FloatArray = NDArray[np.float64]
 
@@ -157,6 +158,9 @@ class System:
     other_bodies : tuple of Body
         The bodies after the first (default none); names are unique over all bodies and not ``"ground"``.
         The coordinates are q = [q_1; …; q_n], six per body at its CG (:attr:`bodies` order).
+    torque_rods : tuple of TorqueRod
+        The torque rods, each also present as a body of ``other_bodies`` (:meth:`TorqueRod.body`) and
+        two bushings in ``mounts`` (:func:`rod_mounts`); kept to name and write them.
     """
 
     body: Body
@@ -171,10 +175,12 @@ class System:
     load_cases: tuple[LoadCase, ...] = ()
     geometric_stiffness: FloatArray | None = None
     other_bodies: tuple[Body, ...] = ()
+    torque_rods: tuple[TorqueRod, ...] = ()
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "mounts", tuple(self.mounts))
         object.__setattr__(self, "other_bodies", tuple(self.other_bodies))
+        object.__setattr__(self, "torque_rods", tuple(self.torque_rods))
         _check_bodies(self)
         object.__setattr__(self, "load_cases", tuple(self.load_cases))
         if self.gravity is not None:
@@ -224,10 +230,12 @@ class System:
 
     @property
     def dof_indices(self) -> NDArray[np.int_]:
-        """Indices into q (6 per body: x, y, z, rx, ry, rz) of the kept dofs: the first body's ``dofs``,
-        all six of every other body."""
-        first = [DOF_NAMES.index(d) for d in self.dofs]
-        return np.array(first + list(range(6, 6 * self.n_bodies)), dtype=int)
+        """Indices into q (6 per body: x, y, z, rx, ry, rz) of the kept dofs: the first body's are the
+        system's ``dofs``, every other body's its own ``Body.dofs`` (a torque rod drops its spin)."""
+        kept = [DOF_NAMES.index(d) for d in self.dofs]
+        for i, body in enumerate(self.other_bodies, start=1):
+            kept += [6 * i + DOF_NAMES.index(d) for d in body.dofs]
+        return np.array(kept, dtype=int)
 
     @property
     def body_basis(self) -> FloatArray:
@@ -257,7 +265,19 @@ class System:
     @property
     def n_dof(self) -> int:
         """Number of kept body dofs (over all bodies)."""
-        return len(self.dofs) + 6 * len(self.other_bodies)
+        return len(self.dofs) + sum(len(b.dofs) for b in self.other_bodies)
+
+
+def rod_mounts(rod: TorqueRod) -> tuple[Mount, Mount]:
+    """The rod's two bushings as mounts on the rod body, ``NAME.1`` to body A at the first end and
+    ``NAME.2`` to B at the second, axes (u, v, w) of the rod: each applies its force to the body it holds."""
+    first, second = rod.mount_names()
+    axes = rod.axes
+    a, b = rod.connects
+    return (
+        Mount(first, rod.ends[0], axes, rod.bushings[0], connects=(rod.name, a)),
+        Mount(second, rod.ends[1], axes, rod.bushings[1], connects=(rod.name, b)),
+    )
 
 
 def _check_bodies(system: System) -> None:
