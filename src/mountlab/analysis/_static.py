@@ -2,15 +2,15 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-from mountlab.analysis._common import dof_dict, refuse_base, refuse_bodies, refuse_geometric, warn_if_active
+from mountlab.analysis._common import bodies_dict, dof_dict, refuse_base, refuse_geometric, warn_if_active
 from mountlab.analysis._finite import checked
-from mountlab.assembly import axis_matrix, element_stiffnesses, mount_forces, stiffness_matrix
+from mountlab.assembly import axis_matrix, element_stiffnesses, load_vector, mount_forces, stiffness_matrix
 from mountlab.errors import InputError
 from mountlab.model.system import AXES, System
 
@@ -26,8 +26,9 @@ class StaticResponse:
     Attributes
     ----------
     load : ndarray, shape (6,) [N, N m]
-        Generalised static load [F; T + r × F] at the CG.
+        Generalised static load [F; T + r × F] at the CG (of the first body).
     displacement : ndarray, shape (6,) [m, rad]
+        Of the first body.
     mount_names : tuple of str
     deflection : ndarray, shape (n_mounts, 3) [m]
         Along each mount's local u, v, w (positive = body moves along the axis).
@@ -37,6 +38,9 @@ class StaticResponse:
         The same forces in global x, y, z.
     residual : float
         ‖K q − f‖ / ‖f‖.
+    body_names : tuple of str
+    body_displacements : ndarray, shape (n_bodies, 6) [m, rad]
+        Every body's displacement (row 0 is ``displacement``).
     """
 
     load: FloatArray
@@ -46,9 +50,16 @@ class StaticResponse:
     force: FloatArray
     force_global: FloatArray
     residual: float
+    body_names: tuple[str, ...] = ("body",)
+    body_displacements: FloatArray = field(default_factory=lambda: np.zeros((1, 6)))
 
     def to_dict(self) -> dict[str, Any]:
-        return {
+        several = (
+            {"bodies": bodies_dict(self.body_displacements, self.body_names)}
+            if len(self.body_names) > 1
+            else {}
+        )
+        return several | {
             "load": dof_dict(self.load),
             "displacement": dof_dict(self.displacement),
             "mounts": [
@@ -67,18 +78,17 @@ class StaticResponse:
 @checked("static response")
 def static(system: System) -> StaticResponse:
     """Static response K(0) q = f to the system's excitation applied as a constant load."""
-    refuse_bodies(system, "the static response")
     refuse_base(system, "the static response")
     warn_if_active(system)
     refuse_geometric(system, "the linear static response")
-    f = system.excitation.generalized
+    f = load_vector(system)
     if not np.any(f):
         raise InputError(
             "the system has no excitation; add 'excitation: {torque: [1 N*m, 0 N*m, 0 N*m]}' (or a force)",
         )
     k = stiffness_matrix(system, 0.0)
     keep = system.dof_indices
-    q = np.zeros(6)
+    q = np.zeros(f.size)
     q[keep] = np.linalg.solve(k[np.ix_(keep, keep)], f[keep])
     emap = axis_matrix(system)
     deflection = emap.vectors @ q
@@ -88,8 +98,10 @@ def static(system: System) -> StaticResponse:
     force_global = np.asarray(mount_forces(emap, force).real, dtype=float)
     residual = float(np.linalg.norm((k @ q - f)[keep])) / max(float(np.linalg.norm(f[keep])), 1e-300)
     return StaticResponse(
-        load=f,
-        displacement=q,
+        load=f[:6],
+        displacement=q[:6],
+        body_names=system.body_names,
+        body_displacements=q.reshape(-1, 6),
         mount_names=tuple(m.name for m in system.mounts),
         deflection=deflection.reshape(n, 3),
         force=force.reshape(n, 3),

@@ -229,6 +229,13 @@ def static(
 
         static_cases(system, case, all_cases, gravity, json_out)
         return
+    if gravity and system.n_bodies > 1:
+        from mountlab.errors import InputError
+
+        raise InputError(
+            "--gravity adds one body's weight; with several bodies give each weight as a load case "
+            "(gravity: and load_cases:) once operating points handle several bodies"
+        )
     result = static_fn(with_gravity(system) if gravity else system)
     if json_out:
         _emit_json(result.to_dict())
@@ -240,9 +247,15 @@ def static(
 
     console = _console()
     body = Table(title="static body displacement at the CG")
+    several = len(result.body_names) > 1
+    if several:
+        body.add_column("body")
     for name in DOF_NAMES:
         body.add_column(escape(f"{name} [{'mm' if name in 'xyz' else 'mrad'}]"), justify="right")
-    body.add_row(*(f"{1e3 * v:.4g}" for v in result.displacement))
+    for b, values in enumerate(result.body_displacements):
+        body.add_row(
+            *([escape(result.body_names[b])] if several else []), *(f"{1e3 * v:.4g}" for v in values)
+        )
     console.print(body)
     mounts = Table(title="mount deflection and force along local u, v, w")
     mounts.add_column("mount")

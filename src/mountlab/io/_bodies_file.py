@@ -8,6 +8,7 @@ each body keeps its CG in that frame.
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Mapping, Sequence
 from typing import Protocol
 
 import numpy as np
@@ -19,7 +20,7 @@ from mountlab.model.base_motion import BaseMotion
 from mountlab.model.body import Body
 from mountlab.model.system import GROUND
 
-__all__ = ["base_motion", "check_connections", "excitation_cg", "system_bodies"]
+__all__ = ["base_motion", "body_dofs", "check_connections", "excitation_cg", "system_bodies"]
 
 # Largest base acceleration [m/s²] (100 g) and angular acceleration [rad/s²]: beyond them a unit slip is
 # far more likely than a real road or shaker input.
@@ -147,3 +148,23 @@ def base_motion(builder: _Builder, spec: ExcitationSpec, origin: np.ndarray) -> 
             "base",
         )
     return motion
+
+
+def body_dofs(
+    builder: _Builder, dofs: Mapping[str, Sequence[str]], bodies: list[Body]
+) -> tuple[list[Body], tuple[str, ...]]:
+    """``dofs: {BODY: [...]}``: the bodies with their kept dofs, and the first body's (the system's)."""
+    names = [b.name for b in bodies]
+    for name, kept in dofs.items():
+        if name not in names:
+            raise builder.error(
+                f"no body {short_repr(name)}; the bodies are: {', '.join(names)}", "dofs", name
+            )
+        if not kept or len(set(kept)) != len(kept):
+            raise builder.error(f"dofs of {name}: give each kept dof once, e.g. [y, z, rx]", "dofs", name)
+    out = [
+        dataclasses.replace(b, dofs=tuple(dofs[b.name])) if b.name in dofs and i else b
+        for i, b in enumerate(bodies)
+    ]
+    first = tuple(dofs.get(names[0], ("x", "y", "z", "rx", "ry", "rz")))
+    return out, first

@@ -389,9 +389,14 @@ class SystemSpec(_Frozen):
         description="'SI': bare numbers are SI values; omitted: every dimensional quantity needs its unit",
     )
     name: str = ""
-    dofs: list[Literal["x", "y", "z", "rx", "ry", "rz"]] | None = Field(
+    dofs: (
+        list[Literal["x", "y", "z", "rx", "ry", "rz"]]
+        | dict[str, list[Literal["x", "y", "z", "rx", "ry", "rz"]]]
+        | None
+    ) = Field(
         default=None,
-        description="body dofs kept (default all six), e.g. [y, z, rx] for a plane model; the others are held",
+        description="body dofs kept (default all six), e.g. [y, z, rx] for a plane model; the others are "
+        "held; with several bodies a mapping per body, e.g. {powertrain: [y, z, rx], subframe: [z]}",
     )
     body: BodySpec | None = None
     bodies: Annotated[list[NamedBodySpec], Field(min_length=1, max_length=MAX_BODIES)] | None = Field(

@@ -16,7 +16,7 @@ import numpy as np
 
 from mountlab._units import short_repr
 from mountlab.errors import InputError, NumericalError, SourceLocation, UnrestrainedError
-from mountlab.io._bodies_file import base_motion, check_connections, excitation_cg, system_bodies
+from mountlab.io._bodies_file import base_motion, body_dofs, check_connections, excitation_cg, system_bodies
 from mountlab.io._files import DATA_FILE_LIMIT, SYSTEM_FILE_LIMIT, check_input_file, read_input_text
 from mountlab.io._fits import _FIT_CACHE, fit_results, fitted_element  # noqa: F401 (re-exported)
 from mountlab.io._locate import Locator
@@ -557,7 +557,9 @@ def _build(
     if spec.excitation is not None and spec.excitation.base is not None:
         excitation = Excitation(base=base_motion(builder, spec.excitation, cg))
     dofs = DOF_NAMES
-    if spec.dofs is not None:
+    if isinstance(spec.dofs, dict):
+        bodies, dofs = body_dofs(builder, spec.dofs, bodies)
+    elif spec.dofs is not None:
         if not spec.dofs or len(set(spec.dofs)) != len(spec.dofs):
             raise builder.error(
                 f"dofs {list(spec.dofs)}: give each kept dof once, e.g. [y, z, rx] for a plane model", "dofs"

@@ -199,6 +199,11 @@ def dump_system(system: System) -> str:
         if several:
             body["cg"] = _vector(item.cg, 1e-3, "mm")
         nodes.append(body)
+    restricted = {
+        b.name: _flow(list(b.dofs)) for b in system.other_bodies if b.name not in rod_names and b.dofs != DOF_NAMES
+    }
+    if restricted:
+        doc["dofs"] = _flow({system.body.name: _flow(list(dofs))} | restricted)
     if several:
         doc["bodies"] = nodes
     else:
