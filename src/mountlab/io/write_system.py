@@ -200,7 +200,9 @@ def dump_system(system: System) -> str:
             body["cg"] = _vector(item.cg, 1e-3, "mm")
         nodes.append(body)
     restricted = {
-        b.name: _flow(list(b.dofs)) for b in system.other_bodies if b.name not in rod_names and b.dofs != DOF_NAMES
+        b.name: _flow(list(b.dofs))
+        for b in system.other_bodies
+        if b.name not in rod_names and b.dofs != DOF_NAMES
     }
     if restricted:
         doc["dofs"] = _flow({system.body.name: _flow(list(dofs))} | restricted)
