@@ -176,15 +176,15 @@ def test_unported_analyses_refuse_several_bodies(tmp_path: Path) -> None:
 
     system = loads(_two_bodies(), file="two.yaml")
     for call in (
-        lambda: mountlab.impulse(system, 1.0, 0.01),
-        lambda: mountlab.static(system),
+        lambda: mountlab.coupling(system),
+        lambda: mountlab.elastic_centre(system),
         lambda: mountlab.torque_roll_axis(system),
     ):
         with pytest.raises(MethodError, match="single body so far; the system has 2 bodies"):
             call()
     path = tmp_path / "two.yaml"
     path.write_text(_two_bodies(excitation="excitation: {torque: [1 N*m, 0 N*m, 0 N*m]}"))
-    result = CliRunner().invoke(app, ["static", str(path)])
+    result = CliRunner().invoke(app, ["coupling", str(path)])
     assert result.exit_code == 2 and "Traceback" not in result.output
     assert "2 bodies" in result.output
 

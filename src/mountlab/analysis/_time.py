@@ -25,13 +25,14 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from mountlab.analysis._common import refuse_base, refuse_bodies, warn_if_active
+from mountlab.analysis._common import refuse_base, warn_if_active
 from mountlab.analysis._complex import REAL_EIGENVALUE_TOLERANCE, Eigensolution, eigensolution
 from mountlab.analysis._finite import checked
 from mountlab.assembly import (
     METHOD_ALIASES,
     axis_matrix,
     extended_system,
+    load_vector,
     methods_supported,
     mount_forces,
     point_displacements,
@@ -74,14 +75,17 @@ class TimeResponse:
         ``"transient"``.
     time_s : ndarray, shape (n,) [s]
     response : ndarray, shape (n, 6) [m, rad]
-        CG displacement [x, y, z, θx, θy, θz].
+        CG displacement [x, y, z, θx, θy, θz] of the first body.
     load : ndarray, shape (n, 6) [N, N m]
-        The input history (zeros for an impulse response, whose input is e δ(t)).
+        The input history at the loaded body's CG (zeros for an impulse response, whose input is e δ(t)).
     point_names : tuple of str
     point_displacement : ndarray, shape (n, n_points, 3) [m]
     mount_names : tuple of str
     mount_force : ndarray, shape (n, n_mounts, 3) [N]
-        Force each mount transmits to the base, global x, y, z.
+        Force each mount transmits to the base (to its second body), global x, y, z.
+    body_names : tuple of str
+    body_responses : ndarray, shape (n, n_bodies, 6) [m, rad]
+        Every body's CG displacement (``body_responses[:, 0]`` is ``response``).
     """
 
     method: str
@@ -93,9 +97,18 @@ class TimeResponse:
     point_displacement: FloatArray
     mount_names: tuple[str, ...]
     mount_force: FloatArray
+    body_names: tuple[str, ...]
+    body_responses: FloatArray
 
     def dof(self, name: str) -> FloatArray:
         return np.asarray(self.response[:, DOF_NAMES.index(name)], dtype=float)
+
+    def bodies_to_dict(self) -> dict[str, dict[str, list[float]]]:
+        """``{BODY: {DOF: [...]}}`` of every body's CG response."""
+        return {
+            body: {dof: self.body_responses[:, b, i].tolist() for i, dof in enumerate(DOF_NAMES)}
+            for b, body in enumerate(self.body_names)
+        }
 
     def to_dict(self) -> dict[str, Any]:
         out: dict[str, Any] = {
@@ -104,6 +117,8 @@ class TimeResponse:
             "time_s": self.time_s.tolist(),
             "response": {name: self.response[:, i].tolist() for i, name in enumerate(DOF_NAMES)},
         }
+        if len(self.body_names) > 1:
+            out["bodies"] = self.bodies_to_dict()
         if self.point_names:
             out["points"] = {
                 name: {ax: self.point_displacement[:, p, a].tolist() for a, ax in enumerate("xyz")}
@@ -141,7 +156,7 @@ class _Modal:
     c2: ComplexArray
     body: ComplexArray  # (6, n_s): q = Re(body @ η), conjugate partners folded in (weight 2)
     force_residue: ComplexArray  # (n_el, n_s)
-    force_direct: FloatArray  # (n_el, 6): p₂ term on the input
+    force_direct: FloatArray  # (n_el, n_q): p₂ term on the input
 
 
 def _modal(system: System, method: str) -> tuple[str, _Modal]:
@@ -171,8 +186,8 @@ def _modal(system: System, method: str) -> tuple[str, _Modal]:
     emap = axis_matrix(system)
     deflection = emap.vectors @ u_body  # (n_el, n_s)
     residue = np.empty_like(deflection)
-    direct = np.zeros((emap.vectors.shape[0], 6))
-    accel_input = np.real(ext.velocity_output @ sol.right @ d)  # (6, 6): input part of q̈
+    direct = np.zeros(emap.vectors.shape)
+    accel_input = np.real(ext.velocity_output @ sol.right @ d)  # (n_q, n_q): input part of q̈
     for j, (_, _, element) in enumerate(system.elements()):
         tf = element.transfer_function()
         assert tf is not None  # guaranteed by the method check
@@ -211,8 +226,44 @@ def _outputs(
     q = np.real(eta @ modal.body.T)
     element_force = np.real(eta @ modal.force_residue.T) + load @ modal.force_direct.T
     mount_force = np.asarray(mount_forces(axis_matrix(system), element_force), dtype=float)
-    names, point_disp = point_displacements(points, q)
+    names, point_disp = point_displacements(points, q[:, :6])
     return q, names, point_disp, mount_force
+
+
+def _response(
+    system: System,
+    name: str,
+    kind: str,
+    t: FloatArray,
+    q: FloatArray,
+    load: FloatArray,
+    names: tuple[str, ...],
+    point_disp: FloatArray,
+    mount_force: FloatArray,
+) -> TimeResponse:
+    return TimeResponse(
+        name,
+        kind,
+        t,
+        np.ascontiguousarray(q[:, :6]) if system.n_bodies > 1 else q,
+        load,
+        names,
+        point_disp,
+        tuple(m.name for m in system.mounts),
+        mount_force,
+        body_names=system.body_names,
+        body_responses=q.reshape(q.shape[0], -1, 6),
+    )
+
+
+def _on_body(system: System, load: FloatArray) -> FloatArray:
+    """A (n, 6) load history at the loaded body's CG as (n, 6 n_bodies) over every body's coordinates."""
+    if system.n_bodies == 1:
+        return load
+    out = np.zeros((load.shape[0], 6 * system.n_bodies))
+    i = system.body_index(system.excitation.body)
+    out[:, 6 * i : 6 * i + 6] = load
+    return out
 
 
 @checked("impulse response")
@@ -234,20 +285,17 @@ def impulse(
     method : {"auto", "mechanical", "tf", "tf-paper"} or an alias
         ``"auto"``: Method III if every element has a mechanical model, else Method II.
     """
-    refuse_bodies(system, "impulse responses")
     refuse_base(system, "impulse responses")
     warn_if_active(system)
-    pattern = system.excitation.generalized
+    pattern = load_vector(system)
     if not np.any(pattern):
         raise InputError("the system has no excitation; add 'excitation: {torque: [1 N*m, 0 N*m, 0 N*m]}'")
     t = time_grid(duration_s, dt_s)
     name, modal = _modal(system, method)
     eta = np.exp(np.outer(t, modal.lam)) * (modal.d @ pattern)[None, :]
     zeros = np.zeros((t.size, 6))
-    q, names, point_disp, mount_force = _outputs(system, modal, eta, zeros, points)
-    return TimeResponse(
-        name, "impulse", t, q, zeros, names, point_disp, tuple(m.name for m in system.mounts), mount_force
-    )
+    q, names, point_disp, mount_force = _outputs(system, modal, eta, _on_body(system, zeros), points)
+    return _response(system, name, "impulse", t, q, zeros, names, point_disp, mount_force)
 
 
 def _phi(lam: ComplexArray, h: float) -> tuple[ComplexArray, ComplexArray, ComplexArray]:
@@ -292,14 +340,13 @@ def transient(
     progress : callable, optional
         Called with the fraction done (0..1) between chunks of a long run; the library never prints.
     """
-    refuse_bodies(system, "transient responses")
     refuse_base(system, "transient responses")
     warn_if_active(system)
     name, modal = _modal(system, method)
     sol = modal.sol
     lam = modal.lam
     t = history.time_s
-    f = history.load
+    f = _on_body(system, history.load)
     n_s = lam.size
     if initial_state is None:
         eta0 = np.zeros(n_s, dtype=complex)
@@ -351,6 +398,4 @@ def transient(
         fdot = np.vstack([np.diff(f, axis=0) / steps[:, None], ((f[-1] - f[-2]) / steps[-1])[None, :]])
         eta = eta + fdot @ modal.c2.T
     q, names, point_disp, mount_force = _outputs(system, modal, eta, f, points)
-    return TimeResponse(
-        name, "transient", t, q, f, names, point_disp, tuple(m.name for m in system.mounts), mount_force
-    )
+    return _response(system, name, "transient", t, q, history.load, names, point_disp, mount_force)

@@ -195,6 +195,8 @@ def _time_outputs(
             "time_s": result.time_s.tolist(),
             "response": {name: result.response[:, i].tolist() for i, name in enumerate(DOF_NAMES)},
         }
+        if len(result.body_names) > 1:
+            data["bodies"] = result.bodies_to_dict()
         _export_json(result, data, forces, points, complex_values=False)
         return
     import numpy as np
