@@ -187,6 +187,8 @@ def test_file_base_motion_and_cli(tmp_path: Path) -> None:
         app, ["frf", str(path), "--fmin", "1", "--fmax", "40", "--points", "5", "--json", "--relative"]
     )
     assert rel.exit_code == 0 and json.loads(rel.output)["relative"] is True
+    summary = runner.invoke(app, ["frf", str(path), "--fmin", "1", "--fmax", "40", "--points", "5"])
+    assert summary.exit_code == 0 and "peak transmissibility |q/q_base|: z:" in summary.output
     zero = runner.invoke(app, ["frf", str(path), "--fmin", "0", "--fmax", "40", "--points", "5"])
     assert zero.exit_code == 2 and "0 Hz" in zero.output and "Traceback" not in zero.output
     static = runner.invoke(app, ["static", str(path)])

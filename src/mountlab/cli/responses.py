@@ -129,6 +129,16 @@ def frf(
         f"{len(result.f_hz)} frequencies {f_hz[0]:g}-{f_hz[-1]:g} Hz, method {result.method}", markup=False
     )
     console.print("peak of |response| per dof: " + ", ".join(peaks), markup=False)
+    if system.excitation.base is not None and not relative:
+        # |q / q_base| of the first body where the base moves the dof: 1 at low frequency.
+        base = result.base_responses[:, 0]
+        moved = [i for i in range(6) if np.all(np.abs(base[:, i]) > 0)]
+        ratio = np.abs(result.response[:, moved] / base[:, moved])
+        parts = [
+            f"{DOF_NAMES[i]}: {ratio[:, c].max():.3g} at {result.f_hz[int(np.argmax(ratio[:, c]))]:.2f} Hz"
+            for c, i in enumerate(moved)
+        ]
+        console.print("peak transmissibility |q/q_base|: " + ", ".join(parts), markup=False)
     _wrote(csv, plot, uff)
 
 
