@@ -18,6 +18,7 @@ import mountlab
 PUBLIC = [
     "Body",
     "ActiveElementWarning",
+    "BaseMotion",
     "ComplexModes",
     "CouplingReport",
     "DOF_NAMES",
@@ -59,6 +60,7 @@ PUBLIC = [
     "Table",
     "TableCurve",
     "TimeResponse",
+    "TorqueRod",
     "TorqueRollAxis",
     "TransferFunction",
     "UnrestrainedError",

@@ -81,6 +81,8 @@ _EXPORTS: dict[str, str] = {
     "Mount": "mountlab.model.system",
     "Excitation": "mountlab.model.system",
     "System": "mountlab.model.system",
+    "TorqueRod": "mountlab.model.torque_rod",
+    "BaseMotion": "mountlab.model.base_motion",
     "DOF_NAMES": "mountlab.model.system",
     "KelvinVoigt": "mountlab.model.elements",
     "Hysteretic": "mountlab.model.elements",
@@ -162,9 +164,11 @@ if TYPE_CHECKING:
     from mountlab.io.system_file import load, loads, schema
     from mountlab.io.write_system import dump_system, write_system
     from mountlab.model._rational import RationalStiffness
+    from mountlab.model.base_motion import BaseMotion
     from mountlab.model.body import Body
     from mountlab.model.curves import Stop, StopCurve, TableCurve
     from mountlab.model.elements import Hydraulic, Hysteretic, KelvinVoigt, Maxwell, Table, TransferFunction
     from mountlab.model.load_cases import LoadCase
     from mountlab.model.system import DOF_NAMES, Excitation, Mount, System
+    from mountlab.model.torque_rod import TorqueRod
     from mountlab.signals import LoadHistory
