@@ -18,6 +18,7 @@ import mountlab
 PUBLIC = [
     "Body",
     "ActiveElementWarning",
+    "BaseMotion",
     "ComplexModes",
     "CouplingReport",
     "DOF_NAMES",
@@ -68,6 +69,7 @@ PUBLIC = [
     "Table",
     "TableCurve",
     "TimeResponse",
+    "TorqueRod",
     "TorqueRollAxis",
     "TransferFunction",
     "UnrestrainedError",

@@ -17,6 +17,7 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from mountlab.analysis._base import base_follow, base_load
 from mountlab.analysis._common import warn_if_active
 from mountlab.assembly import (
     FREQUENCY_BLOCK,
@@ -24,6 +25,7 @@ from mountlab.assembly import (
     axis_matrix,
     block_matmul,
     general_stiffnesses,
+    load_vector,
     mass_matrix,
     point_displacements,
     stiffness_split,
@@ -62,6 +64,7 @@ class _Outputs:
     q: ComplexArray
     points: dict[str, FloatArray]
     mount_force: ComplexArray | None = None  # computed in the call (frf(..., mount_forces=True))
+    base: ComplexArray | None = None  # R q_g(ω) under base excitation (q is then the relative response)
 
 
 def _forces_undefined(f_hz: float) -> NumericalError:
@@ -95,16 +98,19 @@ class FrequencyResponse:
     method : str
     f_hz : ndarray, shape (n,) [Hz]
     response : ndarray, shape (n, 6) complex [m, rad per unit excitation]
-        CG displacement q(ω) = [x, y, z, θx, θy, θz].
+        CG displacement q(ω) = [x, y, z, θx, θy, θz] of the first body.
+    body_names : tuple of str
+    body_responses : ndarray, shape (n, n_bodies, 6) complex
+        Every body's CG displacement (``body_responses[:, 0]`` is ``response``).
     point_names : tuple of str
     point_displacement : ndarray, shape (n, n_points, 3) complex [m]
-        [I, L(r_p)] q(ω) of each named point (translation plus rotation × r_p).
+        [I, L(r_p)] q(ω) of each named point of the first body (translation plus rotation × r_p).
     point_acceleration : ndarray, shape (n, n_points, 3) complex [m/s²]
         −ω² times the point displacement.
     mount_names : tuple of str
     mount_force : ndarray, shape (n, n_mounts, 3) complex [N]
-        Force each mount transmits to the base, global x, y, z: K_j(jω) times each element's deflection
-        t_j q(ω), in every method (exact in steady state).
+        Force each mount transmits to the base (to its second body), global x, y, z: K_j(jω) times each
+        element's deflection t_j q(ω), in every method (exact in steady state).
     """
 
     method: str
@@ -113,6 +119,26 @@ class FrequencyResponse:
     point_names: tuple[str, ...]
     mount_names: tuple[str, ...]
     _outputs: _Outputs = field(repr=False)
+    body_names: tuple[str, ...] = ("body",)
+    relative: bool = False
+
+    @cached_property
+    def body_responses(self) -> ComplexArray:
+        """Every body's CG displacement, shape (n, n_bodies, 6) complex: absolute, or relative to the base
+        with ``relative`` (the same without base excitation)."""
+        q = self._outputs.q
+        base = self._outputs.base
+        if base is not None and not self.relative:
+            q = q + base
+        return _read_only(np.array(q.reshape(q.shape[0], -1, 6), dtype=complex))
+
+    @cached_property
+    def base_responses(self) -> ComplexArray:
+        """Under base excitation, each body's motion if it followed the ground rigidly, shape
+        (n, n_bodies, 6) complex (zeros otherwise); transmissibility is ``body_responses`` over it."""
+        src = self._outputs
+        base = np.zeros_like(src.q) if src.base is None else src.base
+        return _read_only(np.array(base.reshape(base.shape[0], -1, 6), dtype=complex))
 
     @property
     def omega(self) -> FloatArray:
@@ -150,10 +176,33 @@ class FrequencyResponse:
         if src.mount_force is not None:
             return src.mount_force
         kernel = ForceKernel(src.system, min(FREQUENCY_BLOCK, max(self.f_hz.size, 1)))
-        return _checked(self.f_hz, kernel.forces(self.response, self.omega))
+        return _checked(self.f_hz, kernel.forces(src.q, self.omega))
 
     def dof(self, name: str) -> ComplexArray:
         return _read_only(np.array(self.response[:, DOF_NAMES.index(name)], dtype=complex))
+
+    def bodies_to_dict(self) -> dict[str, dict[str, dict[str, list[float]]]]:
+        """``{BODY: {DOF: {re, im}}}`` of every body's CG response (``frf --json``'s ``bodies``)."""
+        values = self.body_responses
+        return {
+            body: {
+                dof: {"re": values[:, b, i].real.tolist(), "im": values[:, b, i].imag.tolist()}
+                for i, dof in enumerate(DOF_NAMES)
+            }
+            for b, body in enumerate(self.body_names)
+        }
+
+    def base_to_dict(self) -> dict[str, Any]:
+        """``relative`` and ``base``: ``{BODY: {DOF: {re, im}}}`` of the rigid follow-up (base excitation)."""
+        values = self.base_responses
+        base = {
+            body: {
+                dof: {"re": values[:, b, i].real.tolist(), "im": values[:, b, i].imag.tolist()}
+                for i, dof in enumerate(DOF_NAMES)
+            }
+            for b, body in enumerate(self.body_names)
+        }
+        return {"relative": self.relative, "base": base}
 
     def to_dict(self) -> dict[str, Any]:
         def cplx(values: ComplexArray) -> dict[str, list[float]]:
@@ -164,6 +213,10 @@ class FrequencyResponse:
             "frequency_hz": self.f_hz.tolist(),
             "response": {name: cplx(self.response[:, i]) for i, name in enumerate(DOF_NAMES)},
         }
+        if len(self.body_names) > 1:
+            out["bodies"] = self.bodies_to_dict()
+        if self._outputs.base is not None:
+            out |= self.base_to_dict()
         if self.point_names:
             out["points"] = {
                 name: {ax: cplx(self.point_displacement[:, p, a]) for a, ax in enumerate("xyz")}
@@ -254,7 +307,8 @@ def direct_response(
     maps_flat = maps.reshape(2 * n_gen + 3, 2 * nk * nk)
     kg_flat = kg.view(float)
     rhs = force[keep].astype(complex)
-    q = np.zeros((omega.size, 6), dtype=complex)
+    n_q = 6 * system.n_bodies
+    q = np.zeros((omega.size, n_q), dtype=complex)
     size = min(block, omega.size)
     dyn = np.empty((size, nk, nk), dtype=complex)
     terms = np.empty((size, 2 * n_gen + 3))
@@ -278,7 +332,7 @@ def direct_response(
                 except np.linalg.LinAlgError:
                     raise _undefined(float(f_hz[lo + i])) from None
             raise _undefined(float(f_hz[lo])) from None  # the batch failed though no single one did
-        if nk == 6:
+        if nk == n_q:
             q[lo : lo + n] = solved
         else:
             q[lo : lo + n, keep] = solved
@@ -292,8 +346,9 @@ def frf(
     *,
     points: Mapping[str, ArrayLike] | None = None,
     mount_forces: bool = False,
+    relative: bool = False,
 ) -> FrequencyResponse:
-    """Frequency response to the system's excitation.
+    """Frequency response to the system's excitation (loads, or a harmonic base motion).
 
     Parameters
     ----------
@@ -306,12 +361,15 @@ def frf(
         (Eq. 33 as corrected in paper notes item 10). Mount forces are K_j(jω) times the element
         deflection in every method (exact in steady state).
     points : mapping of name to position, shape (3,) [m] relative to the CG, optional
-        Body points whose displacement is reported.
+        Body points (of the first body) whose displacement is reported.
     mount_forces : bool, default False
         Compute the mount forces in this call rather than on first access of
         ``FrequencyResponse.mount_force``. The values are the same either way (to rounding); a modal
         method then computes them in the same pass of its kernel as the CG response, which is cheaper
         than the separate pass of a first access. An element pole on the grid then raises here.
+    relative : bool
+        Under base excitation (``excitation.base``), report the responses relative to the base's rigid
+        motion instead of absolute ones (:mod:`mountlab.analysis._base`).
 
     Returns
     -------
@@ -334,11 +392,15 @@ def frf(
             f"unknown frequency-response method {method!r}; use one of {', '.join(FRF_METHODS)}"
         )
     f = np.array(check_frequency_grid(f_hz), dtype=float)  # a copy: the result's grid is read-only
-    force = system.excitation.generalized
+    base = system.excitation.base
+    force = load_vector(system) if base is None else base_load(system)
     if not np.any(force):
         raise InputError(
             "the system has no excitation; add 'excitation: {torque: [1 N*m, 0 N*m, 0 N*m]}' (or a force)"
         )
+    if relative and base is None:
+        raise InputError("relative responses (--relative) need a base excitation (excitation.base)")
+    follow = None if base is None else base_follow(system, f)
     positions = {str(key): np.array(value, dtype=float).reshape(3) for key, value in (points or {}).items()}
     forces: ComplexArray | None = None
     finite = False
@@ -363,10 +425,13 @@ def frf(
         raise _undefined(bad)
     if mount_forces and forces is None:  # Method I: from q
         forces = _checked(f, ForceKernel(system, min(FREQUENCY_BLOCK, f.size)).forces(q, 2.0 * np.pi * f))
+    shown = q if follow is None or relative else q + follow
     return FrequencyResponse(
         method=name,
         f_hz=_read_only(f),
-        response=_read_only(q),
+        response=_read_only(shown[:, :6] if system.n_bodies > 1 else shown),
+        body_names=system.body_names,
+        relative=relative,
         point_names=tuple(positions),
         mount_names=tuple(m.name for m in system.mounts),
         _outputs=_Outputs(
@@ -374,6 +439,7 @@ def frf(
             f_hz=f,
             q=q,
             points=positions,
+            base=follow,
             mount_force=None if forces is None else _read_only(forces),
         ),
     )

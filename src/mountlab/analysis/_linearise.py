@@ -29,7 +29,7 @@ from typing import Any, ClassVar
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from mountlab.analysis._common import warn_if_active
+from mountlab.analysis._common import refuse_bodies, warn_if_active
 from mountlab.analysis._frf import FrequencyResponse, _Outputs, _read_only, check_frequency_grid
 from mountlab.assembly import axis_matrix, mass_matrix
 from mountlab.errors import ExtrapolationWarning, InputError, MethodError, NumericalError
@@ -235,6 +235,7 @@ def frf_level(
         The fixed point did not converge within ``max_iterations`` at some frequency (named), or the
         response is not finite.
     """
+    refuse_bodies(system, "the equivalent linearisation (--level)")
     warn_if_active(system)
     if method not in ("direct", "I"):
         raise MethodError(

@@ -1,5 +1,6 @@
 """Assembly: one system to its matrices and extended state-space forms.
 
+``_bodies``: the assembled geometry of n bodies (one :class:`Assembly` per system), the load vector.
 ``_matrices``: M, K, D(ω) = Σ K_e(jω) t tᵀ, the element map, mount forces and body-point displacements.
 ``_extended``: the extended systems of Methods II and III (internal dofs and transfer-function states).
 ``_checks``: the free-motion check run when a system is loaded.
@@ -14,6 +15,11 @@ import importlib
 from typing import TYPE_CHECKING, Any
 
 _EXPORTS: dict[str, str] = {
+    "Assembly": "mountlab.assembly._bodies",
+    "assemble": "mountlab.assembly._bodies",
+    "body_blocks": "mountlab.assembly._bodies",
+    "dof_labels": "mountlab.assembly._bodies",
+    "load_vector": "mountlab.assembly._bodies",
     "EXTENDED_METHODS": "mountlab.assembly._extended",
     "METHOD_ALIASES": "mountlab.assembly._extended",
     "ExtendedMethod": "mountlab.assembly._extended",
@@ -53,6 +59,7 @@ def __getattr__(name: str) -> Any:
 
 
 if TYPE_CHECKING:
+    from mountlab.assembly._bodies import Assembly, assemble, body_blocks, dof_labels, load_vector
     from mountlab.assembly._extended import (
         EXTENDED_METHODS,
         METHOD_ALIASES,

@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from mountlab.assembly._bodies import assemble
 from mountlab.model.body import skew_L
 from mountlab.model.system import System
 
@@ -88,8 +89,8 @@ class ElementMap:
 
 
 def axis_matrix(system: System) -> ElementMap:
-    """Stack every element's axis vector (3 per mount)."""
-    vectors = np.vstack([m.axis_vectors for m in system.mounts])
+    """Stack every element's axis vector (3 per mount), shape (n_elements, 6 n_bodies)."""
+    vectors = assemble(system).vectors
     directions = np.vstack([m.rotation.T for m in system.mounts])
     index = np.repeat(np.arange(len(system.mounts)), 3)
     labels = tuple(f"{m.name}.{a}" for m in system.mounts for a in ("u", "v", "w"))
@@ -97,8 +98,8 @@ def axis_matrix(system: System) -> ElementMap:
 
 
 def mass_matrix(system: System) -> FloatArray:
-    """M, shape (6, 6)."""
-    return system.body.mass_matrix
+    """M, shape (6 n_bodies, 6 n_bodies), block-diagonal."""
+    return assemble(system).mass
 
 
 def element_stiffnesses(system: System, omega: FloatArray) -> ComplexArray:
@@ -303,7 +304,7 @@ class ForceKernel:
     """Mount forces from the CG response block by block, F = Σ_k (jω)^k A_k q + Σ_g K_g(jω) (t_g q) d_g.
 
     Built once per system (the maps of :class:`ForceMaps`, buffers for ``block`` frequencies); a
-    block of q, (6, n) complex with any strides, gives its forces with one real product on the
+    block of q, (n_q, n) complex with any strides (n_q = 6 per body), gives its forces with one real product on the
     frequency-interleaved layout (columns alternate Re and Im of each frequency): rows [q; jω q;
     (jω)² q; element forces] against [A_0 | A_1 | A_2 | d_g], no zeros in it. K_g(jω) of the
     non-polynomial elements is evaluated on the block, in cache. A pole of K_g on the grid makes
@@ -315,6 +316,7 @@ class ForceKernel:
         maps = force_maps(system, split)
         self.block = block
         self.n_mounts = len(system.mounts)
+        self.n_q = nq = maps.general.shape[1]  # coordinates: 6 per body
         self._powers = len(maps.polynomial)
         n_gen = maps.general.shape[0]
         to_mount = np.zeros((n_gen, self.n_mounts, 3))
@@ -323,29 +325,30 @@ class ForceKernel:
         self._map = np.ascontiguousarray(
             np.hstack([*maps.polynomial, to_mount.reshape(n_gen, 3 * self.n_mounts).T])
         )
-        self._general = np.ascontiguousarray(maps.general)  # (n_gen, 6)
+        self._general = np.ascontiguousarray(maps.general)  # (n_gen, n_q)
         self._general_k = general_stiffness_evaluator(system, split, block)
-        self._rows = np.empty((6 * self._powers + n_gen, 2 * block))
+        self._rows = np.empty((nq * self._powers + n_gen, 2 * block))
         self._deflection = np.empty((n_gen, block), dtype=complex)
         self._minus_omega = np.empty(block)
 
     def forces_block(self, q: ComplexArray, omega: FloatArray, out: FloatArray) -> None:
-        """The forces of one block: q (6, n) complex, ω (n,) [rad/s], out (3 n_mounts, 2 n) real."""
+        """The forces of one block: q (n_q, n) complex, ω (n,) [rad/s], out (3 n_mounts, 2 n) real."""
         n = omega.size
         rows = self._rows[:, : 2 * n]
-        rows[:6].view(complex)[...] = q
+        nq = self.n_q
+        rows[:nq].view(complex)[...] = q
         if self._powers > 1:
             minus_omega = np.negative(omega, out=self._minus_omega[:n])
         for k in range(1, self._powers):  # (jω)^k q = jω (jω)^{k−1} q: (re, im) → (−ω im, ω re)
-            previous, current = rows[6 * (k - 1) : 6 * k], rows[6 * k : 6 * k + 6]
+            previous, current = rows[nq * (k - 1) : nq * k], rows[nq * k : nq * k + nq]
             np.multiply(previous[:, 1::2], minus_omega, out=current[:, 0::2])
             np.multiply(previous[:, 0::2], omega, out=current[:, 1::2])
         if self._general.size:
             x = self._deflection[:, :n]
-            np.matmul(self._general, rows[:6], out=x.view(float))
+            np.matmul(self._general, rows[:nq], out=x.view(float))
             with np.errstate(invalid="ignore", over="ignore"):
                 element = self._general_k(omega).T * x  # (n_gen, n) [N] along each element's axis
-            rows[6 * self._powers :] = element.view(float)
+            rows[nq * self._powers :] = element.view(float)
         with np.errstate(invalid="ignore"):
             block_matmul_columns(self._map, rows, out)
 
@@ -381,14 +384,15 @@ def transmitted_forces(
     to_global = _global_map(emap)  # (n_el, 3 n_mounts)
     t = emap.vectors
     n_el, n_gen = t.shape[0], split.general.size
+    width = 2 * t.shape[1]  # q as interleaved (re, im): 12 per body
     turn = np.array([[0.0, 1.0], [-1.0, 0.0]])  # (re, im) times j
     pieces = []
     for i, pairing in ((0, np.eye(2)), (1, turn), (2, -np.eye(2))):
         weights = split.coefficients[:, i]
         if i == 0 or np.any(weights):
-            a = to_global[split.polynomial].T @ (weights[:, None] * t[split.polynomial])  # (3 n_mounts, 6)
+            a = to_global[split.polynomial].T @ (weights[:, None] * t[split.polynomial])  # (3 n_mounts, n_q)
             pieces.append((i, np.kron(a.T, pairing)))
-    to_defl = _interleaved(t[split.general].T)  # (12, 2 n_gen)
+    to_defl = _interleaved(t[split.general].T)  # (2 n_q, 2 n_gen)
     maps = np.vstack([m for _, m in pieces] + [_interleaved(to_global[split.general])])
     powers = [i for i, _ in pieces]
     w_all = np.asarray(omega, dtype=float)
@@ -403,13 +407,13 @@ def transmitted_forces(
         x = terms[:n]
         qb = qf[lo : lo + n]
         for slot, power in enumerate(powers):
-            target = x[:, 12 * slot : 12 * slot + 12]
+            target = x[:, width * slot : width * slot + width]
             if power == 0:
                 target[...] = qb
             else:
                 np.multiply(qb, (w**power)[:, None], out=target)
         if n_gen:
-            general = x[:, 12 * len(powers) :]
+            general = x[:, width * len(powers) :]
             np.matmul(qb, to_defl, out=general)
             general.view(complex)[...] *= kg[lo : lo + n]
         block_matmul(x, maps, flat[lo : lo + n])

@@ -74,6 +74,9 @@ def frf(
         ),
     ] = None,
     force: ForceOpt = False,
+    relative: Annotated[
+        bool, typer.Option("--relative", help="Under base excitation: responses relative to the base motion.")
+    ] = False,
     json_out: JsonOpt = False,
 ) -> None:
     """Frequency response of the CG to the file's excitation (direct inversion or modal superposition)."""
@@ -98,7 +101,14 @@ def frf(
         frf_levels(system, file, f_hz, level, method.value, body_points, (csv, plot, uff), forces, json_out)
         return
     # The forces in the same kernel pass when they will be written (--forces, or --uff, which has them).
-    result = frf_fn(system, f_hz, method.value, points=body_points, mount_forces=forces or uff is not None)
+    result = frf_fn(
+        system,
+        f_hz,
+        method.value,
+        points=body_points,
+        mount_forces=forces or uff is not None,
+        relative=relative,
+    )
     if csv is not None:
         from mountlab.io.results import frf_csv_text, write_atomic
 
@@ -122,6 +132,10 @@ def frf(
             name: {"re": result.response[:, i].real.tolist(), "im": result.response[:, i].imag.tolist()}
             for i, name in enumerate(DOF_NAMES)
         }
+        if len(result.body_names) > 1:
+            data["bodies"] = result.bodies_to_dict()
+        if system.excitation.base is not None:
+            data |= result.base_to_dict()
         _export_json(result, data, forces, body_points is not None, complex_values=True)
         return
     import numpy as np
@@ -135,6 +149,16 @@ def frf(
         f"{len(result.f_hz)} frequencies {f_hz[0]:g}-{f_hz[-1]:g} Hz, method {result.method}", markup=False
     )
     console.print("peak of |response| per dof: " + ", ".join(peaks), markup=False)
+    if system.excitation.base is not None and not relative:
+        # |q / q_base| of the first body where the base moves the dof: 1 at low frequency.
+        base = result.base_responses[:, 0]
+        moved = [i for i in range(6) if np.all(np.abs(base[:, i]) > 0)]
+        ratio = np.abs(result.response[:, moved] / base[:, moved])
+        parts = [
+            f"{DOF_NAMES[i]}: {ratio[:, c].max():.3g} at {result.f_hz[int(np.argmax(ratio[:, c]))]:.2f} Hz"
+            for c, i in enumerate(moved)
+        ]
+        console.print("peak transmissibility |q/q_base|: " + ", ".join(parts), markup=False)
     _wrote(csv, plot, uff)
 
 
@@ -201,6 +225,8 @@ def _time_outputs(
             "time_s": result.time_s.tolist(),
             "response": {name: result.response[:, i].tolist() for i, name in enumerate(DOF_NAMES)},
         }
+        if len(result.body_names) > 1:
+            data["bodies"] = result.bodies_to_dict()
         _export_json(result, data, forces, points, complex_values=False)
         return
     import numpy as np

@@ -54,7 +54,8 @@ def validate(
         return
     console = _console()
     cases = f", {len(system.load_cases)} load cases in equilibrium" if system.load_cases else ""
-    console.print(f"{file}: valid, {len(system.mounts)} mounts{cases}", markup=False)
+    bodies = f"{system.n_bodies} bodies ({', '.join(system.body_names)}), " if system.n_bodies > 1 else ""
+    console.print(f"{file}: valid, {bodies}{len(system.mounts)} mounts{cases}", markup=False)
     for mount, axis, element in system.elements():
         curve = mount.curves["uvw".index(axis)]
         static = "" if curve is None else f"; static {curve.describe()}"
@@ -136,11 +137,26 @@ def modes(
         )
     from rich.markup import escape
 
+    several = len(result.body_names) > 1
+    shares: list[list[str]] = [[] for _ in kinds]
+    if several:
+        if adjoint:
+            raise InputError("--adjoint shows one body's fractions; for several bodies use --json")
+        # Each row: the KE of the body with the largest share, normalised within it, and every share.
+        import numpy as np
+
+        top = np.argmax(result.body_share, axis=1)
+        rows = np.arange(top.size)
+        fractions = result.ke_fractions_bodies[rows, top] / result.body_share[rows, top][:, None]
+        shares = [[f"{100 * v:.1f}" for v in row] for row in result.body_share]
+        title += "; KE of the body with the largest share, within it"
     table = Table(title=escape(title))
     for header in ("mode", "f [Hz]", "zeta [%]", "kind", "dominant"):
         table.add_column(escape(header), justify="left" if header in ("kind", "dominant") else "right")
     for name in DOF_NAMES:
         table.add_column(f"KE {name} %", justify="right")
+    for name in result.body_names if several else ():
+        table.add_column(escape(f"{name} %"), justify="right")
     for r, f in enumerate(result.natural_frequencies_hz):
         table.add_row(
             str(r + 1),
@@ -149,6 +165,7 @@ def modes(
             kinds[r],
             result.dominant[r],
             *(f"{100 * v:.1f}" for v in fractions[r]),
+            *shares[r],
         )
     console = _console()
     console.print(table)
@@ -215,6 +232,13 @@ def static(
 
         static_cases(system, case, all_cases, gravity, json_out)
         return
+    if gravity and system.n_bodies > 1:
+        from mountlab.errors import InputError
+
+        raise InputError(
+            "--gravity adds one body's weight; with several bodies give each weight as a load case "
+            "(gravity: and load_cases:) once operating points handle several bodies"
+        )
     result = static_fn(with_gravity(system) if gravity else system)
     if json_out:
         _emit_json(result.to_dict())
@@ -226,9 +250,15 @@ def static(
 
     console = _console()
     body = Table(title="static body displacement at the CG")
+    several = len(result.body_names) > 1
+    if several:
+        body.add_column("body")
     for name in DOF_NAMES:
         body.add_column(escape(f"{name} [{'mm' if name in 'xyz' else 'mrad'}]"), justify="right")
-    body.add_row(*(f"{1e3 * v:.4g}" for v in result.displacement))
+    for b, values in enumerate(result.body_displacements):
+        body.add_row(
+            *([escape(result.body_names[b])] if several else []), *(f"{1e3 * v:.4g}" for v in values)
+        )
     console.print(body)
     mounts = Table(title="mount deflection and force along local u, v, w")
     mounts.add_column("mount")

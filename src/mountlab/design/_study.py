@@ -166,6 +166,9 @@ def output_names(
 def prepare(spec: StudySpec) -> tuple[StudyKernel, tuple[str, ...]]:
     """The kernel of a study and its output column names; requirements are checked against the columns."""
     system = spec.system
+    from mountlab.analysis._common import refuse_bodies
+
+    refuse_bodies(system, "a study (its batched kernels)")
     if spec.case is not None:
         from mountlab.analysis._operating import operating_point
 

@@ -69,6 +69,7 @@ Force = _quantity("force", "force")
 Torque = _quantity("torque", "torque")
 Frequency = _quantity("frequency", "frequency")
 Acceleration = _quantity("acceleration", "acceleration")
+AngularAcceleration = _quantity("angular_acceleration", "angular acceleration")
 Ratio = _quantity("dimensionless", "dimensionless number")
 
 Vector3Length = Annotated[list[Length], Field(min_length=3, max_length=3)]
@@ -76,6 +77,7 @@ Vector3Force = Annotated[list[Force], Field(min_length=3, max_length=3)]
 Vector3Torque = Annotated[list[Torque], Field(min_length=3, max_length=3)]
 Vector3Angle = Annotated[list[Angle], Field(min_length=3, max_length=3)]
 Vector3Acceleration = Annotated[list[Acceleration], Field(min_length=3, max_length=3)]
+Vector3AngularAcceleration = Annotated[list[AngularAcceleration], Field(min_length=3, max_length=3)]
 UnitVector = Annotated[list[Ratio], Field(min_length=3, max_length=3)]
 
 
@@ -97,6 +99,8 @@ class StopsSpec(_Frozen):
 
 # Most load cases in one file.
 MAX_LOAD_CASES = 1000
+# Bodies in one system file: 6 dofs each, so 100 bodies are 600 dofs, far beyond a mounting layout.
+MAX_BODIES = 100
 
 
 class CurveSpec(_Frozen):
@@ -174,10 +178,28 @@ class BodySpec(_Frozen):
     )
 
 
+class NamedBodySpec(BodySpec):
+    """One of several bodies (``bodies:``); ``cg`` in the frame of the mount positions."""
+
+    name: str
+
+
+class BaseSpec(_Frozen):
+    """A harmonic rigid motion of the ground, per unit amplitude: accelerations about a point."""
+
+    acceleration: Vector3Acceleration | None = Field(default=None, description="at the point 'at'")
+    angular_acceleration: Vector3AngularAcceleration | None = None
+    at: Vector3Length | None = Field(default=None, description="in the frame of the mount positions")
+
+
 class ExcitationSpec(_Frozen):
     torque: Vector3Torque | None = Field(default=None, description="torque about the CG [N m]")
     force: Vector3Force | None = Field(default=None, description="force [N]")
     point: Vector3Length | None = Field(default=None, description="where the force acts (default: the CG)")
+    body: str | None = Field(default=None, description="the loaded body (default: the first body)")
+    base: BaseSpec | None = Field(
+        default=None, description="a prescribed motion of the ground instead of loads"
+    )
 
 
 class KelvinVoigtSpec(_ElementSpec):
@@ -327,12 +349,39 @@ class MountSpec(_Frozen):
     u: ElementSpec
     v: ElementSpec
     w: ElementSpec
+    connects: Annotated[list[str], Field(min_length=2, max_length=2)] | None = Field(
+        default=None,
+        description="the two bodies joined, [A, B]; B may be 'ground' (default: [first body, ground])",
+    )
 
     @model_validator(mode="after")
     def _one_orientation(self) -> MountSpec:
         if self.orientation is not None and self.axes is not None:
             raise ValueError("give either 'orientation' or 'axes', not both")
         return self
+
+
+class BushingSpec(_Frozen):
+    """A torque rod's bushing: the elements along the rod (u) and across it (v = ẑ × u, w = u × v)."""
+
+    u: ElementSpec
+    v: ElementSpec
+    w: ElementSpec
+
+
+class TorqueRodSpec(_Frozen):
+    """A light rigid link with a bushing at each end (five coordinates: its spin is free)."""
+
+    name: str
+    connects: Annotated[list[str], Field(min_length=2, max_length=2)] = Field(
+        description="[A, B]: the first end on A, the second on B (B may be 'ground')"
+    )
+    ends: Annotated[list[Vector3Length], Field(min_length=2, max_length=2)] = Field(
+        description="the two bushing centres, in the frame of the mount positions"
+    )
+    mass: Mass
+    inertia: Inertia | None = Field(default=None, description="about the transverse axes; default m L^2/12")
+    bushings: Annotated[list[BushingSpec], Field(min_length=2, max_length=2)]
 
 
 class LoadCaseSpec(_Frozen):
@@ -350,19 +399,37 @@ class LoadCaseSpec(_Frozen):
 
 
 class SystemSpec(_Frozen):
-    """A rigid body on tri-axial mounts."""
+    """Rigid bodies on tri-axial mounts: one ``body``, or several ``bodies``."""
 
     units: Literal["SI"] | None = Field(
         default=None,
         description="'SI': bare numbers are SI values; omitted: every dimensional quantity needs its unit",
     )
     name: str = ""
-    dofs: list[Literal["x", "y", "z", "rx", "ry", "rz"]] | None = Field(
+    dofs: (
+        list[Literal["x", "y", "z", "rx", "ry", "rz"]]
+        | dict[str, list[Literal["x", "y", "z", "rx", "ry", "rz"]]]
+        | None
+    ) = Field(
         default=None,
-        description="body dofs kept (default all six), e.g. [y, z, rx] for a plane model; the others are held",
+        description="body dofs kept (default all six), e.g. [y, z, rx] for a plane model; the others are "
+        "held; with several bodies a mapping per body, e.g. {powertrain: [y, z, rx], subframe: [z]}",
     )
-    body: BodySpec
+    body: BodySpec | None = None
+    bodies: Annotated[list[NamedBodySpec], Field(min_length=1, max_length=MAX_BODIES)] | None = Field(
+        default=None, description="several rigid bodies, each with a name (instead of 'body')"
+    )
     excitation: ExcitationSpec | None = None
     gravity: Vector3Acceleration | None = Field(default=None, description="gravity vector in global axes")
     load_cases: Annotated[list[LoadCaseSpec], Field(max_length=MAX_LOAD_CASES)] | None = None
     mounts: list[MountSpec]
+    torque_rods: Annotated[list[TorqueRodSpec], Field(max_length=MAX_BODIES)] | None = None
+
+    @model_validator(mode="after")
+    def _one_body_key(self) -> SystemSpec:
+        if (self.body is None) == (self.bodies is None):
+            raise ValueError(
+                "give either 'body' (one rigid body) or 'bodies' (a list of named bodies), "
+                + ("not both" if self.body is not None else "one of them is required")
+            )
+        return self

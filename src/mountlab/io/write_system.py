@@ -31,6 +31,7 @@ from mountlab.model.elements import (
     TransferFunction,
 )
 from mountlab.model.system import DOF_NAMES, Mount, System
+from mountlab.model.torque_rod import TorqueRod
 
 __all__ = ["ORIENTATION_TOLERANCE", "dump_system", "write_system"]
 
@@ -148,6 +149,8 @@ def _mount(mount: Mount, active: tuple[str, ...] = ()) -> Any:
     node = CommentedMap()
     node["name"] = mount.name
     node["position"] = _vector(mount.position, 1e-3, "mm")
+    if mount.connects is not None:
+        node["connects"] = _flow(list(mount.connects))
     angles = orientation_angles(mount.rotation)
     if np.max(np.abs(rotation_xyz(angles) - mount.rotation)) <= ORIENTATION_TOLERANCE:
         node["orientation"] = _flow([f"{_number(np.degrees(a))} deg" for a in angles])
@@ -165,6 +168,28 @@ def _mount(mount: Mount, active: tuple[str, ...] = ()) -> Any:
     return node
 
 
+def _rod(rod: TorqueRod, active: tuple[str, ...]) -> Any:
+    from ruamel.yaml.comments import CommentedMap
+
+    node = CommentedMap()
+    node["name"] = rod.name
+    node["connects"] = _flow(list(rod.connects))
+    node["ends"] = [_vector(end, 1e-3, "mm") for end in rod.ends]
+    node["mass"] = _q(rod.mass, 1.0, "kg")
+    if rod.inertia is not None:
+        node["inertia"] = _q(rod.inertia, 1.0, "kg*m^2")
+    bushings = []
+    for j, bushing in enumerate(rod.bushings):
+        item = CommentedMap()
+        for axis, element in zip(("u", "v", "w"), bushing, strict=True):
+            item[axis] = _element(element)
+            if f"{rod.name}.{j + 1}.{axis}" in active:
+                item[axis]["allow_active"] = True
+        bushings.append(item)
+    node["bushings"] = bushings
+    return node
+
+
 def dump_system(system: System) -> str:
     """The system file (YAML) of ``system``; ``mountlab.loads(dump_system(s))`` rebuilds the same matrices."""
     from ruamel.yaml import YAML
@@ -176,20 +201,53 @@ def dump_system(system: System) -> str:
     dofs = tuple(getattr(system, "dofs", DOF_NAMES))
     if dofs != DOF_NAMES:
         doc["dofs"] = _flow(list(dofs))
-    inertia = system.body.inertia
     names = {"xx": (0, 0), "yy": (1, 1), "zz": (2, 2), "xy": (0, 1), "xz": (0, 2), "yz": (1, 2)}
-    body = CommentedMap()
-    body["mass"] = _q(system.body.mass, 1.0, "kg")
-    body["inertia"] = _flow({k: _q(inertia[i, j], 1.0, "kg*m^2") for k, (i, j) in names.items()})
-    doc["body"] = body
+    rod_names = {rod.name for rod in system.torque_rods}
+    rod_mount_names = {name for rod in system.torque_rods for name in rod.mount_names()}
+    several = system.n_bodies - len(rod_names) > 1 or system.body.name != "body"
+    nodes = []
+    for item in system.bodies:
+        if item.name in rod_names:
+            continue
+        body = CommentedMap()
+        if several:
+            body["name"] = item.name
+        body["mass"] = _q(item.mass, 1.0, "kg")
+        body["inertia"] = _flow({k: _q(item.inertia[i, j], 1.0, "kg*m^2") for k, (i, j) in names.items()})
+        if several:
+            body["cg"] = _vector(item.cg, 1e-3, "mm")
+        nodes.append(body)
+    restricted = {
+        b.name: _flow(list(b.dofs))
+        for b in system.other_bodies
+        if b.name not in rod_names and b.dofs != DOF_NAMES
+    }
+    if restricted:
+        doc["dofs"] = _flow({system.body.name: _flow(list(dofs))} | restricted)
+    if several:
+        doc["bodies"] = nodes
+    else:
+        doc["body"] = nodes[0]
     exc = system.excitation
-    if not exc.is_zero:
+    if exc.base is not None:
+        motion = CommentedMap()
+        motion["acceleration"] = _vector(exc.base.acceleration, 1.0, "m/s^2")
+        if np.any(exc.base.angular_acceleration):
+            motion["angular_acceleration"] = _vector(exc.base.angular_acceleration, 1.0, "rad/s^2")
+        if np.any(exc.base.at):
+            motion["at"] = _vector(exc.base.at, 1e-3, "mm")
+        doc["excitation"] = {"base": motion}
+    elif not exc.is_zero:
         excitation = CommentedMap()
         excitation["torque"] = _vector(exc.torque, 1.0, "N*m")
+        loaded = system.bodies[system.body_index(exc.body)]
         if np.any(exc.force):
             excitation["force"] = _vector(exc.force, 1.0, "N")
             if np.any(exc.point):
-                excitation["point"] = _vector(exc.point, 1e-3, "mm")
+                # The file's point is in the frame of the positions; the model's is CG-relative.
+                excitation["point"] = _vector(exc.point + loaded.cg, 1e-3, "mm")
+        if exc.body is not None:
+            excitation["body"] = exc.body
         doc["excitation"] = excitation
     if system.gravity is not None:
         doc["gravity"] = _vector(system.gravity, 1.0, "m/s^2")
@@ -205,9 +263,16 @@ def dump_system(system: System) -> str:
                 node["gravity"] = case.gravity
             cases.append(node)
         doc["load_cases"] = cases
-    doc["mounts"] = [_mount(m, system.active_elements) for m in system.mounts]
+    doc["mounts"] = [
+        _mount(m, system.active_elements) for m in system.mounts if m.name not in rod_mount_names
+    ]
+    if system.torque_rods:
+        doc["torque_rods"] = [_rod(rod, system.active_elements) for rod in system.torque_rods]
     source = f" from {system.source}" if system.source else ""
-    doc.yaml_set_start_comment(f"System file written by mountlab{source}.\nPositions are relative to the CG.")
+    frame = "the first body's CG" if several else "the CG"
+    doc.yaml_set_start_comment(
+        f"System file written by mountlab{source}.\nPositions are relative to {frame}."
+    )
     yaml = YAML(typ="rt")
     yaml.width = 4096  # one line per element, as in the examples
     yaml.indent(mapping=2, sequence=4, offset=2)
