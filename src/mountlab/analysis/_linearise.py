@@ -34,6 +34,7 @@ from mountlab.analysis._frf import FrequencyResponse, _Outputs, _read_only, chec
 from mountlab.assembly import axis_matrix, mass_matrix
 from mountlab.errors import ExtrapolationWarning, InputError, MethodError, NumericalError
 from mountlab.model.amplitude import AMPLITUDE_KINDS, AmplitudeTable, PayneScaled
+from mountlab.model.limits import MAX_AMPLITUDE
 from mountlab.model.system import System
 
 __all__ = [
@@ -450,6 +451,13 @@ def _one_level(
             found = jump(float(f[i - 1]), amplitudes[i - 1], float(f[i]), a)
             if found is not None:
                 jumps.append(found)
+        if float(np.max(a, initial=0.0)) > MAX_AMPLITUDE:
+            worst = int(np.argmax(a))
+            raise InputError(
+                f"level {level:g}: the amplitude of {labels[worst]} reaches {1e3 * float(a[worst]):.4g} mm at "
+                f"{float(f[i]):.6g} Hz, more than the {1e3 * MAX_AMPLITUDE:g} mm an amplitude-dependent "
+                "element is defined for; lower the level"
+            )
         q[i, keep] = x
         amplitudes[i] = a
         k_amp[i] = k

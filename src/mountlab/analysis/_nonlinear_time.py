@@ -40,6 +40,7 @@ from mountlab.analysis._operating import operating_point
 from mountlab.assembly import axis_matrix, mass_matrix, mount_forces
 from mountlab.errors import InputError, NumericalError
 from mountlab.model.curves import StopCurve
+from mountlab.model.limits import MAX_OPERATING_DEFLECTION
 from mountlab.model.system import AXES, DOF_NAMES, System
 from mountlab.signals import LoadHistory
 
@@ -53,6 +54,10 @@ DEFAULT_RTOL = 1e-8
 ABS_SCALE = 1e-3
 #: Most accepted steps per call.
 MAX_STEPS = 2_000_000
+# Largest rotation [rad] of the body from the starting pose: the kinematics are linearised about that pose
+# (README), so the result is refused beyond 0.2 rad (11.5 deg; the error of the linearisation is second
+# order, 2 % of the motion there).
+MAX_TRANSIENT_ROTATION = 0.2
 
 
 @dataclass(frozen=True)
@@ -359,6 +364,19 @@ def nonlinear_transient(
     n_m = len(system.mounts)
     if not (np.all(np.isfinite(forces)) and np.all(np.isfinite(q))):
         raise NumericalError("the nonlinear transient produced a value that is not finite")
+    turn = float(np.max(np.abs(q[:, 3:]), initial=0.0))
+    if turn > MAX_TRANSIENT_ROTATION:
+        raise InputError(
+            f"the body turns by {np.degrees(turn):.4g} deg from the pose of load case {point.case!r}, more "
+            f"than the {np.degrees(MAX_TRANSIENT_ROTATION):.3g} deg within which the kinematics linearised "
+            "about that pose hold; lower the load (or check its units)"
+        )
+    travel = float(np.max(np.abs(deflection), initial=0.0))
+    if travel > MAX_OPERATING_DEFLECTION:
+        raise InputError(
+            f"a mount deflects by {1e3 * travel:.4g} mm during the transient, more than "
+            f"{1e3 * MAX_OPERATING_DEFLECTION:g} mm; lower the load (or check its units)"
+        )
     contacts = []
     for k, (label, side, clearance, event) in enumerate(events):
         crossings = np.asarray(sol.t_events[k], dtype=float)

@@ -12,6 +12,7 @@ element). Every analysis takes that system.
 from __future__ import annotations
 
 import dataclasses
+import warnings
 from dataclasses import dataclass
 from typing import Any
 
@@ -23,6 +24,8 @@ from mountlab.analysis._equilibrium import AxisModel, Equilibrium, solve_equilib
 from mountlab.analysis._finite import checked
 from mountlab.errors import InputError
 from mountlab.model.body import Body
+from mountlab.model.curves import TableCurve
+from mountlab.model.limits import MAX_OPERATING_DEFLECTION, MAX_OPERATING_ROTATION
 from mountlab.model.load_cases import LoadCase
 from mountlab.model.system import AXES, Excitation, System
 
@@ -216,6 +219,7 @@ def operating_point(
     load = load_case.load(system.body.mass, system.gravity)
     eq = solve_equilibrium(system, load, load_case.name, load_case.location)
     model = AxisModel.of(system)
+    _check_plausible(system, eq.pose, eq.deflection, load_case)
     scale = _scales(system, model, eq.rate)
     force_global = np.einsum("nia,na->ni", model.axes, eq.force)
     n = len(system.mounts)
@@ -238,3 +242,42 @@ def operating_point(
         geometric_stiffness=eq.geometric_stiffness,
         system=posed_system(system, eq, scale, geometric_stiffness=geometric_stiffness),
     )
+
+
+def _check_plausible(system: System, pose: FloatArray, deflection: FloatArray, case: LoadCase) -> None:
+    """Refuse an equilibrium no mount can reach; warn where a table curve is extrapolated.
+
+    Newton finds an equilibrium for any load on curves extrapolated linearly; one that deflects a mount by
+    more than ``MAX_OPERATING_DEFLECTION`` or turns the body by more than ``MAX_OPERATING_ROTATION`` is a
+    unit slip or a load far too large, not an operating point.
+    """
+    from mountlab.errors import ExtrapolationWarning
+
+    d = np.asarray(deflection, dtype=float).reshape(-1, 3)
+    angle = float(np.linalg.norm(pose[3:]))
+    if angle > MAX_OPERATING_ROTATION:
+        raise InputError(
+            f"load case {case.name!r}: the equilibrium turns the body by {np.degrees(angle):.4g} deg, more "
+            f"than {np.degrees(MAX_OPERATING_ROTATION):.3g} deg; check the loads and their units",
+            case.location,
+        )
+    worst = np.unravel_index(int(np.argmax(np.abs(d))), d.shape)
+    if abs(float(d[worst])) > MAX_OPERATING_DEFLECTION:
+        label = f"{system.mounts[worst[0]].name}.{AXES[worst[1]]}"
+        raise InputError(
+            f"load case {case.name!r}: the equilibrium deflects {label} by {1e3 * float(d[worst]):.4g} mm, "
+            f"more than {1e3 * MAX_OPERATING_DEFLECTION:g} mm; check the loads, the curves and their units",
+            case.location,
+        )
+    for i, mount in enumerate(system.mounts):
+        for a, curve in enumerate(mount.curves):
+            if isinstance(curve, TableCurve):
+                lo, hi = float(curve.deflection[0]), float(curve.deflection[-1])
+                if not lo <= d[i, a] <= hi:
+                    warnings.warn(
+                        f"load case {case.name!r}: {mount.name}.{AXES[a]} deflects {1e3 * d[i, a]:.4g} mm, "
+                        f"outside its curve table ({1e3 * lo:.4g} to {1e3 * hi:.4g} mm): the curve is "
+                        "extrapolated with its end slope there",
+                        ExtrapolationWarning,
+                        stacklevel=3,
+                    )

@@ -381,7 +381,7 @@ def transient(
     """Response to a load history (CSV or a built-in generator), exact for linear-between-samples input."""
     from mountlab import signals
     from mountlab.analysis._time import transient as transient_fn
-    from mountlab.errors import InputError
+    from mountlab.errors import InputError, SourceLocation
     from mountlab.io.system_file import load
 
     if (input_csv is None) == (generator is None):
@@ -408,6 +408,18 @@ def transient(
         history = _input_history(input_csv, system, duration, dt)
     else:
         assert generator is not None and duration is not None and dt is not None
+        highest = {
+            Generator.harmonic: frequency,
+            Generator.firing: len(amplitudes) * cylinders / 2 * rpm / 60.0,
+            Generator.sweep: len(amplitudes) * cylinders / 2 * max(rpm, rpm_end) / 60.0,
+        }.get(generator, 0.0)
+        if highest > 0.5 / dt:  # the samples would alias the signal (a sine at 1/dt samples as zero)
+            raise InputError(
+                f"the {generator.value} signal reaches {highest:.6g} Hz, above the Nyquist frequency "
+                f"1/(2 dt) = {0.5 / dt:.6g} Hz of --dt {dt:g} s; give --dt below {0.5 / highest:.3g} s "
+                f"(at most {0.1 / highest:.3g} s, ten samples a period, for an accurate response)",
+                SourceLocation(field="--dt"),
+            )
         t = signals.time_grid(duration, dt)
         shape = {
             Generator.step: lambda: signals.step(t, amplitude, t_start, rise_time),

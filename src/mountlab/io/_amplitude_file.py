@@ -22,6 +22,7 @@ from mountlab.io._schema import TableSpec
 from mountlab.model import limits
 from mountlab.model.amplitude import AmplitudeTable, PayneScaled
 from mountlab.model.elements import Element
+from mountlab.model.limits import MAX_AMPLITUDE  # a table or reference amplitude's bound
 
 __all__ = ["amplitude_element", "has_amplitude_column"]
 
@@ -33,8 +34,6 @@ _COLUMNS = {
 }
 # Most grid points of one amplitude table (frequencies × amplitudes).
 MAX_GRID_POINTS = 100_000
-# Largest amplitude [m] a table or a reference may name (a mount's travel is centimetres).
-MAX_AMPLITUDE = 0.1
 
 
 class _Builder(Protocol):

@@ -15,6 +15,7 @@ from typing import Literal
 import numpy as np
 
 from mountlab.errors import InputError
+from mountlab.model.limits import MAX_POSITION
 from mountlab.model.system import AXES, DOF_NAMES, Excitation, System
 
 __all__ = [
@@ -88,6 +89,13 @@ class DesignVariable:
             raise InputError(
                 f"bounds of {self.label} must be finite with lower < upper, got [{lo:g}, {hi:g}]"
             )
+        if self.kind == "position" and max(abs(lo), abs(hi)) > MAX_POSITION:
+            raise InputError(
+                f"the bounds of {self.label} reach {max(abs(lo), abs(hi)):g} m; a position lies within "
+                f"{MAX_POSITION:g} m of the CG (check the units)"
+            )
+        if self.kind == "orientation" and max(abs(lo), abs(hi)) > 2.0 * np.pi:
+            raise InputError(f"the bounds of {self.label} must lie within one turn (±360 deg)")
         if self.kind == "rate" and not lo > 0:
             raise InputError(f"a rate factor must stay positive: the lower bound of {self.label} is {lo:g}")
         if self.mirror is not None and self.mirror == self.mount:

@@ -10,10 +10,13 @@ so that products such as ω² m and (c/m)² stay far from overflow and the free-
 from __future__ import annotations
 
 __all__ = [
+    "MAX_AMPLITUDE",
     "MAX_DAMPING",
     "MAX_FORCE",
     "MAX_INERTIA",
     "MAX_MASS",
+    "MAX_OPERATING_DEFLECTION",
+    "MAX_OPERATING_ROTATION",
     "MAX_POSITION",
     "MAX_STIFFNESS",
     "MAX_TORQUE",
@@ -40,3 +43,11 @@ MAX_DAMPING = 1.0e9
 # Largest excitation force [N] and torque [N m].
 MAX_FORCE = 1.0e9
 MAX_TORQUE = 1.0e9
+
+# Largest displacement amplitude of an amplitude-dependent element [m]: 100 mm, beyond any mount's travel.
+MAX_AMPLITUDE = 0.1
+# Largest mount deflection at an operating point [m]: 100 mm. Beyond it the loads or curves are not those of
+# a mount (a unit slip, a load 10^3 too large), whatever the curve's extrapolation says.
+MAX_OPERATING_DEFLECTION = 0.1
+# Largest body rotation at an operating point [rad]: 0.5 rad (29 deg), far beyond what mounts allow.
+MAX_OPERATING_ROTATION = 0.5
