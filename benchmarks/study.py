@@ -83,12 +83,15 @@ def main() -> None:
     parser.add_argument("--full", action="store_true", help="also time a 10^6-variant study")
     parser.add_argument("--variants", type=int, default=None, help="variants of the large study")
     parser.add_argument("--large-only", action="store_true", help="only the large study")
+    parser.add_argument("--repeat", type=int, default=1, help="print the ratio table this many times")
     args = parser.parse_args()
-    print(
-        f"load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores (shared machine: rates are noisy)"
-    )
     if not args.large_only:
-        ratios()
+        for _ in range(args.repeat):
+            print(
+                f"load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores "
+                "(shared machine: rates are noisy)"
+            )
+            ratios()
     large(args.variants or (1_000_000 if args.full else 0))
     sys.stdout.flush()
 

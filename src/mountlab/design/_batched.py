@@ -387,8 +387,8 @@ class Solution:
     left: ComplexArray | None
 
 
-def solve(plan: AssemblyPlan, stack: Stack) -> Solution:
-    """Solve every eigenproblem of the stack.
+def solve(plan: AssemblyPlan, stack: Stack, *, left: bool = True) -> Solution:
+    """Solve every eigenproblem of the stack (``left=False``: Method III may skip the adjoint vectors).
 
     Raises
     ------
@@ -410,7 +410,7 @@ def solve(plan: AssemblyPlan, stack: Stack) -> Solution:
             eigenvalues=omega.astype(complex), right=(np.swapaxes(inv, 1, 2) @ w).astype(complex), left=None
         )
     if plan.method == "mechanical" and plan.massless.size == 0:
-        return _solve_symmetric(plan, stack)
+        return _solve_symmetric(plan, stack, left=left)
     try:
         a_inv = np.linalg.inv(stack.a)
     except np.linalg.LinAlgError:
@@ -454,12 +454,13 @@ def _inverse(x: FloatArray, what: str) -> FloatArray:
     return np.asarray(inv, dtype=float)
 
 
-def _solve_symmetric(plan: AssemblyPlan, stack: Stack) -> Solution:
+def _solve_symmetric(plan: AssemblyPlan, stack: Stack, *, left: bool = True) -> Solution:
     """Method III with A = diag(M_e, −K_e), B = [[C_e, K_e], [K_e, 0]] (symmetric).
 
     −A⁻¹B = [[−M⁻¹C, −M⁻¹K], [I, 0]] needs only M_e⁻¹. The pencil is symmetric, so the adjoint vectors are
     the right ones, V_r = U_r / (U_rᵀ A U_r) (Vᵀ A U = I for distinct eigenvalues); a variant with
     eigenvalues closer than ``CLUSTER_TOLERANCE`` takes V = A⁻ᵀ (U⁻¹)ᵀ instead, as mountlab.modes does.
+    ``left=False`` returns no adjoint vectors (for outputs that use only U: frequencies, KE, MAC).
     """
     from mountlab.analysis._complex import CLUSTER_TOLERANCE
 
@@ -479,6 +480,8 @@ def _solve_symmetric(plan: AssemblyPlan, stack: Stack) -> Solution:
         bad = np.flatnonzero(~np.all(np.isfinite(values), axis=1))
         raise NumericalError(f"variant {int(bad[0])} of the chunk: eigenvalues are not finite")
     u = np.asarray(vr, dtype=complex)  # LAPACK's vectors have unit 2-norm already
+    if not left:
+        return Solution(eigenvalues=np.asarray(values, dtype=complex), right=u, left=None)
     au = np.concatenate([m @ u[:, :size], -(k @ u[:, size:])], axis=1)
     v = u / np.sum(u * au, axis=1, keepdims=True)
     # Two eigenvalues within the tolerance have |λ| within it too. Among the eigenvalues with Im λ >= 0

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import contextlib
 import logging
+import os
 from collections.abc import Callable, Iterator
 from concurrent.futures import Executor, Future, ProcessPoolExecutor
 from typing import Any, Literal
@@ -25,6 +26,28 @@ SCHEDULER_TIMEOUT_S = 10.0
 # Default worker count of ``processes`` and of the embedded Dask cluster.
 DEFAULT_WORKERS = 2
 MAX_WORKERS = 1024
+# Each worker is one single-threaded process: BLAS threads would only oversubscribe the cores (the
+# matrices are tiny), so the spawned workers get one thread unless the user chose otherwise.
+_ONE_THREAD = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
+
+
+def _warm_up() -> None:
+    """Import the kernel's modules in a worker (submitted once per worker as the pool opens, so the
+    workers start up while the parent draws the samples)."""
+    import mountlab.design._study  # noqa: F401
+
+
+@contextlib.contextmanager
+def _single_threaded_children() -> Iterator[None]:
+    """Processes spawned inside get one BLAS thread (unset variables only; the parent's are restored)."""
+    added = [name for name in _ONE_THREAD if name not in os.environ]
+    for name in added:
+        os.environ[name] = "1"
+    try:
+        yield
+    finally:
+        for name in added:
+            os.environ.pop(name, None)
 
 
 class SerialExecutor(Executor):
@@ -70,10 +93,13 @@ def open_executor(
     if kind == "processes":
         import multiprocessing
 
-        pool = ProcessPoolExecutor(
-            workers or DEFAULT_WORKERS, mp_context=multiprocessing.get_context("spawn")
-        )
+        n_workers = workers or DEFAULT_WORKERS
+        pool = ProcessPoolExecutor(n_workers, mp_context=multiprocessing.get_context("spawn"))
         try:
+            # A spawning pool starts a worker per submission while none is idle: start them all now.
+            with _single_threaded_children():
+                for _ in range(n_workers):
+                    pool.submit(_warm_up)
             yield pool
         finally:
             pool.shutdown(wait=True, cancel_futures=True)
@@ -109,4 +135,6 @@ def open_executor(
         executor = client.get_executor(pure=False)
         # How many chunks to keep in flight: a remote cluster may have many workers.
         executor.mountlab_workers = max(1, len(client.scheduler_info().get("workers", {})))
+        for _ in range(executor.mountlab_workers):
+            executor.submit(_warm_up)
         yield executor

@@ -9,6 +9,7 @@ holds are skipped (resume).
 
 from __future__ import annotations
 
+import contextlib
 from collections.abc import Callable
 from concurrent.futures import FIRST_COMPLETED, Future, wait
 from dataclasses import dataclass
@@ -21,7 +22,7 @@ from mountlab.design._batched import AssemblyPlan, assemble, assembly_plan, solv
 from mountlab.design._executors import ExecutorKind, open_executor
 from mountlab.design._sampling import sample_values
 from mountlab.design._statistics import StudySummary, summarize
-from mountlab.design._tracking import NominalModes, chunk_columns, nominal_modes
+from mountlab.design._tracking import NominalModes, chunk_columns, needs_adjoint, nominal_modes
 from mountlab.errors import InputError, MountlabError, NumericalError, SourceLocation
 from mountlab.model.study_spec import FrfPeakOutput, Requirement, StudySpec
 
@@ -75,7 +76,7 @@ def evaluate_chunk(kernel: StudyKernel, start: int, values: NDArray[np.float64])
     """
     try:
         stack = assemble(kernel.plan, values)
-        solution = solve(kernel.plan, stack)
+        solution = solve(kernel.plan, stack, left=needs_adjoint(kernel.outputs, kernel.peaks))
         outputs = chunk_columns(
             kernel.plan, kernel.nominal, stack, solution, outputs=kernel.outputs, peaks=kernel.peaks
         )
@@ -209,6 +210,12 @@ def _result(future: Future[Columns]) -> Columns:
         ) from None
 
 
+def _preload_statistics() -> None:
+    """Import what :func:`summarize` imports (rank correlations), so it can overlap other work."""
+    with contextlib.suppress(ImportError):
+        import scipy.stats  # noqa: F401
+
+
 def _concatenate(parts: list[Columns]) -> Columns:
     return {name: np.concatenate([p[name] for p in parts]) for name in parts[0]}
 
@@ -247,25 +254,32 @@ def study(
     if not 1 <= chunk <= MAX_CHUNK:
         raise InputError(f"--chunk must be 1 to {MAX_CHUNK}, got {chunk}", SourceLocation(field="--chunk"))
     kernel, names = prepare(spec)
-    values = sample_values(spec.sampler, spec.parameters)
-    total = values.shape[0]
-    starts = list(range(0, total, chunk))
     skip = sink.completed() if sink is not None else set()
-    pending = [i for i in range(len(starts)) if i not in skip]
-    done_rows = sum(min(chunk, total - starts[i]) for i in skip if i < len(starts))
     kept: dict[int, Columns] = {}
-    if progress is not None:
-        progress(done_rows, total)
-    if pending:
-        with open_executor(executor, workers, scheduler) as pool:
+    with contextlib.ExitStack() as scope:
+        # Workers start up (spawn, imports) while this process draws the samples.
+        pool = scope.enter_context(open_executor(executor, workers, scheduler))
+        values = sample_values(spec.sampler, spec.parameters)
+        total = values.shape[0]
+        starts = list(range(0, total, chunk))
+        pending = [i for i in range(len(starts)) if i not in skip]
+        done_rows = sum(min(chunk, total - starts[i]) for i in skip if i < len(starts))
+        if progress is not None:
+            progress(done_rows, total)
+        if pending:
             limit = IN_FLIGHT_PER_WORKER * max(1, getattr(pool, "mountlab_workers", workers or 2))
             queue = list(pending)
             running: dict[Future[Columns], int] = {}
+            preload = executor != "serial"
             while queue or running:
                 while queue and len(running) < limit:
                     i = queue.pop(0)
                     lo = starts[i]
                     running[pool.submit(evaluate_chunk, kernel, lo, values[lo : lo + chunk])] = i
+                if preload:
+                    # The summary's imports (scipy.stats, about 2 s cold) while the workers compute.
+                    _preload_statistics()
+                    preload = False
                 finished, _ = wait(list(running), return_when=FIRST_COMPLETED)
                 for future in finished:
                     i = running.pop(future)

@@ -25,7 +25,14 @@ from mountlab.design._batched import AssemblyPlan, Solution, Stack
 from mountlab.model.study_spec import FrfPeakOutput
 from mountlab.model.system import DOF_NAMES, System
 
-__all__ = ["TRACKING_MARGIN", "TRACKING_MIN_MAC", "NominalModes", "chunk_columns", "nominal_modes"]
+__all__ = [
+    "TRACKING_MARGIN",
+    "TRACKING_MIN_MAC",
+    "NominalModes",
+    "chunk_columns",
+    "needs_adjoint",
+    "nominal_modes",
+]
 
 FloatArray = NDArray[np.float64]
 ComplexArray = NDArray[np.complex128]
@@ -106,6 +113,21 @@ def _mac(weight: FloatArray, nominal: ComplexArray, body: ComplexArray) -> Float
     return np.where(den > 0, mac, 0.0)
 
 
+def needs_adjoint(outputs: tuple[str, ...], peaks: tuple[FrfPeakOutput, ...]) -> bool:
+    """Whether the outputs use the adjoint vectors V (roll purity's participation, FRF peaks)."""
+    return "roll_purity" in outputs or bool(peaks)
+
+
+def _participation(plan: AssemblyPlan, stack: Stack, solution: Solution) -> FloatArray:
+    """2|V_rᵀ M u̇_r| over the body velocity rows, shape (n, n_s) (as ``mountlab.complex_modes``)."""
+    assert solution.left is not None
+    velocity = solution.right[:, plan.velocity_rows, :]
+    adjoint = solution.left[:, plan.velocity_rows, :]
+    if plan.basis.shape[1] != 6:
+        velocity, adjoint = np.matmul(plan.basis, velocity), np.matmul(plan.basis, adjoint)
+    return np.asarray(2.0 * np.abs(np.sum(adjoint * np.matmul(stack.mass, velocity), axis=1)), dtype=float)
+
+
 def chunk_columns(
     plan: AssemblyPlan,
     nominal: NominalModes,
@@ -139,22 +161,28 @@ def chunk_columns(
         kept = real | (lam.imag > 0)
         frequency = magnitude / (2.0 * np.pi)
         damping = -lam.real / magnitude
-        assert solution.left is not None
-        velocity = u[:, plan.velocity_rows, :]
-        adjoint = solution.left[:, plan.velocity_rows, :]
-        if not identity:
-            velocity, adjoint = np.matmul(basis, velocity), np.matmul(basis, adjoint)
-        participation = 2.0 * np.abs(np.sum(adjoint * np.matmul(stack.mass, velocity), axis=1))
-        body_kind = ~real & (participation >= MOUNT_MODE_PARTICIPATION)
+        body_kind = kept
+        if "roll_purity" in outputs:
+            body_kind = ~real & (_participation(plan, stack, solution) >= MOUNT_MODE_PARTICIPATION)
     weight = plan.system.body.mass_matrix
-    mac = _mac(weight, nominal.shapes, body)
-    mac = np.where(kept[:, None, :], mac, -1.0)
+    # LAPACK returns a conjugate pair as neighbours, Im λ > 0 first. When the kept modes of every variant
+    # are exactly the first of each pair (no real eigenvalues: the usual case), the MAC is needed for
+    # those columns only; the best and runner-up are the same as over all columns with the others at −1.
+    half = ns >= 4 and ns % 2 == 0 and bool(np.all(kept[:, 0::2])) and not bool(np.any(kept[:, 1::2]))
+    if half:
+        mac = _mac(weight, nominal.shapes, body[:, :, 0::2])
+    else:
+        mac = np.where(kept[:, None, :], _mac(weight, nominal.shapes, body), -1.0)
     order = np.argsort(-mac, axis=2, kind="stable")
     best = order[:, :, 0]
     best_mac = np.take_along_axis(mac, best[:, :, None], axis=2)[:, :, 0]
     second_mac = (
-        np.take_along_axis(mac, order[:, :, 1:2], axis=2)[:, :, 0] if ns > 1 else np.zeros_like(best_mac)
+        np.take_along_axis(mac, order[:, :, 1:2], axis=2)[:, :, 0]
+        if mac.shape[2] > 1
+        else np.zeros_like(best_mac)
     )
+    if half:
+        best = 2 * best
     ambiguous = np.any((best_mac < TRACKING_MIN_MAC) | (best_mac - second_mac < TRACKING_MARGIN), axis=1)
     sorted_best = np.sort(best, axis=1)
     ambiguous |= np.any(sorted_best[:, 1:] == sorted_best[:, :-1], axis=1)
