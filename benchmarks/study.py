@@ -17,12 +17,15 @@ import os
 import sys
 import tempfile
 import time
+from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # tiny matrices: threads only cost on a shared machine
 
 
 import numpy as np
+from numpy.typing import NDArray
 
 import mountlab
 from mountlab.design._sampling import sample_values
@@ -49,24 +52,56 @@ def spec_for(samples: int) -> mountlab.StudySpec:
     return loads_study(STUDY.format(samples=samples), file="benchmark", folder=ROOT / "examples")
 
 
-def loop_rate(n: int) -> float:
-    spec = spec_for(n)
-    values = sample_values(spec.sampler, spec.parameters)
-    start = time.perf_counter()
-    for row in values:
-        mountlab.modes(apply_values(spec.system, spec.parameters, row), "mechanical")
-    return n / (time.perf_counter() - start)
+def _timed(fn: Callable[[], object]) -> tuple[float, float]:
+    """Wall-clock and CPU seconds of ``fn()`` (this process's CPU time: less sensitive to other users)."""
+    wall, cpu = time.perf_counter(), time.process_time()
+    fn()
+    return time.perf_counter() - wall, time.process_time() - cpu
 
 
-def kernel_rate(n: int, chunk: int = 4096) -> float:
-    spec = spec_for(n)
+def single_process_rates(rounds: int = 4, loop_designs: int = 100, chunk: int = 4096) -> dict[str, Rate]:
+    """Loop, eig floor and batched kernel, interleaved round by round so that all three see the same load.
+
+    Each round: ``loop_designs`` designs through ``mountlab.modes``, numpy's stacked ``eig`` on two
+    chunks' first-order matrices, and ``evaluate_chunk`` on the same two chunks (modes + KE + tracking).
+    """
+    from mountlab.design._batched import assemble
+
+    spec = spec_for(2 * chunk)
     kernel, _ = prepare(spec)
     values = sample_values(spec.sampler, spec.parameters)
+    chunks = [values[lo : lo + chunk] for lo in range(0, values.shape[0], chunk)]
+    systems = []
+    for part in chunks:
+        s = assemble(kernel.plan, part)
+        systems.append(-np.linalg.solve(s.a, s.b))
     evaluate_chunk(kernel, 0, values[:64])  # warm up
-    start = time.perf_counter()
-    for lo in range(0, n, chunk):
-        evaluate_chunk(kernel, lo, values[lo : lo + chunk])
-    return n / (time.perf_counter() - start)
+    totals = {name: [0, 0.0, 0.0] for name in ("loop", "floor", "kernel")}
+
+    def add(name: str, designs: int, fn: Callable[[], object]) -> None:
+        wall, cpu = _timed(fn)
+        totals[name][0] += designs
+        totals[name][1] += wall
+        totals[name][2] += cpu
+
+    def loop(rows: NDArray[np.float64]) -> None:
+        for x in rows:
+            mountlab.modes(apply_values(spec.system, spec.parameters, x), "mechanical")
+
+    for r in range(rounds):
+        rows = values[(r * loop_designs) % values.shape[0] :][:loop_designs]
+        add("loop", rows.shape[0], lambda rows=rows: loop(rows))
+        add("floor", values.shape[0], lambda: [np.linalg.eig(x) for x in systems])
+        add("kernel", values.shape[0], lambda: [evaluate_chunk(kernel, 0, part) for part in chunks])
+    return {name: Rate(n / wall, n / cpu) for name, (n, wall, cpu) in totals.items()}
+
+
+@dataclass(frozen=True)
+class Rate:
+    """Designs per wall-clock second, and per CPU second of this process."""
+
+    wall: float
+    cpu: float
 
 
 def study_rate(n: int, **options: object) -> float:
@@ -96,27 +131,18 @@ def main() -> None:
     sys.stdout.flush()
 
 
-def floor_rate(n: int) -> float:
-    """numpy.linalg.eig alone over the chunks' first-order matrices: the kernel's floor."""
-    from mountlab.design._batched import assemble
-
-    spec = spec_for(n)
-    kernel, _ = prepare(spec)
-    values = sample_values(spec.sampler, spec.parameters)
-    stacks = [assemble(kernel.plan, values[lo : lo + 4096]) for lo in range(0, n, 4096)]
-    systems = [-np.linalg.solve(s.a, s.b) for s in stacks]
-    start = time.perf_counter()
-    for x in systems:
-        np.linalg.eig(x)
-    return n / (time.perf_counter() - start)
-
-
 def ratios() -> None:
-    loop = loop_rate(300)
-    rows = [("loop over mountlab.modes", loop)]
-    rows.append(("floor: numpy eig alone", floor_rate(32768)))
-    rows.append(("batched kernel, 1 process", kernel_rate(32768)))
-    rows.append(("processes, 2 workers", study_rate(131072, executor="processes", workers=2)))
+    single = single_process_rates()
+    loop = single["loop"]
+    rows = [
+        ("loop over mountlab.modes", single["loop"]),
+        ("floor: numpy eig alone", single["floor"]),
+        ("batched kernel, 1 process", single["kernel"]),
+    ]
+    # The executors: wall clock of a whole study (worker start-up, sampling, summary included); their CPU
+    # time is in other processes, so only the wall-clock ratio is shown.
+    rate = study_rate(131072, executor="processes", workers=2)
+    rows.append(("processes, 2 workers", Rate(rate, float("nan"))))
     from distributed import Client, LocalCluster
 
     with (
@@ -129,12 +155,12 @@ def ratios() -> None:
         ) as cluster,
         Client(cluster),
     ):
-        rows.append(
-            ("dask, 2 workers", study_rate(131072, executor="dask", scheduler=cluster.scheduler_address))
-        )
-    print(f"{'':28s} {'designs/s':>11s} {'x loop':>8s}")
-    for name, rate in rows:
-        print(f"{name:28s} {rate:11,.0f} {rate / loop:8.1f}")
+        rate = study_rate(131072, executor="dask", scheduler=cluster.scheduler_address)
+        rows.append(("dask, 2 workers", Rate(rate, float("nan"))))
+    print(f"{'':28s} {'designs/s':>10s} {'x loop':>7s} {'per CPU-s':>10s} {'x loop':>7s}")
+    for name, r in rows:
+        cpu = f"{r.cpu:10,.0f} {r.cpu / loop.cpu:7.1f}" if np.isfinite(r.cpu) else f"{'':10s} {'':7s}"
+        print(f"{name:28s} {r.wall:10,.0f} {r.wall / loop.wall:7.1f} {cpu}")
 
 
 def large(n_large: int) -> None:

@@ -19,6 +19,7 @@ depend on how the variants are chunked.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 from numpy.typing import NDArray
@@ -108,18 +109,39 @@ class Stack:
 
     Attributes
     ----------
-    a, b : ndarray, shape (n, n_s, n_s)
-        Methods II/III: the pencils; real modes: K and M over the kept dofs.
     forcing : ndarray, shape (n, n_orders, n_s)
         g(ω) = Σ_i (jω)^i forcing[:, i] for the file's excitation (Methods II/III).
     mass : ndarray, shape (n, 6, 6)
         Each variant's body mass matrix.
+    pencil : (ndarray, ndarray), shape (n, n_s, n_s) each, or None
+        A and B (Methods II/III; real modes: K and M over the kept dofs), or None when built from
+        ``second_order``.
+    second_order : (ndarray, ndarray, ndarray), shape (n, n_second, n_second) each, or None
+        Method III without massless coordinates: M_e, C_e, K_e, which its solver uses directly; A and B
+        (Eq. 30) are then built only if asked for.
+    a, b : ndarray, shape (n, n_s, n_s)
+        The pencil (properties).
     """
 
-    a: FloatArray
-    b: FloatArray
     forcing: FloatArray
     mass: FloatArray
+    pencil: tuple[FloatArray, FloatArray] | None = None
+    second_order: tuple[FloatArray, FloatArray, FloatArray] | None = None
+
+    @cached_property
+    def _pencil(self) -> tuple[FloatArray, FloatArray]:
+        if self.pencil is not None:
+            return self.pencil
+        assert self.second_order is not None
+        return _symmetric_state_space(*self.second_order)
+
+    @property
+    def a(self) -> FloatArray:
+        return self._pencil[0]
+
+    @property
+    def b(self) -> FloatArray:
+        return self._pencil[1]
 
 
 def assembly_plan(
@@ -268,21 +290,27 @@ def _mechanical_matrices(
     return m, c, k
 
 
+def _symmetric_state_space(m: FloatArray, c: FloatArray, k: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """A = diag(M, −K), B = [[C, K], [K, 0]] (Eq. 30)."""
+    n, size = m.shape[0], m.shape[1]
+    ns = 2 * size
+    a = np.zeros((n, ns, ns))
+    b = np.zeros((n, ns, ns))
+    a[:, :size, :size] = m
+    a[:, size:, size:] = -k
+    b[:, :size, :size] = c
+    b[:, :size, size:] = k
+    b[:, size:, :size] = k
+    return a, b
+
+
 def _state_space(
     plan: AssemblyPlan, m: FloatArray, c: FloatArray, k: FloatArray
 ) -> tuple[FloatArray, FloatArray]:
     """A, B of Eq. 30 (or of the massless form, see ``assembly._extended._mechanical_massless``)."""
     n, size = m.shape[0], m.shape[1]
     if plan.massless.size == 0:
-        ns = 2 * size
-        a = np.zeros((n, ns, ns))
-        b = np.zeros((n, ns, ns))
-        a[:, :size, :size] = m
-        a[:, size:, size:] = -k
-        b[:, :size, :size] = c
-        b[:, :size, size:] = k
-        b[:, size:, :size] = k
-        return a, b
+        return _symmetric_state_space(m, c, k)
     light = plan.massless
     heavy = np.setdiff1d(np.arange(size), light)
     n2, n1 = heavy.size, light.size
@@ -323,17 +351,18 @@ def assemble(plan: AssemblyPlan, values: FloatArray) -> Stack:
         weights = factors * plan.real_k
         k = np.einsum("nj,nja,njb->nab", weights, t, t)
         k = 0.5 * (k + np.swapaxes(k, 1, 2))
-        return Stack(a=k, b=reduced_mass, forcing=np.zeros((n, 1, basis.shape[1])), mass=body)
+        return Stack(forcing=np.zeros((n, 1, basis.shape[1])), mass=body, pencil=(k, reduced_mass))
     if plan.method == "tf":
         a, b = remainder_stack(plan.tf, t, factors, reduced_mass)
         forcing = np.zeros((n, 1, a.shape[1]))
         forcing[:, 0, : basis.shape[1]] = load
-        return Stack(a=a, b=b, forcing=forcing, mass=body)
+        return Stack(forcing=forcing, mass=body, pencil=(a, b))
     m, c, kk = _mechanical_matrices(plan.local, plan.internal, plan.n_second, t, factors, reduced_mass)
-    a, b = _state_space(plan, m, c, kk)
-    forcing = np.zeros((n, 1, a.shape[1]))
+    forcing = np.zeros((n, 1, plan.n_states))
     forcing[:, 0, : basis.shape[1]] = load
-    return Stack(a=a, b=b, forcing=forcing, mass=body)
+    if plan.massless.size == 0:
+        return Stack(forcing=forcing, mass=body, second_order=(m, c, kk))
+    return Stack(forcing=forcing, mass=body, pencil=_state_space(plan, m, c, kk))
 
 
 def _assemble_each(plan: AssemblyPlan, values: FloatArray) -> Stack:
@@ -365,7 +394,7 @@ def _assemble_each(plan: AssemblyPlan, values: FloatArray) -> Stack:
         forcing[i] = orders
     if forcing is None:
         forcing = np.zeros((n, 1, ns))
-    return Stack(a=a, b=b, forcing=forcing, mass=body)
+    return Stack(forcing=forcing, mass=body, pencil=(a, b))
 
 
 @dataclass(frozen=True, eq=False)
@@ -465,15 +494,16 @@ def _solve_symmetric(plan: AssemblyPlan, stack: Stack, *, left: bool = True) -> 
     from mountlab.analysis._complex import CLUSTER_TOLERANCE
 
     size = plan.n_second
-    m = stack.a[:, :size, :size]
-    k = -stack.a[:, size:, size:]
-    c = stack.b[:, :size, :size]
+    if stack.second_order is not None:
+        m, c, k = stack.second_order
+    else:
+        m, k, c = stack.a[:, :size, :size], -stack.a[:, size:, size:], stack.b[:, :size, :size]
     m_inv = _inverse(m, "the extended mass matrix M_e")
     _inverse(k, "the extended stiffness matrix K_e")
     n = m.shape[0]
     system = np.zeros((n, 2 * size, 2 * size))
-    system[:, :size, :size] = -(m_inv @ c)
-    system[:, :size, size:] = -(m_inv @ k)
+    np.matmul(m_inv, np.concatenate([c, k], axis=2), out=system[:, :size, :])
+    np.negative(system[:, :size, :], out=system[:, :size, :])
     system[:, size:, :size] = np.eye(size)
     values, vr = np.linalg.eig(system)
     if not np.all(np.isfinite(values)):
