@@ -257,8 +257,9 @@ def study(
     skip = sink.completed() if sink is not None else set()
     kept: dict[int, Columns] = {}
     with contextlib.ExitStack() as scope:
-        # Workers start up (spawn, imports) while this process draws the samples.
-        pool = scope.enter_context(open_executor(executor, workers, scheduler))
+        # A new study: the workers start up (spawn, imports) while this process draws the samples. On
+        # resume the executor is opened only if chunks are missing.
+        pool = scope.enter_context(open_executor(executor, workers, scheduler)) if not skip else None
         values = sample_values(spec.sampler, spec.parameters)
         total = values.shape[0]
         starts = list(range(0, total, chunk))
@@ -267,6 +268,8 @@ def study(
         if progress is not None:
             progress(done_rows, total)
         if pending:
+            if pool is None:
+                pool = scope.enter_context(open_executor(executor, workers, scheduler))
             limit = IN_FLIGHT_PER_WORKER * max(1, getattr(pool, "mountlab_workers", workers or 2))
             queue = list(pending)
             running: dict[Future[Columns], int] = {}
