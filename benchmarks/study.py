@@ -98,17 +98,26 @@ def single_process_rates(rounds: int = 4, loop_designs: int = 100, chunk: int = 
 
 @dataclass(frozen=True)
 class Rate:
-    """Designs per wall-clock second, and per CPU second of this process."""
+    """Two rates [designs/s]: wall clock and per CPU second of this process (executors: whole study and
+    steady state, both wall clock)."""
 
     wall: float
     cpu: float
 
 
-def study_rate(n: int, **options: object) -> float:
+def study_rate(n: int, **options: object) -> Rate:
+    """Designs/s of a whole study (start-up, sampling and summary included) and in steady state.
+
+    Steady state: the variants finished after the first chunk over the time from the first chunk's end
+    to the last chunk's (the progress callback's times), i.e. what the workers deliver once running.
+    """
     spec = spec_for(n)
+    stamps: list[tuple[float, int]] = []
     start = time.perf_counter()
-    study(spec, chunk=4096, **options)  # type: ignore[arg-type]
-    return n / (time.perf_counter() - start)
+    study(spec, chunk=4096, progress=lambda done, _: stamps.append((time.perf_counter(), done)), **options)  # type: ignore[arg-type]
+    whole = n / (time.perf_counter() - start)
+    (t0, d0), (t1, d1) = stamps[1], stamps[-1]  # stamps[0]: the call before any chunk
+    return Rate(whole, (d1 - d0) / (t1 - t0))
 
 
 def main() -> None:
@@ -139,10 +148,9 @@ def ratios() -> None:
         ("floor: numpy eig alone", single["floor"]),
         ("batched kernel, 1 process", single["kernel"]),
     ]
-    # The executors: wall clock of a whole study (worker start-up, sampling, summary included); their CPU
-    # time is in other processes, so only the wall-clock ratio is shown.
-    rate = study_rate(131072, executor="processes", workers=2)
-    rows.append(("processes, 2 workers", Rate(rate, float("nan"))))
+    # The executors: wall clock of a whole study (worker start-up, sampling, summary included) and in
+    # steady state; their CPU time is in other processes.
+    executors = [("processes, 2 workers", study_rate(131072, executor="processes", workers=2))]
     from distributed import Client, LocalCluster
 
     with (
@@ -155,12 +163,17 @@ def ratios() -> None:
         ) as cluster,
         Client(cluster),
     ):
-        rate = study_rate(131072, executor="dask", scheduler=cluster.scheduler_address)
-        rows.append(("dask, 2 workers", Rate(rate, float("nan"))))
+        executors.append(
+            ("dask, 2 workers", study_rate(131072, executor="dask", scheduler=cluster.scheduler_address))
+        )
     print(f"{'':28s} {'designs/s':>10s} {'x loop':>7s} {'per CPU-s':>10s} {'x loop':>7s}")
     for name, r in rows:
-        cpu = f"{r.cpu:10,.0f} {r.cpu / loop.cpu:7.1f}" if np.isfinite(r.cpu) else f"{'':10s} {'':7s}"
-        print(f"{name:28s} {r.wall:10,.0f} {r.wall / loop.wall:7.1f} {cpu}")
+        print(f"{name:28s} {r.wall:10,.0f} {r.wall / loop.wall:7.1f} {r.cpu:10,.0f} {r.cpu / loop.cpu:7.1f}")
+    print(
+        f"{'':28s} {'whole study':>11s} {'x loop':>6s} {'steady':>10s} {'x loop':>7s}  (designs/s, wall clock)"
+    )
+    for name, r in executors:
+        print(f"{name:28s} {r.wall:11,.0f} {r.wall / loop.wall:6.1f} {r.cpu:10,.0f} {r.cpu / loop.wall:7.1f}")
 
 
 def large(n_large: int) -> None:
