@@ -17,12 +17,15 @@ import os
 import sys
 import tempfile
 import time
+from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # tiny matrices: threads only cost on a shared machine
 
 
 import numpy as np
+from numpy.typing import NDArray
 
 import mountlab
 from mountlab.design._sampling import sample_values
@@ -49,31 +52,72 @@ def spec_for(samples: int) -> mountlab.StudySpec:
     return loads_study(STUDY.format(samples=samples), file="benchmark", folder=ROOT / "examples")
 
 
-def loop_rate(n: int) -> float:
-    spec = spec_for(n)
-    values = sample_values(spec.sampler, spec.parameters)
-    start = time.perf_counter()
-    for row in values:
-        mountlab.modes(apply_values(spec.system, spec.parameters, row), "mechanical")
-    return n / (time.perf_counter() - start)
+def _timed(fn: Callable[[], object]) -> tuple[float, float]:
+    """Wall-clock and CPU seconds of ``fn()`` (this process's CPU time: less sensitive to other users)."""
+    wall, cpu = time.perf_counter(), time.process_time()
+    fn()
+    return time.perf_counter() - wall, time.process_time() - cpu
 
 
-def kernel_rate(n: int, chunk: int = 4096) -> float:
-    spec = spec_for(n)
+def single_process_rates(rounds: int = 4, loop_designs: int = 100, chunk: int = 4096) -> dict[str, Rate]:
+    """Loop, eig floor and batched kernel, interleaved round by round so that all three see the same load.
+
+    Each round: ``loop_designs`` designs through ``mountlab.modes``, numpy's stacked ``eig`` on two
+    chunks' first-order matrices, and ``evaluate_chunk`` on the same two chunks (modes + KE + tracking).
+    """
+    from mountlab.design._batched import assemble
+
+    spec = spec_for(2 * chunk)
     kernel, _ = prepare(spec)
     values = sample_values(spec.sampler, spec.parameters)
+    chunks = [values[lo : lo + chunk] for lo in range(0, values.shape[0], chunk)]
+    systems = []
+    for part in chunks:
+        s = assemble(kernel.plan, part)
+        systems.append(-np.linalg.solve(s.a, s.b))
     evaluate_chunk(kernel, 0, values[:64])  # warm up
-    start = time.perf_counter()
-    for lo in range(0, n, chunk):
-        evaluate_chunk(kernel, lo, values[lo : lo + chunk])
-    return n / (time.perf_counter() - start)
+    totals = {name: [0, 0.0, 0.0] for name in ("loop", "floor", "kernel")}
+
+    def add(name: str, designs: int, fn: Callable[[], object]) -> None:
+        wall, cpu = _timed(fn)
+        totals[name][0] += designs
+        totals[name][1] += wall
+        totals[name][2] += cpu
+
+    def loop(rows: NDArray[np.float64]) -> None:
+        for x in rows:
+            mountlab.modes(apply_values(spec.system, spec.parameters, x), "mechanical")
+
+    for r in range(rounds):
+        rows = values[(r * loop_designs) % values.shape[0] :][:loop_designs]
+        add("loop", rows.shape[0], lambda rows=rows: loop(rows))
+        add("floor", values.shape[0], lambda: [np.linalg.eig(x) for x in systems])
+        add("kernel", values.shape[0], lambda: [evaluate_chunk(kernel, 0, part) for part in chunks])
+    return {name: Rate(n / wall, n / cpu) for name, (n, wall, cpu) in totals.items()}
 
 
-def study_rate(n: int, **options: object) -> float:
+@dataclass(frozen=True)
+class Rate:
+    """Two rates [designs/s]: wall clock and per CPU second of this process (executors: whole study and
+    steady state, both wall clock)."""
+
+    wall: float
+    cpu: float
+
+
+def study_rate(n: int, **options: object) -> Rate:
+    """Designs/s of a whole study (start-up, sampling and summary included) and in steady state.
+
+    Steady state: the variants finished after the first chunk over the time from the first chunk's end
+    to the last chunk's (the progress callback's times), i.e. what the workers deliver once running.
+    """
     spec = spec_for(n)
+    stamps: list[tuple[float, int]] = []
     start = time.perf_counter()
-    study(spec, chunk=4096, **options)  # type: ignore[arg-type]
-    return n / (time.perf_counter() - start)
+    study(spec, chunk=4096, progress=lambda done, _: stamps.append((time.perf_counter(), done)), **options)  # type: ignore[arg-type]
+    whole = n / (time.perf_counter() - start)
+    (t0, d0), (t1, d1) = stamps[1], stamps[-1]  # stamps[0]: the call before any chunk
+    return Rate(whole, (d1 - d0) / (t1 - t0))
 
 
 def main() -> None:
@@ -83,37 +127,30 @@ def main() -> None:
     parser.add_argument("--full", action="store_true", help="also time a 10^6-variant study")
     parser.add_argument("--variants", type=int, default=None, help="variants of the large study")
     parser.add_argument("--large-only", action="store_true", help="only the large study")
+    parser.add_argument("--repeat", type=int, default=1, help="print the ratio table this many times")
     args = parser.parse_args()
-    print(
-        f"load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores (shared machine: rates are noisy)"
-    )
     if not args.large_only:
-        ratios()
+        for _ in range(args.repeat):
+            print(
+                f"load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores "
+                "(shared machine: rates are noisy)"
+            )
+            ratios()
     large(args.variants or (1_000_000 if args.full else 0))
     sys.stdout.flush()
 
 
-def floor_rate(n: int) -> float:
-    """numpy.linalg.eig alone over the chunks' first-order matrices: the kernel's floor."""
-    from mountlab.design._batched import assemble
-
-    spec = spec_for(n)
-    kernel, _ = prepare(spec)
-    values = sample_values(spec.sampler, spec.parameters)
-    stacks = [assemble(kernel.plan, values[lo : lo + 4096]) for lo in range(0, n, 4096)]
-    systems = [-np.linalg.solve(s.a, s.b) for s in stacks]
-    start = time.perf_counter()
-    for x in systems:
-        np.linalg.eig(x)
-    return n / (time.perf_counter() - start)
-
-
 def ratios() -> None:
-    loop = loop_rate(300)
-    rows = [("loop over mountlab.modes", loop)]
-    rows.append(("floor: numpy eig alone", floor_rate(32768)))
-    rows.append(("batched kernel, 1 process", kernel_rate(32768)))
-    rows.append(("processes, 2 workers", study_rate(131072, executor="processes", workers=2)))
+    single = single_process_rates()
+    loop = single["loop"]
+    rows = [
+        ("loop over mountlab.modes", single["loop"]),
+        ("floor: numpy eig alone", single["floor"]),
+        ("batched kernel, 1 process", single["kernel"]),
+    ]
+    # The executors: wall clock of a whole study (worker start-up, sampling, summary included) and in
+    # steady state; their CPU time is in other processes.
+    executors = [("processes, 2 workers", study_rate(131072, executor="processes", workers=2))]
     from distributed import Client, LocalCluster
 
     with (
@@ -126,12 +163,17 @@ def ratios() -> None:
         ) as cluster,
         Client(cluster),
     ):
-        rows.append(
+        executors.append(
             ("dask, 2 workers", study_rate(131072, executor="dask", scheduler=cluster.scheduler_address))
         )
-    print(f"{'':28s} {'designs/s':>11s} {'x loop':>8s}")
-    for name, rate in rows:
-        print(f"{name:28s} {rate:11,.0f} {rate / loop:8.1f}")
+    print(f"{'':28s} {'designs/s':>10s} {'x loop':>7s} {'per CPU-s':>10s} {'x loop':>7s}")
+    for name, r in rows:
+        print(f"{name:28s} {r.wall:10,.0f} {r.wall / loop.wall:7.1f} {r.cpu:10,.0f} {r.cpu / loop.cpu:7.1f}")
+    print(
+        f"{'':28s} {'whole study':>11s} {'x loop':>6s} {'steady':>10s} {'x loop':>7s}  (designs/s, wall clock)"
+    )
+    for name, r in executors:
+        print(f"{name:28s} {r.wall:11,.0f} {r.wall / loop.wall:6.1f} {r.cpu:10,.0f} {r.cpu / loop.wall:7.1f}")
 
 
 def large(n_large: int) -> None:
