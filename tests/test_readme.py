@@ -20,6 +20,7 @@ def test_python_example_runs(monkeypatch, tmp_path) -> None:  # type: ignore[no-
     # As from a fresh clone: the examples at hand, an empty out/, nothing written into the repository.
     (tmp_path / "examples").symlink_to(ROOT / "examples")
     (tmp_path / "out").mkdir()
+    (tmp_path / "docs").mkdir()
     monkeypatch.chdir(tmp_path)
     for block in blocks:
         exec(compile(block, "README.md", "exec"), {})
