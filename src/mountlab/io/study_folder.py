@@ -16,7 +16,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from mountlab.errors import InputError, SourceLocation
-from mountlab.io.study_output import _CHUNK, MANIFEST, SUMMARY
+from mountlab.io.study_output import _CHUNK, MANIFEST, SUMMARY, read_chunk
 
 __all__ = ["StudyFolder", "read_study_folder"]
 
@@ -72,7 +72,7 @@ def read_study_folder(folder: str | Path) -> StudyFolder:
     ------
     InputError
         Not a folder, no manifest (not a study's folder), no summary (the study has not finished: run it
-        again with ``--resume``), a chunk missing or of the wrong length, or pyarrow not installed.
+        again with ``--resume``), a chunk missing, damaged or of the wrong length, or pyarrow not installed.
     """
     path = Path(folder)
     where = SourceLocation(file=str(path), field="--study")
@@ -97,7 +97,6 @@ def read_study_folder(folder: str | Path) -> StudyFolder:
     summary = _json(path / SUMMARY, "summary", where)
     try:
         import pyarrow as pa
-        import pyarrow.parquet as pq
     except ImportError:
         raise InputError(
             "reading study results needs pyarrow; install mountlab with the study extra: "
@@ -116,7 +115,7 @@ def read_study_folder(folder: str | Path) -> StudyFolder:
             f"the study in {path} lacks chunk {missing[0]} of {n_chunks}; run mountlab study again with --resume",
             where,
         )
-    table = pa.concat_tables([pq.read_table(files[i]) for i in range(n_chunks)])
+    table = pa.concat_tables([read_chunk(files[i]) for i in range(n_chunks)])
     if table.num_rows != n_variants:
         raise InputError(
             f"the study in {path} holds {table.num_rows} variants, its manifest says {n_variants}", where

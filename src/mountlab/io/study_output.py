@@ -26,7 +26,7 @@ from numpy.typing import NDArray
 from mountlab.errors import InputError, SourceLocation
 from mountlab.io.results import write_atomic
 
-__all__ = ["MANIFEST", "ParquetStore", "chunk_name"]
+__all__ = ["MANIFEST", "ParquetStore", "chunk_name", "read_chunk"]
 
 MANIFEST = "manifest.json"
 SUMMARY = "summary.json"
@@ -35,6 +35,28 @@ _CHUNK = re.compile(r"^chunk-(\d{6,})\.parquet$")
 
 def chunk_name(index: int) -> str:
     return f"chunk-{index:06d}.parquet"
+
+
+def read_chunk(path: Path) -> Any:
+    """The table of one chunk file (a ``pyarrow.Table``).
+
+    Raises
+    ------
+    InputError
+        The file is damaged (truncated, not Parquet): naming it and how to recompute it.
+    """
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    try:
+        return pq.read_table(path)
+    except (pa.ArrowException, OSError) as exc:
+        raise InputError(
+            f"the study's chunk file is damaged or incomplete (not a readable Parquet file: "
+            f"{type(exc).__name__}); delete it and rerun "
+            f"`mountlab study STUDY_FILE --out {path.parent} --resume` to recompute it",
+            SourceLocation(file=str(path)),
+        ) from None
 
 
 class ParquetStore:
@@ -145,10 +167,9 @@ class ParquetStore:
     def read(self) -> dict[str, NDArray[Any]]:
         """Every chunk, concatenated in chunk order, as numpy columns."""
         import pyarrow as pa
-        import pyarrow.parquet as pq
 
         files = self._chunk_files()
-        tables = [pq.read_table(files[i]) for i in sorted(files) if i < self.n_chunks]
+        tables = [read_chunk(files[i]) for i in sorted(files) if i < self.n_chunks]
         table = pa.concat_tables(tables)
         return {name: table.column(name).to_numpy() for name in table.column_names}
 

@@ -1,0 +1,82 @@
+"""Regression tests for the second adversarial review of the new features: damaged study chunks, a study
+that fails before its first chunk, load cases without equilibrium in a report, the report's overview
+against ``static --all``, what a Nastran deck cannot hold, CONM2/CONM1 bounds, and the study file's own
+sample count."""
+
+from __future__ import annotations
+
+import json
+import shutil
+from pathlib import Path
+from typing import Any
+
+import pytest
+from typer.testing import CliRunner
+
+from conftest import cli_refused_check
+from mountlab.cli import app
+
+runner = CliRunner()
+# The quick tolerance study of examples/tolerance_study.yaml: 64 Sobol points (a power of 2), one chunk.
+QUICK = ("--samples", "64")
+
+
+def _run(*args: str) -> Any:
+    result = runner.invoke(app, list(args))
+    assert result.exit_code == 0, (result.stdout, result.stderr, result.exception)
+    return result
+
+
+def _examples(folder: Path, examples_dir: Path) -> Path:
+    """A copy of examples/ in ``folder`` (tests write beside the files)."""
+    shutil.copytree(examples_dir, folder, dirs_exist_ok=True)
+    return folder
+
+
+@pytest.fixture(scope="module")
+def finished_study(tmp_path_factory: pytest.TempPathFactory, examples_dir: Path) -> Path:
+    folder = _examples(tmp_path_factory.mktemp("study"), examples_dir)
+    out = folder / "results"
+    _run("study", str(folder / "tolerance_study.yaml"), "--out", str(out), *QUICK, "--json")
+    return out
+
+
+def _truncate(path: Path, n_bytes: int = 1000) -> None:
+    """``head -c 1000 FILE``: the file's first bytes only (no Parquet footer)."""
+    path.write_bytes(path.read_bytes()[:n_bytes])
+
+
+# -- 1. a damaged chunk file --------------------------------------------------------------------------
+def test_report_refuses_a_truncated_chunk(finished_study: Path, tmp_path: Path, examples_dir: Path) -> None:
+    broken = tmp_path / "broken"
+    shutil.copytree(finished_study, broken)
+    chunk = broken / "chunk-000000.parquet"
+    _truncate(chunk)
+    out = tmp_path / "r.html"
+    system = str(examples_dir / "powertrain_load_cases.yaml")
+    result = runner.invoke(app, ["report", system, "-o", str(out), "--study", str(broken)])
+    cli_refused_check(result, str(chunk), "mountlab study", "--resume")
+    assert not out.exists()
+
+
+def test_study_resume_with_a_damaged_chunk(finished_study: Path, tmp_path: Path) -> None:
+    """The study's own read-back names a damaged chunk (no traceback); --resume recomputes a truncated one."""
+    from mountlab.errors import InputError
+    from mountlab.io.study_output import ParquetStore
+
+    folder = tmp_path / "copy"
+    shutil.copytree(finished_study.parent, folder)
+    results = folder / "results"
+    manifest = json.loads((results / "manifest.json").read_text(encoding="utf-8"))
+    expected = json.loads((results / "summary.json").read_text(encoding="utf-8"))["summary"]
+    _truncate(results / "chunk-000000.parquet")
+    store = ParquetStore(
+        results, manifest["identity"], manifest["n_variants"], manifest["chunk"], resume=True
+    )
+    assert store.completed() == set()  # a truncated chunk is not kept by --resume ...
+    with pytest.raises(InputError, match=r"chunk-000000\.parquet.*--resume"):
+        store.read()  # ... and reading it without recomputing names the file
+    spec = str(folder / "tolerance_study.yaml")
+    doc = json.loads(_run("study", spec, "--out", str(results), *QUICK, "--resume", "--json").stdout)
+    assert doc["chunks_skipped"] == 0
+    assert doc["summary"] == expected  # same seed, same variants: the same statistics, bit for bit
