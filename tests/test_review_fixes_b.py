@@ -80,3 +80,49 @@ def test_study_resume_with_a_damaged_chunk(finished_study: Path, tmp_path: Path)
     doc = json.loads(_run("study", spec, "--out", str(results), *QUICK, "--resume", "--json").stdout)
     assert doc["chunks_skipped"] == 0
     assert doc["summary"] == expected  # same seed, same variants: the same statistics, bit for bit
+
+
+# -- 2. a study that fails before its first chunk leaves no folder ------------------------------------
+@pytest.mark.parametrize(
+    ("options", "needle"),
+    [
+        (("--executor", "processes", "--workers", "0"), "--workers"),
+        (("--executor", "serial", "--workers", "5000"), "--workers"),
+        (("--executor", "serial", "--scheduler", "tcp://127.0.0.1:1"), "needs --executor dask"),
+        (("--executor", "dask", "--scheduler", "tcp://127.0.0.1:1"), "cannot reach the Dask scheduler"),
+    ],
+)
+def test_bad_executor_options_leave_no_folder(
+    options: tuple[str, ...], needle: str, tmp_path: Path, examples_dir: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    if "dask" in options:
+        pytest.importorskip("distributed")
+        import mountlab.design._executors as executors
+
+        monkeypatch.setattr(executors, "SCHEDULER_TIMEOUT_S", 1.0)  # nothing listens on port 1: fail fast
+    folder = _examples(tmp_path / "ex", examples_dir)
+    spec, out = str(folder / "tolerance_study.yaml"), tmp_path / "o_d"
+    cli_refused_check(runner.invoke(app, ["study", spec, "--out", str(out), *QUICK, *options]), needle)
+    assert not out.exists()
+    _run("study", spec, "--out", str(out), *QUICK, "--json")  # the corrected rerun is not refused
+    assert (out / "manifest.json").is_file() and (out / "summary.json").is_file()
+
+
+def test_a_study_failing_before_its_first_chunk_undoes_its_folder(
+    tmp_path: Path, examples_dir: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import mountlab.design._study as study_module
+    from mountlab.errors import MountlabError
+
+    def failing(*args: Any, **kwargs: Any) -> Any:
+        raise MountlabError("a worker process stopped abruptly (test)")
+
+    monkeypatch.setattr(study_module, "study", failing)
+    folder = _examples(tmp_path / "ex", examples_dir)
+    spec = str(folder / "tolerance_study.yaml")
+    new, empty = tmp_path / "new", tmp_path / "empty"
+    empty.mkdir()
+    for out in (new, empty):
+        cli_refused_check(runner.invoke(app, ["study", spec, "--out", str(out), *QUICK]), "(test)")
+    assert not new.exists()  # the folder the study made is gone
+    assert empty.is_dir() and list(empty.iterdir()) == []  # the user's folder stays, without the manifest

@@ -49,6 +49,7 @@ def study_command(
     each requirement and sensitivities."""
     import sys
 
+    from mountlab.design._executors import check_executor
     from mountlab.design._sampling import variant_count
     from mountlab.design._study import MAX_CHUNK, prepare, study
     from mountlab.errors import InputError, SourceLocation
@@ -60,6 +61,7 @@ def study_command(
     spec = load_study(file, samples=samples, allow_outside=allow_outside)
     total = variant_count(spec.sampler, spec.parameters)
     prepare(spec)  # requirements against the output columns, before anything is written
+    check_executor(executor.value, workers, scheduler)  # and the scheduler answers
     store = ParquetStore(out_dir, spec.identity, total, chunk, resume=resume)
     progress_bar: Any = None
     task: Any = None
@@ -99,6 +101,9 @@ def study_command(
             sink=store,
             progress=progress,
         )
+    except BaseException:
+        store.discard()  # failed before its first chunk: no folder that would refuse a corrected rerun
+        raise
     finally:
         if progress_bar is not None:
             progress_bar.stop()

@@ -16,7 +16,14 @@ from typing import Any, Literal
 
 from mountlab.errors import InputError, SourceLocation
 
-__all__ = ["EXECUTORS", "SCHEDULER_TIMEOUT_S", "ExecutorKind", "SerialExecutor", "open_executor"]
+__all__ = [
+    "EXECUTORS",
+    "SCHEDULER_TIMEOUT_S",
+    "ExecutorKind",
+    "SerialExecutor",
+    "check_executor",
+    "open_executor",
+]
 
 ExecutorKind = Literal["serial", "processes", "dask"]
 EXECUTORS: tuple[str, ...] = ("serial", "processes", "dask")
@@ -39,6 +46,67 @@ class SerialExecutor(Executor):
         return future
 
 
+def _check_options(kind: str, workers: int | None, scheduler: str | None) -> None:
+    if kind not in EXECUTORS:
+        raise InputError(
+            f"unknown executor {kind!r}; use one of {', '.join(EXECUTORS)}",
+            SourceLocation(field="--executor"),
+        )
+    if workers is not None and not 1 <= workers <= MAX_WORKERS:
+        raise InputError(f"must be 1 to {MAX_WORKERS}, got {workers}", SourceLocation(field="--workers"))
+    if scheduler is not None and kind != "dask":
+        raise InputError("--scheduler needs --executor dask", SourceLocation(field="--scheduler"))
+
+
+def _import_distributed() -> None:
+    try:
+        import distributed  # noqa: F401
+    except ImportError:
+        raise InputError(
+            "the dask executor needs the 'dask' extra: pip install 'mountlab[dask]'",
+            SourceLocation(field="--executor"),
+        ) from None
+
+
+def _connect(scheduler: str, timeout_s: float) -> Any:
+    """A ``distributed.Client`` of the scheduler at ``scheduler``, or the error that says why not."""
+    from distributed import Client
+
+    try:
+        return Client(scheduler, timeout=f"{timeout_s}s")
+    except (OSError, TimeoutError, ValueError) as exc:
+        raise InputError(
+            f"cannot reach the Dask scheduler at {scheduler} within {timeout_s:g} s ({type(exc).__name__}); "
+            "check the address (tcp://HOST:8786) and that the scheduler runs",
+            SourceLocation(field="--scheduler"),
+        ) from None
+
+
+def check_executor(
+    kind: ExecutorKind | str,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    *,
+    timeout_s: float | None = None,
+) -> None:
+    """Every check of :func:`open_executor` that can fail, without starting workers: the options, the
+    ``dask`` extra, and that ``scheduler`` answers within ``timeout_s`` (default
+    :data:`SCHEDULER_TIMEOUT_S`; the connection is closed again). The CLI calls it before it makes the
+    results folder.
+
+    Raises
+    ------
+    InputError
+        As :func:`open_executor`.
+    """
+    _check_options(kind, workers, scheduler)
+    if kind != "dask":
+        return
+    _import_distributed()
+    if scheduler is not None:
+        _connect(scheduler, SCHEDULER_TIMEOUT_S if timeout_s is None else timeout_s).close()
+
+
 @contextlib.contextmanager
 def open_executor(
     kind: ExecutorKind | str,
@@ -55,15 +123,7 @@ def open_executor(
         Unknown kind, a worker count out of range, ``scheduler`` without ``dask``, the ``dask`` extra
         missing, or a scheduler that cannot be reached within ``timeout_s``.
     """
-    where = SourceLocation(field="--executor")
-    if kind not in EXECUTORS:
-        raise InputError(f"unknown executor {kind!r}; use one of {', '.join(EXECUTORS)}", where)
-    if workers is not None and not 1 <= workers <= MAX_WORKERS:
-        raise InputError(
-            f"--workers must be 1 to {MAX_WORKERS}, got {workers}", SourceLocation(field="--workers")
-        )
-    if scheduler is not None and kind != "dask":
-        raise InputError("--scheduler needs --executor dask", SourceLocation(field="--scheduler"))
+    _check_options(kind, workers, scheduler)
     if kind == "serial":
         yield SerialExecutor()
         return
@@ -78,12 +138,9 @@ def open_executor(
         finally:
             pool.shutdown(wait=True, cancel_futures=True)
         return
-    try:
-        from distributed import Client, LocalCluster
-    except ImportError:
-        raise InputError(
-            "the dask executor needs the 'dask' extra: pip install 'mountlab[dask]'", where
-        ) from None
+    _import_distributed()
+    from distributed import Client, LocalCluster
+
     with contextlib.ExitStack() as stack:
         if scheduler is None:
             cluster = stack.enter_context(
@@ -97,15 +154,7 @@ def open_executor(
             )
             client = stack.enter_context(Client(cluster))
         else:
-            try:
-                client = Client(scheduler, timeout=f"{timeout_s}s")
-            except (OSError, TimeoutError, ValueError) as exc:
-                raise InputError(
-                    f"cannot reach the Dask scheduler at {scheduler} within {timeout_s:g} s ({type(exc).__name__}); "
-                    "check the address (tcp://HOST:8786) and that the scheduler runs",
-                    SourceLocation(field="--scheduler"),
-                ) from None
-            stack.enter_context(client)
+            client = stack.enter_context(_connect(scheduler, timeout_s))
         executor = client.get_executor(pure=False)
         # How many chunks to keep in flight: a remote cluster may have many workers.
         executor.mountlab_workers = max(1, len(client.scheduler_info().get("workers", {})))

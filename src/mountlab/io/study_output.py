@@ -65,7 +65,7 @@ class ParquetStore:
     Parameters
     ----------
     folder : path
-        Created if missing.
+        Created if missing; :meth:`discard` removes it again if the study fails before its first chunk.
     identity : str
         Digest of the study (``StudySpec.identity``).
     n_variants, chunk : int
@@ -85,6 +85,8 @@ class ParquetStore:
         where = SourceLocation(field="--out")
         if self.folder.exists() and not self.folder.is_dir():
             raise InputError(f"{self.folder} is not a folder; give a folder for the results", where)
+        self._created = not self.folder.exists()
+        self._wrote_manifest = False
         self.n_variants, self.chunk = int(n_variants), int(chunk)
         self.n_chunks = -(-self.n_variants // self.chunk)
         self.manifest: dict[str, object] = {
@@ -121,8 +123,24 @@ class ParquetStore:
             self.folder.mkdir(parents=True, exist_ok=True)
             if not path.exists():
                 write_atomic(path, json.dumps(self.manifest, indent=1) + "\n")
+                self._wrote_manifest = True
         except OSError as exc:
             raise InputError(f"cannot write in {self.folder}: {exc.strerror}", where) from None
+
+    def discard(self) -> None:
+        """Undo this store's traces if no chunk file exists (a study that failed before its first chunk):
+        the manifest it wrote, and the folder if it made it, so that a corrected rerun is not refused."""
+        if self._chunk_files():
+            return
+        if self._wrote_manifest:
+            (self.folder / MANIFEST).unlink(missing_ok=True)
+            self._wrote_manifest = False
+        if self._created:
+            try:
+                self.folder.rmdir()  # only if empty: nothing else is removed
+            except OSError:
+                pass
+            self._created = False
 
     def _chunk_files(self) -> dict[int, Path]:
         if not self.folder.is_dir():
