@@ -126,3 +126,32 @@ def test_a_study_failing_before_its_first_chunk_undoes_its_folder(
         cli_refused_check(runner.invoke(app, ["study", spec, "--out", str(out), *QUICK]), "(test)")
     assert not new.exists()  # the folder the study made is gone
     assert empty.is_dir() and list(empty.iterdir()) == []  # the user's folder stays, without the manifest
+
+
+# -- 3 and 4. the report's load cases ----------------------------------------------------------------
+@pytest.fixture(scope="module")
+def case_report(tmp_path_factory: pytest.TempPathFactory, examples_dir: Path) -> dict[str, Any]:
+    pytest.importorskip("plotly")
+    pytest.importorskip("jinja2")
+    folder = _examples(tmp_path_factory.mktemp("cases"), examples_dir)
+    system = folder / "powertrain_load_cases.yaml"
+    page = folder / "report.html"
+    result = _run("report", str(system), "-o", str(page), "--points", "50", "--duration", "0.1")
+    return {"system": system, "page": page, "result": result, "folder": folder}
+
+
+def test_report_warns_of_a_case_without_equilibrium(case_report: dict[str, Any]) -> None:
+    folder = case_report["folder"]
+    text = case_report["system"].read_text(encoding="utf-8")
+    # 1e8 N m about x: far beyond what the curves' stops carry (no equilibrium).
+    big = text.replace("torque: [1600 N*m,", "torque: [1e8 N*m,", 1)
+    assert big != text
+    system = folder / "big_torque.yaml"
+    system.write_text(big, encoding="utf-8")
+    page = folder / "big.html"
+    result = _run("report", str(system), "-o", str(page), "--points", "50", "--duration", "0.1")
+    warned = [line for line in result.stderr.splitlines() if line.startswith("warning: ")]
+    assert len(warned) == 1 and "'drive_1st'" in warned[0] and "no equilibrium" in warned[0], result.stderr
+    assert "Traceback" not in result.stderr
+    assert page.is_file()
+    assert case_report["result"].stderr == ""  # every case of the example has an equilibrium: no warning

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Any
 
 import typer
 
@@ -82,6 +82,7 @@ def report_command(
     inputs = collect(
         system, file=file, options=options, history=history, fits=fit_results(system), study=study
     )
+    _warn_missing_cases(inputs)
     point_args = tuple(a for p in point or () for a in ("--point", p))
     argv: tuple[str, ...] = ("mountlab", "report", str(file), "-o", str(output))
     if study_dir is not None:
@@ -93,3 +94,20 @@ def report_command(
     commit_outputs()
     size = output.stat().st_size
     _console().print(f"wrote {output} ({size / 1e6:.2f} MB, {len(page.figures)} figures)", markup=False)
+
+
+def _warn_missing_cases(inputs: Any) -> None:
+    """A ``warning:`` line per load case that reached no equilibrium (the page names it only among its notes)."""
+    import warnings
+
+    shown = {p.case for p in inputs.operating_points}
+    for case in inputs.system.load_cases:
+        if case.name in shown:
+            continue
+        prefix = f"load case {case.name} not shown: "
+        reason = next((n[len(prefix) :] for n in inputs.notes if n.startswith(prefix)), "no equilibrium")
+        warnings.warn(
+            f"load case {case.name!r} has no equilibrium, so the report leaves it out: {reason}",
+            UserWarning,
+            stacklevel=2,
+        )
