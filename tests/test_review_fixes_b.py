@@ -155,3 +155,36 @@ def test_report_warns_of_a_case_without_equilibrium(case_report: dict[str, Any])
     assert "Traceback" not in result.stderr
     assert page.is_file()
     assert case_report["result"].stderr == ""  # every case of the example has an equilibrium: no warning
+
+
+def _page_overview(text: str) -> list[list[str]]:
+    """The text of every cell of the report's load-case overview table, row by row."""
+    import html
+    import re
+
+    match = re.search(
+        r"<table><caption>operating point of every load case.*?<tbody>(.*?)</tbody>", text, re.S
+    )
+    assert match is not None, "no load-case overview"
+    rows = re.findall(r"<tr>(.*?)</tr>", match.group(1), re.S)
+    return [[html.unescape(c).strip() for c in re.findall(r"<td[^>]*>(.*?)</td>", row, re.S)] for row in rows]
+
+
+def _cli_overview(stdout: str) -> list[list[str]]:
+    """The cells of the body rows of ``static FILE --all`` (rich's box table: cells between │)."""
+    rows = []
+    for line in stdout.splitlines():
+        if line.startswith("│"):
+            rows.append([c.strip() for c in line.strip("│").split("│")])
+    return rows
+
+
+def test_report_overview_shows_what_static_all_prints(case_report: dict[str, Any]) -> None:
+    """Every cell of the page's overview (largest |d| unsigned, where, nearest stop, pose, solve) is the
+    text ``static --all`` prints, character for character (both format the same numbers to 3 digits)."""
+    page = _page_overview(case_report["page"].read_text(encoding="utf-8"))
+    cli = _cli_overview(_run("static", str(case_report["system"]), "--all").stdout)
+    assert [r[0] for r in cli] == ["curb", "drive_1st", "reverse", "braking", "cornering"]
+    assert page == cli
+    assert not any(row[1].startswith("-") for row in page)  # a magnitude (cornering's is -4.94 mm signed)
+    assert "<th>largest |d| [mm]</th>" in case_report["page"].read_text(encoding="utf-8")

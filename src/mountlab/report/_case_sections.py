@@ -73,9 +73,12 @@ def _overview(docs: list[dict[str, Any]]) -> str:
         key = case_key(i)
         m, a = _largest(doc)
         near = _nearest(doc)
+        # |d| as ``static --all`` prints it: the scale carries the sign, so the cell's text is still
+        # format(value * scale, fmt) of the signed deflection it points to.
+        sign = -1.0 if float(doc["mounts"][m]["deflection"][a]) < 0 else 1.0
         row = [
             text_cell(doc, key, "case"),
-            num(doc, key, f"mounts/{m}/deflection/{a}", scale=MM, fmt=".3g"),
+            num(doc, key, f"mounts/{m}/deflection/{a}", scale=sign * MM, fmt=".3g"),
             plain(f"{doc['mounts'][m]['name']}.{a}"),
         ]
         if near is None:
@@ -91,7 +94,7 @@ def _overview(docs: list[dict[str, Any]]) -> str:
         rows.append(row)
     headers = [
         "case",
-        "largest deflection [mm]",
+        "largest |d| [mm]",
         "at",
         "nearest stop",
         "travel left [mm]",
