@@ -188,3 +188,25 @@ def test_report_overview_shows_what_static_all_prints(case_report: dict[str, Any
     assert page == cli
     assert not any(row[1].startswith("-") for row in page)  # a magnitude (cornering's is -4.94 mm signed)
     assert "<th>largest |d| [mm]</th>" in case_report["page"].read_text(encoding="utf-8")
+
+
+# -- 5. what a Nastran deck cannot hold -------------------------------------------------------------
+def test_export_warns_of_what_the_deck_leaves_out(tmp_path: Path, examples_dir: Path) -> None:
+    deck = tmp_path / "lc.bdf"
+    system = str(examples_dir / "powertrain_load_cases.yaml")
+    args = ("--fmin", "1", "--fmax", "50", "--points", "20")
+    result = _run("export", system, "--format", "nastran", "-o", str(deck), *args)
+    warned = [line for line in result.stderr.splitlines() if line.startswith("warning: ")]
+    assert len(warned) == 1, result.stderr
+    line = warned[0]
+    # Read off examples/powertrain_load_cases.yaml: gravity, five load cases, a curve on these axes, and
+    # stops on those whose curve has `stops:` (the engine and transmission w curves are CSV files).
+    assert "gravity" in line
+    assert "5 load cases (curb, drive_1st, reverse, braking, cornering)" in line
+    curves = "engine.u, engine.v, engine.w, transmission.u, transmission.v, transmission.w, front.w, rear.w"
+    assert f"curves of {curves}" in line
+    assert "stops of engine.u, engine.v, transmission.u, transmission.v, front.w, rear.w" in line
+    assert deck.is_file() and "$ not in this deck" in deck.read_text(encoding="utf-8")
+    # A system the deck holds whole: no warning.
+    plain = _run("export", str(examples_dir / "park_singh_sec52_rubber.yaml"), "-o", str(tmp_path / "p.bdf"))
+    assert "warning" not in plain.stderr

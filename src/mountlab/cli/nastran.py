@@ -4,13 +4,16 @@ from __future__ import annotations
 
 from enum import Enum
 from pathlib import Path
-from typing import Annotated, Literal
+from typing import TYPE_CHECKING, Annotated, Literal
 
 import typer
 
 from mountlab.cli._app import AllowOutsideOpt, FileArg, ForceOpt, Spacing, _wrote, app
 from mountlab.cli._util import MAX_FREQUENCIES, check_frequency_count, commit_outputs, note_inputs
 from mountlab.cli._util import guard as _guard
+
+if TYPE_CHECKING:
+    from mountlab.model.system import System
 
 IgnoreRotationalOpt = Annotated[
     bool,
@@ -118,6 +121,7 @@ def export(
     else:
         system = load(file, allow_outside=allow_outside)
     note_inputs(system)
+    _warn_not_in_deck(system)
     solution: Literal[103, 111] = 111 if sol is Sol.frequency_response else 103
     if output is None:
         typer.echo(dump_bdf(system, units=units, sol=solution, f_hz=f_hz), nl=False)
@@ -125,3 +129,19 @@ def export(
     write_bdf(system, output, units=units, sol=solution, f_hz=f_hz)
     commit_outputs()
     _wrote(output)
+
+
+def _warn_not_in_deck(system: System) -> None:
+    """One ``warning:`` line listing what of the system the deck leaves out (gravity, load cases, ...)."""
+    import warnings
+
+    from mountlab.io.nastran._write import not_in_deck
+
+    lost = not_in_deck(system)
+    if lost:
+        warnings.warn(
+            f"the Nastran deck cannot hold {'; '.join(lost)}: they are left out (the deck has the body, the "
+            "linear mounts and the force/torque excitation)",
+            UserWarning,
+            stacklevel=2,
+        )

@@ -14,6 +14,7 @@ SOL 111 adds FREQ 20 with the grid. Numbers fill 16 columns (up to 13 significan
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 from typing import Literal
 
@@ -24,10 +25,15 @@ from mountlab.errors import InputError
 from mountlab.io.nastran import _ids as ids
 from mountlab.io.nastran._units import UnitSystem, unit_system
 from mountlab.io.results import write_atomic
+from mountlab.model.curves import Curve
 from mountlab.model.elements import Element, Hysteretic, KelvinVoigt, Table
 from mountlab.model.system import DOF_NAMES, System
 
-__all__ = ["dump_bdf", "write_bdf"]
+__all__ = ["dump_bdf", "not_in_deck", "write_bdf"]
+
+# Element kinds whose dependence on the motion's amplitude a deck cannot hold (written at their
+# reference amplitude).
+_AMPLITUDE_KINDS = ("amplitude-table", "payne")
 
 FloatArray = NDArray[np.float64]
 Field = str | int | float | None
@@ -190,6 +196,44 @@ def _excitation_cards(system: System, units: UnitSystem) -> tuple[list[str], lis
     return lines, grids
 
 
+def _axes(system: System, keep: Callable[[Curve | None, Element], bool]) -> list[str]:
+    return [
+        f"{m.name}.{a}"
+        for m in system.mounts
+        for a, curve, element in zip("uvw", m.curves, m.elements, strict=True)
+        if keep(curve, element)
+    ]
+
+
+def not_in_deck(system: System) -> tuple[str, ...]:
+    """What of ``system`` a deck of :func:`dump_bdf` leaves out (it holds the body, the linear mounts
+    and a force/torque excitation), one phrase per kind, e.g. ``"gravity"``; empty when nothing is lost.
+    """
+    lost: list[str] = []
+    if system.gravity is not None:
+        lost.append("gravity")
+    if system.load_cases:
+        names = ", ".join(c.name for c in system.load_cases)
+        lost.append(
+            f"{len(system.load_cases)} load case{'s' if len(system.load_cases) > 1 else ''} ({names})"
+        )
+    curves = _axes(system, lambda c, e: c is not None)
+    if curves:
+        lost.append(f"the static force-deflection curves of {', '.join(curves)}")
+    stops = _axes(system, lambda c, e: c is not None and c.has_stops)
+    if stops:
+        lost.append(f"the stops of {', '.join(stops)}")
+    amplitude = _axes(system, lambda c, e: e.kind in _AMPLITUDE_KINDS)
+    if amplitude:
+        lost.append(
+            f"the amplitude dependence of {', '.join(amplitude)} (written at its reference amplitude)"
+        )
+    base = system.excitation.base
+    if base is not None and not base.is_zero:
+        lost.append("the base excitation")
+    return tuple(lost)
+
+
 def dump_bdf(
     system: System,
     *,
@@ -235,6 +279,12 @@ def dump_bdf(
         ]
     else:
         head += ["DISPLACEMENT = ALL"]
+    lost = not_in_deck(system)
+    if lost:  # comment lines within 72 columns, as the deck's cards
+        import textwrap
+
+        note = f"not in this deck (Nastran's linear cards cannot hold them): {'; '.join(lost)}"
+        head[2:2] = [f"$ {line}" for line in textwrap.wrap(note, 70, break_on_hyphens=False)]
     head.append("BEGIN BULK")
     bulk = [f"$ mountlab: name {name}", "$ body: CG grid, mass and inertia about the CG"]
     bulk += _card("GRID", [ids.CG_GRID, 0, 0.0, 0.0, 0.0])
