@@ -210,3 +210,58 @@ def test_export_warns_of_what_the_deck_leaves_out(tmp_path: Path, examples_dir: 
     # A system the deck holds whole: no warning.
     plain = _run("export", str(examples_dir / "park_singh_sec52_rubber.yaml"), "-o", str(tmp_path / "p.bdf"))
     assert "warning" not in plain.stderr
+
+
+# -- 6. CONM2 / CONM1 against the system file's bounds ---------------------------------------------
+def _exported_deck(folder: Path, examples_dir: Path) -> tuple[Path, list[str]]:
+    """The rubber-mounted Sec. 5.2 system as an SI deck, and its lines."""
+    deck = folder / "body.bdf"
+    _run("export", str(examples_dir / "park_singh_sec52_rubber.yaml"), "--units", "SI", "-o", str(deck))
+    return deck, deck.read_text(encoding="utf-8").splitlines()
+
+
+def _conm2_span(lines: list[str]) -> tuple[int, int]:
+    start = next(i for i, line in enumerate(lines) if line.startswith("CONM2*"))
+    end = start + 1
+    while lines[end].startswith("*"):
+        end += 1
+    return start, end
+
+
+def test_conm2_inertia_beyond_the_bound_names_line_and_field(tmp_path: Path, examples_dir: Path) -> None:
+    deck, lines = _exported_deck(tmp_path, examples_dir)
+    start, end = _conm2_span(lines)
+    # Large-field CONM2: M on the first line; X1-X3, then I11 I21 I22 I31, then I32 I33 on continuations.
+    last = lines[end - 1]
+    assert last.startswith("*") and len(last) == 8 + 2 * 16
+    lines[end - 1] = last[:24] + f"{'1.+30':>16}"  # I33 = 1e30 kg m^2 (SI deck), beyond 1e15
+    bad = tmp_path / "bad.bdf"
+    bad.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    result = runner.invoke(app, ["convert", str(bad), "--units", "SI"])
+    cli_refused_check(result, f"{bad}:{start + 1}: CONM2 1 I33:", "1e+30 kg m^2", "check --units")
+    assert "free" not in result.stderr
+    # A negative mass, too.
+    lines = deck.read_text(encoding="utf-8").splitlines()
+    first = lines[start]
+    lines[start] = first[: 8 + 48] + f"{'-' + first[8 + 48 :].strip():>16}"
+    bad.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    cli_refused_check(
+        runner.invoke(app, ["convert", str(bad), "--units", "SI"]), "CONM2 1 M:", "check --units"
+    )
+
+
+def test_conm1_inertia_beyond_the_bound_names_line_and_field(tmp_path: Path, examples_dir: Path) -> None:
+    deck, lines = _exported_deck(tmp_path, examples_dir)
+    start, end = _conm2_span(lines)
+    # A CONM1 at the CG grid 1: 100 kg, J = diag(1, 2, 1e30) kg m^2 (M66 beyond the bound).
+    values = {(0, 0): 100.0, (1, 1): 100.0, (2, 2): 100.0, (3, 3): 1.0, (4, 4): 2.0, (5, 5): 1e30}
+    lower = [f"{values.get((i, j), 0.0):.6g}".replace("e+", "+") for i in range(6) for j in range(i + 1)]
+    lower = [t if "." in t else (t.replace("+", ".+") if "+" in t else t + ".") for t in lower]
+    fields = ["1", "1", "", *lower]
+    card = ["CONM1," + ",".join(fields[:8])]
+    card += ["," + ",".join(fields[8 + k : 16 + k]) for k in range(0, len(fields) - 8, 8)]
+    lines[start:end] = card
+    bad = tmp_path / "conm1.bdf"
+    bad.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    result = runner.invoke(app, ["convert", str(bad), "--units", "SI"])
+    cli_refused_check(result, f"{bad}:{start + 1}: CONM1 1 M66:", "1e+30 kg m^2", "check --units")

@@ -225,6 +225,9 @@ class _Builder:
             m = card.real(3, "M")
             offset = np.array([card.real(4 + j, f"X{j + 1}", 0.0) for j in range(3)])
             i11, i21, i22, i31, i32, i33 = (card.real(8 + j, n, 0.0) for j, n in enumerate(_CONM2_I))
+            _check_mass(card, "M", m * u.mass)
+            for name, value in zip(_CONM2_I, (i11, i21, i22, i31, i32, i33), strict=True):
+                _check_inertia(card, name, value * u.inertia, diagonal=name[1] == name[2])
             # Remark 6 of CONM2: the off-diagonal terms enter the matrix with a minus sign (I21 = ∫x1 x2 dm).
             local = np.array([[i11, -i21, -i31], [-i21, i22, -i32], [-i31, -i32, i33]])
             if cid == -1:
@@ -241,12 +244,16 @@ class _Builder:
         gid = card.integer(1, "G")
         grid_at = self.at(gid, card, "G")
         axes = self.geometry.frame(card.integer(2, "CID", 0), card, "CID")[1]
-        values = [card.real(3 + k, f"M{k + 1}", 0.0) for k in range(21)]
         local = np.zeros((6, 6))
         k = 0
         for i in range(6):
-            for j in range(i + 1):
-                local[i, j] = local[j, i] = values[k]
+            for j in range(i + 1):  # M11, M21, M22, M31, ..., M66: the lower triangle by rows
+                name = f"M{i + 1}{j + 1}"
+                local[i, j] = local[j, i] = value = card.real(3 + k, name, 0.0)
+                if i == j == 0:
+                    _check_mass(card, name, value * self.units.mass)
+                elif i >= 3 and j >= 3:
+                    _check_inertia(card, name, value * self.units.inertia, diagonal=i == j)
                 k += 1
         t = np.kron(np.eye(2), axes)
         mm = t @ local @ t.T  # about the grid, basic axes, deck units
@@ -299,6 +306,11 @@ class _Builder:
             d = (c - cg) * self.units.length
             inertia += own + m * (float(d @ d) * np.eye(3) - np.outer(d, d))
         principal = np.linalg.eigvalsh(inertia)
+        if principal[-1] > limits.MAX_INERTIA:
+            raise masses[0][3].error(
+                f"the body's largest principal moment of inertia {principal[-1]:g} kg m^2 is beyond the bound "
+                f"of {limits.MAX_INERTIA:g} kg m^2; check --units"
+            )
         if not principal[0] > 0 or principal[0] < limits.MIN_INERTIA:
             raise masses[0][3].error(
                 f"the body's inertia tensor is not positive definite (principal moments {principal} kg m^2); "
@@ -424,6 +436,27 @@ class _Builder:
 
 
 _CONM2_I = ("I11", "I21", "I22", "I31", "I32", "I33")
+
+
+def _check_mass(card: Card, name: str, mass_kg: float) -> None:
+    """One mass card's mass against the system file's bound (the body's total is checked in ``body``)."""
+    if not 0.0 <= mass_kg <= limits.MAX_MASS:
+        raise card.error(
+            f"the mass is {mass_kg:g} kg; give a mass of 0 to {limits.MAX_MASS:g} kg, as a system file "
+            "(check --units)",
+            name,
+        )
+
+
+def _check_inertia(card: Card, name: str, inertia: float, *, diagonal: bool) -> None:
+    """One moment (``diagonal``) or product of inertia [kg m^2] against the system file's bounds."""
+    if not abs(inertia) <= limits.MAX_INERTIA or (diagonal and inertia < 0):
+        kind = "moment" if diagonal else "product"
+        bound = f"0 to {limits.MAX_INERTIA:g}" if diagonal else f"at most {limits.MAX_INERTIA:g} in magnitude"
+        raise card.error(
+            f"the {kind} of inertia is {inertia:g} kg m^2; give {bound} kg m^2, as a system file (check --units)",
+            name,
+        )
 
 
 def _is_tag(comment: str, key: str) -> bool:
