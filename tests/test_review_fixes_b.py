@@ -251,7 +251,7 @@ def test_conm2_inertia_beyond_the_bound_names_line_and_field(tmp_path: Path, exa
 
 
 def test_conm1_inertia_beyond_the_bound_names_line_and_field(tmp_path: Path, examples_dir: Path) -> None:
-    deck, lines = _exported_deck(tmp_path, examples_dir)
+    _, lines = _exported_deck(tmp_path, examples_dir)
     start, end = _conm2_span(lines)
     # A CONM1 at the CG grid 1: 100 kg, J = diag(1, 2, 1e30) kg m^2 (M66 beyond the bound).
     values = {(0, 0): 100.0, (1, 1): 100.0, (2, 2): 100.0, (3, 3): 1.0, (4, 4): 2.0, (5, 5): 1e30}
