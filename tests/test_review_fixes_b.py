@@ -265,3 +265,39 @@ def test_conm1_inertia_beyond_the_bound_names_line_and_field(tmp_path: Path, exa
     bad.write_text("\n".join(lines) + "\n", encoding="utf-8")
     result = runner.invoke(app, ["convert", str(bad), "--units", "SI"])
     cli_refused_check(result, f"{bad}:{start + 1}: CONM1 1 M66:", "1e+30 kg m^2", "check --units")
+
+
+# -- 7 and 8. the study file's system and sample count; --out's parent --------------------------------
+@pytest.mark.parametrize(
+    ("samples", "needle"),
+    [("0", "at least 1, got 0"), ("-4", "at least 1, got -4"), ("1000", "power of 2 samples")],
+)
+def test_the_files_own_sample_count_is_checked_under_samples(
+    samples: str, needle: str, tmp_path: Path, examples_dir: Path
+) -> None:
+    folder = _examples(tmp_path / "ex", examples_dir)
+    text = (folder / "tolerance_study.yaml").read_text(encoding="utf-8")
+    spec = folder / "bad_samples.yaml"
+    spec.write_text(text.replace("samples: 65536", f"samples: {samples}"), encoding="utf-8")
+    out = tmp_path / "o"
+    result = runner.invoke(app, ["study", str(spec), "--out", str(out), *QUICK])
+    cli_refused_check(result, f"{spec}:5: sampler.samples:", needle)
+    assert not out.exists()
+
+
+def test_samples_option_is_named_when_it_is_the_bad_one(tmp_path: Path, examples_dir: Path) -> None:
+    folder = _examples(tmp_path / "ex", examples_dir)
+    out = tmp_path / "o"
+    result = runner.invoke(
+        app, ["study", str(folder / "tolerance_study.yaml"), "--out", str(out), "--samples", "63"]
+    )
+    cli_refused_check(result, "--samples:", "got 63; use 32 or 64")
+    assert "sampler.samples" not in result.stderr
+
+
+def test_study_out_refuses_a_missing_parent(tmp_path: Path, examples_dir: Path) -> None:
+    folder = _examples(tmp_path / "ex", examples_dir)
+    out = tmp_path / "missing" / "dir"
+    result = runner.invoke(app, ["study", str(folder / "tolerance_study.yaml"), "--out", str(out), *QUICK])
+    cli_refused_check(result, "--out", "does not exist; create it or write elsewhere")
+    assert not (tmp_path / "missing").exists()

@@ -40,16 +40,15 @@ from mountlab._units import FILE_OPT_IN_HINT, QuantityError, parse_quantity, sho
 from mountlab.errors import InputError, SourceLocation
 from mountlab.io._files import SYSTEM_FILE_LIMIT, read_input_text
 from mountlab.io._locate import Locator
-from mountlab.io._study_schema import MODELS, ParameterSpec, PeakSpec, RequirementSpec, SamplerSpec, StudyFile
+from mountlab.io._study_sampler import study_sampler
+from mountlab.io._study_schema import MODELS, ParameterSpec, PeakSpec, RequirementSpec, StudyFile
 from mountlab.io._yaml import parse_document, plain
 from mountlab.model.study_spec import (
     MAX_GRID_LEVELS,
-    MAX_VARIANTS,
     NORMAL_TRUNCATION_SIGMA,
     FrfPeakOutput,
     Parameter,
     Requirement,
-    Sampler,
     StudySpec,
     Target,
 )
@@ -472,11 +471,7 @@ class _Builder:
         if spec.case is not None:
             names = [c.name for c in system.load_cases]
             if spec.case not in names:
-                listed = (
-                    f"the load cases of the system are {', '.join(names)}"
-                    if names
-                    else ("the system file has no load_cases")
-                )
+                listed = f"the load cases of the system are {', '.join(names)}" if names else "it has none"
                 raise self.error(f"no load case {short_repr(spec.case)}; {listed}", "case")
         method = self.method(spec.method, system)
         reference = self.quantity(spec.reference_frequency, "frequency", "reference_frequency")
@@ -492,7 +487,7 @@ class _Builder:
         for i, p in enumerate(spec.parameters):
             parameters += self.parameter(p, system, i, spec.sampler.levels)
         self.distinct(parameters)
-        sampler = self.sampler(spec.sampler, parameters, samples)
+        sampler = study_sampler(spec.sampler, parameters, samples, self.error)
         outputs: list[str] = []
         peaks: list[FrfPeakOutput] = []
         for i, out in enumerate(spec.outputs):
@@ -561,35 +556,3 @@ class _Builder:
                         "parameters",
                     )
                 seen[t] = p.field
-
-    def sampler(self, spec: SamplerSpec, parameters: list[Parameter], samples: int | None) -> Sampler:
-        at = ("sampler",)
-        if not 0 <= spec.seed < 2**63:
-            raise self.error(f"seed must be 0 to 2**63 - 1, got {spec.seed}", *at, "seed")
-        n_param = len(parameters)
-        count = spec.samples if samples is None else samples
-        if spec.kind == "grid":
-            total = math.prod(p.levels for p in parameters)
-        elif spec.kind == "corners":
-            total = 2**n_param if n_param < 64 else MAX_VARIANTS + 1
-        else:
-            if count is None:
-                raise self.error(f"the {spec.kind} sampler needs 'samples'", *at)
-            if count < 1:
-                raise self.error(f"samples must be at least 1, got {count}", *at, "samples")
-            if spec.kind in ("sobol", "saltelli") and count & (count - 1):
-                lower = 1 << (count.bit_length() - 1)
-                raise self.error(
-                    f"a Sobol sequence needs a power of 2 samples for its balance, got {count}; use "
-                    f"{lower} or {2 * lower}",
-                    *at,
-                    "samples",
-                )
-            total = count * (n_param + 2) if spec.kind == "saltelli" else count
-        if total > MAX_VARIANTS:
-            raise self.error(
-                f"the study would have {total:,} variants, more than the cap of {MAX_VARIANTS:,} "
-                f"(about {total * 60 * 8 / 1e9:.3g} GB of results); use fewer samples or levels",
-                *at,
-            )
-        return Sampler(kind=spec.kind, samples=int(total if count is None else count), seed=spec.seed)

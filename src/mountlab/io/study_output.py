@@ -65,7 +65,8 @@ class ParquetStore:
     Parameters
     ----------
     folder : path
-        Created if missing; :meth:`discard` removes it again if the study fails before its first chunk.
+        Created if missing (its parent must exist); :meth:`discard` removes it again if the study fails
+        before its first chunk.
     identity : str
         Digest of the study (``StudySpec.identity``).
     n_variants, chunk : int
@@ -75,7 +76,8 @@ class ParquetStore:
     Raises
     ------
     InputError
-        The folder is a file, holds another study (or chunk files without a manifest), or is not writable.
+        The folder is a file, holds another study (or chunk files without a manifest), its parent does
+        not exist, or it is not writable.
     """
 
     def __init__(
@@ -85,6 +87,12 @@ class ParquetStore:
         where = SourceLocation(field="--out")
         if self.folder.exists() and not self.folder.is_dir():
             raise InputError(f"{self.folder} is not a folder; give a folder for the results", where)
+        if not self.folder.exists() and not self.folder.parent.is_dir():  # as every other output
+            raise InputError(
+                f"{self.folder}: the folder {str(self.folder.parent)!r} does not exist; create it or write "
+                "elsewhere",
+                where,
+            )
         self._created = not self.folder.exists()
         self._wrote_manifest = False
         self.n_variants, self.chunk = int(n_variants), int(chunk)
@@ -120,7 +128,7 @@ class ParquetStore:
                 f"{self.folder} holds chunk files but no {MANIFEST}; give an empty or new folder", where
             )
         try:
-            self.folder.mkdir(parents=True, exist_ok=True)
+            self.folder.mkdir(exist_ok=True)
             if not path.exists():
                 write_atomic(path, json.dumps(self.manifest, indent=1) + "\n")
                 self._wrote_manifest = True
