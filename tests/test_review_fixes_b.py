@@ -268,6 +268,25 @@ def test_conm1_inertia_beyond_the_bound_names_line_and_field(tmp_path: Path, exa
 
 
 # -- 7 and 8. the study file's system and sample count; --out's parent --------------------------------
+def test_a_deck_as_the_study_system_says_to_convert_it(tmp_path: Path, examples_dir: Path) -> None:
+    folder = _examples(tmp_path / "ex", examples_dir)
+    _run(
+        "export",
+        str(folder / "park_singh_sec52_hydraulic.yaml"),
+        "-o",
+        str(folder / "h.bdf"),
+        *("--fmin", "1", "--fmax", "50", "--points", "20"),
+    )
+    text = (folder / "tolerance_study.yaml").read_text(encoding="utf-8")
+    spec = folder / "deck_study.yaml"
+    spec.write_text(
+        text.replace("system: park_singh_sec52_hydraulic.yaml", "system: h.bdf"), encoding="utf-8"
+    )
+    result = runner.invoke(app, ["study", str(spec), "--out", str(tmp_path / "o"), *QUICK])
+    cli_refused_check(result, f"{spec}:3: system:", "mountlab convert h.bdf --units U -o system.yaml")
+    assert "give --units" not in result.stderr and "with --units (one of" not in result.stderr
+
+
 @pytest.mark.parametrize(
     ("samples", "needle"),
     [("0", "at least 1, got 0"), ("-4", "at least 1, got -4"), ("1000", "power of 2 samples")],

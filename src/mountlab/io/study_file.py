@@ -204,6 +204,13 @@ class _Builder:
                 )
         if not path.is_file():
             raise self.error(f"no system file {name!r} beside the study file (looked for {path})", "system")
+        if path.suffix.lower() in (".bdf", ".dat", ".nas"):  # NASTRAN_SUFFIXES; a deck names no units
+            raise self.error(
+                f"{name!r} is a Nastran deck, which carries no units (and study has no --units): convert the "
+                f"deck to a system file first with `mountlab convert {name} --units U -o system.yaml` and "
+                "name that file here",
+                "system",
+            )
         system = load(path, allow_outside=self.allow_outside)
         return system, list(system.input_files) or [str(path)]
 
