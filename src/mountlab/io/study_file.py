@@ -204,7 +204,9 @@ class _Builder:
                 )
         if not path.is_file():
             raise self.error(f"no system file {name!r} beside the study file (looked for {path})", "system")
-        if path.suffix.lower() in (".bdf", ".dat", ".nas"):  # NASTRAN_SUFFIXES; a deck names no units
+        from mountlab.io.nastran import NASTRAN_SUFFIXES
+
+        if path.suffix.lower() in NASTRAN_SUFFIXES:  # a deck names no units
             raise self.error(
                 f"{name!r} is a Nastran deck, which carries no units (and study has no --units): convert the "
                 f"deck to a system file first with `mountlab convert {name} --units U -o system.yaml` and "
