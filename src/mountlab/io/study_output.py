@@ -26,7 +26,7 @@ from numpy.typing import NDArray
 from mountlab.errors import InputError, SourceLocation
 from mountlab.io.results import write_atomic
 
-__all__ = ["MANIFEST", "ParquetStore", "chunk_name"]
+__all__ = ["MANIFEST", "ParquetStore", "chunk_name", "read_chunk"]
 
 MANIFEST = "manifest.json"
 SUMMARY = "summary.json"
@@ -37,13 +37,36 @@ def chunk_name(index: int) -> str:
     return f"chunk-{index:06d}.parquet"
 
 
+def read_chunk(path: Path) -> Any:
+    """The table of one chunk file (a ``pyarrow.Table``).
+
+    Raises
+    ------
+    InputError
+        The file is damaged (truncated, not Parquet): naming it and how to recompute it.
+    """
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    try:
+        return pq.read_table(path)
+    except (pa.ArrowException, OSError) as exc:
+        raise InputError(
+            f"the study's chunk file is damaged or incomplete (not a readable Parquet file: "
+            f"{type(exc).__name__}); delete it and rerun "
+            f"`mountlab study STUDY_FILE --out {path.parent} --resume` to recompute it",
+            SourceLocation(file=str(path)),
+        ) from None
+
+
 class ParquetStore:
     """A study's output folder (the ``ChunkSink`` of :func:`mountlab.design._study.study`).
 
     Parameters
     ----------
     folder : path
-        Created if missing.
+        Created if missing (its parent must exist); :meth:`discard` removes it again if the study fails
+        before its first chunk.
     identity : str
         Digest of the study (``StudySpec.identity``).
     n_variants, chunk : int
@@ -53,7 +76,8 @@ class ParquetStore:
     Raises
     ------
     InputError
-        The folder is a file, holds another study (or chunk files without a manifest), or is not writable.
+        The folder is a file, holds another study (or chunk files without a manifest), its parent does
+        not exist, or it is not writable.
     """
 
     def __init__(
@@ -63,6 +87,14 @@ class ParquetStore:
         where = SourceLocation(field="--out")
         if self.folder.exists() and not self.folder.is_dir():
             raise InputError(f"{self.folder} is not a folder; give a folder for the results", where)
+        if not self.folder.exists() and not self.folder.parent.is_dir():  # as every other output
+            raise InputError(
+                f"{self.folder}: the folder {str(self.folder.parent)!r} does not exist; create it or write "
+                "elsewhere",
+                where,
+            )
+        self._created = not self.folder.exists()
+        self._wrote_manifest = False
         self.n_variants, self.chunk = int(n_variants), int(chunk)
         self.n_chunks = -(-self.n_variants // self.chunk)
         self.manifest: dict[str, object] = {
@@ -96,11 +128,27 @@ class ParquetStore:
                 f"{self.folder} holds chunk files but no {MANIFEST}; give an empty or new folder", where
             )
         try:
-            self.folder.mkdir(parents=True, exist_ok=True)
+            self.folder.mkdir(exist_ok=True)
             if not path.exists():
                 write_atomic(path, json.dumps(self.manifest, indent=1) + "\n")
+                self._wrote_manifest = True
         except OSError as exc:
             raise InputError(f"cannot write in {self.folder}: {exc.strerror}", where) from None
+
+    def discard(self) -> None:
+        """Undo this store's traces if no chunk file exists (a study that failed before its first chunk):
+        the manifest it wrote, and the folder if it made it, so that a corrected rerun is not refused."""
+        if self._chunk_files():
+            return
+        if self._wrote_manifest:
+            (self.folder / MANIFEST).unlink(missing_ok=True)
+            self._wrote_manifest = False
+        if self._created:
+            try:
+                self.folder.rmdir()  # only if empty: nothing else is removed
+            except OSError:
+                pass
+            self._created = False
 
     def _chunk_files(self) -> dict[int, Path]:
         if not self.folder.is_dir():
@@ -145,10 +193,9 @@ class ParquetStore:
     def read(self) -> dict[str, NDArray[Any]]:
         """Every chunk, concatenated in chunk order, as numpy columns."""
         import pyarrow as pa
-        import pyarrow.parquet as pq
 
         files = self._chunk_files()
-        tables = [pq.read_table(files[i]) for i in sorted(files) if i < self.n_chunks]
+        tables = [read_chunk(files[i]) for i in sorted(files) if i < self.n_chunks]
         table = pa.concat_tables(tables)
         return {name: table.column(name).to_numpy() for name in table.column_names}
 
