@@ -13,7 +13,7 @@ from pathlib import Path
 
 from typer.testing import CliRunner
 
-from test_report_browser import ARGS, CHROMIUM, LOAD_TIMEOUT_MS, _browser_or_skip
+from _browser import DRAWN, browser_or_skip, open_report
 
 STUDY = """\
 system: powertrain_load_cases.yaml
@@ -27,17 +27,10 @@ outputs: [modes, roll_purity]
 requirements:
   - {output: "roll_purity", above: 0.5}
 """
-# Drawn: SVG traces (scatter, bars), a heat-map image, or a WebGL canvas with a drawing buffer (3-D).
-DRAWN = """() => Array.from(document.querySelectorAll('.ml-figure.js-plotly-plot')).filter(d =>
-    d.querySelector('svg.main-svg g.trace, svg.main-svg .heatmaplayer image') !== null ||
-    Array.from(d.querySelectorAll('.gl-container canvas')).some(c => {
-        const gl = c.getContext('webgl') || c.getContext('webgl2');
-        return gl !== null && gl.drawingBufferWidth > 0; })).length"""
 
 
 def test_cases_and_study_render_in_chromium(tmp_path: Path, examples_dir: Path) -> None:
-    _browser_or_skip()
-    from playwright.sync_api import sync_playwright
+    browser_or_skip()
 
     from mountlab.cli import app
 
@@ -68,48 +61,20 @@ def test_cases_and_study_render_in_chromium(tmp_path: Path, examples_dir: Path) 
     assert result.exit_code == 0, (result.stdout, result.stderr)
     shots = tmp_path / "screenshots"
     shots.mkdir()
-    problems: list[str] = []
-    fetched: list[str] = []
     start = time.perf_counter()
-    with sync_playwright() as pw:
-        context = pw.chromium.launch_persistent_context(
-            str(tmp_path / "profile"),
-            executable_path=str(CHROMIUM),
-            headless=True,
-            args=ARGS,
-            viewport={"width": 1400, "height": 900},
+    with open_report(page_path, tmp_path / "profile") as (page, problems, fetched):
+        declared = int(page.get_attribute('meta[name="mountlab-figures"]', "content") or "-1")
+        drawn = page.evaluate(DRAWN)
+        # system, KE map, animation, |FRF|, phase, mount forces, impulse body and forces (8), and the
+        # study's histogram (one requirement), probabilities and sensitivities (3).
+        assert declared == 8 + 3, declared
+        assert drawn == declared, (drawn, declared)
+        study_bars = page.evaluate(
+            "() => document.querySelectorAll('#study .js-plotly-plot svg.main-svg g.trace.bars').length"
         )
-        try:
-            context.route(
-                "**/*",
-                lambda route: (
-                    route.continue_()
-                    if route.request.url.startswith("file://")
-                    else (fetched.append(route.request.url), route.abort())
-                ),
-            )
-            page = context.new_page()
-            page.on(
-                "console",
-                lambda m: problems.append(f"console {m.type}: {m.text}") if m.type == "error" else None,
-            )
-            page.on("pageerror", lambda e: problems.append(f"page error: {e}"))
-            page.goto(page_path.as_uri())
-            page.wait_for_function("document.body.dataset.ready === '1'", timeout=LOAD_TIMEOUT_MS)
-            declared = int(page.get_attribute('meta[name="mountlab-figures"]', "content") or "-1")
-            drawn = page.evaluate(DRAWN)
-            # system, KE map, animation, |FRF|, phase, mount forces, impulse body and forces (8), and the
-            # study's histogram (one requirement), probabilities and sensitivities (3).
-            assert declared == 8 + 3, declared
-            assert drawn == declared, (drawn, declared)
-            study_bars = page.evaluate(
-                "() => document.querySelectorAll('#study .js-plotly-plot svg.main-svg g.trace.bars').length"
-            )
-            assert study_bars == 1 + 1 + 2, study_bars  # histogram, probabilities, one bar trace a parameter
-            page.locator("#load-cases").screenshot(path=str(shots / "load-cases.png"))
-            page.locator("#study").screenshot(path=str(shots / "study.png"))
-        finally:
-            context.close()
+        assert study_bars == 1 + 1 + 2, study_bars  # histogram, probabilities, one bar trace a parameter
+        page.locator("#load-cases").screenshot(path=str(shots / "load-cases.png"))
+        page.locator("#study").screenshot(path=str(shots / "study.png"))
     elapsed = time.perf_counter() - start
     assert not problems, problems
     assert not fetched, fetched
