@@ -38,6 +38,7 @@ from mountlab._units import FILE_OPT_IN_HINT, QuantityError, parse_quantity, sho
 from mountlab.errors import InputError, SourceLocation
 from mountlab.io._files import SYSTEM_FILE_LIMIT, read_input_text
 from mountlab.io._locate import Locator
+from mountlab.io._validation import first_error, validation_message
 from mountlab.io._yaml import parse_document, plain
 from mountlab.model.design_spec import (
     VARIABLE_AXES,
@@ -161,26 +162,16 @@ def _validate(document: Any, locator: Locator) -> SpecFile:
     try:
         return SpecFile.model_validate(plain(document))
     except ValidationError as exc:
-        errors = exc.errors(include_url=False)
-        error = next((e for e in errors if e["type"] == "extra_forbidden"), errors[0])
-        loc = tuple(error["loc"])
+        error, loc = first_error(exc)
         raise InputError(_message(error, loc), locator.locate(loc)) from None
 
 
 def _message(error: Any, loc: tuple[Any, ...]) -> str:
+    model: type[BaseModel] = SpecFile
+    if len(loc) > 1 and str(loc[0]) in _MODELS:
+        model = _MODELS[str(loc[0])]
+    message = validation_message(error, loc, model.model_fields)
     kind = error["type"]
-    if kind == "extra_forbidden":
-        key = str(loc[-1])
-        model: type[BaseModel] = SpecFile
-        if len(loc) > 1 and str(loc[0]) in _MODELS:
-            model = _MODELS[str(loc[0])]
-        allowed = sorted(model.model_fields)
-        close = difflib.get_close_matches(key, allowed, n=1)
-        hint = f"did you mean {close[0]!r}? " if close else ""
-        return f"unknown key {short_repr(key)}; {hint}allowed here: {', '.join(allowed)}"
-    if kind == "missing":
-        return f"missing required key {str(loc[-1])!r}"
-    message = str(error["msg"]).removeprefix("Value error, ")
     if kind in ("too_short", "too_long") and loc and loc[-1] in ("bounds", *DOF_NAMES):
         message += " (give [lower, upper])"
     return message

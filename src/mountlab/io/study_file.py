@@ -42,6 +42,7 @@ from mountlab.io._files import SYSTEM_FILE_LIMIT, read_input_text
 from mountlab.io._locate import Locator
 from mountlab.io._study_sampler import study_sampler
 from mountlab.io._study_schema import MODELS, ParameterSpec, PeakSpec, RequirementSpec, StudyFile
+from mountlab.io._validation import first_error, validation_message
 from mountlab.io._yaml import parse_document, plain
 from mountlab.model.study_spec import (
     MAX_GRID_LEVELS,
@@ -129,9 +130,7 @@ def _validate(document: Any, locator: Locator) -> StudyFile:
     try:
         return StudyFile.model_validate(plain(document))
     except ValidationError as exc:
-        errors = exc.errors(include_url=False)
-        error = next((e for e in errors if e["type"] == "extra_forbidden"), errors[0])
-        loc = tuple(error["loc"])
+        error, loc = first_error(exc)
         if loc and loc[0] == "outputs" and len(loc) > 2:
             loc = loc[:2]  # a union member's tag: point at the output
             return_msg = (
@@ -143,19 +142,10 @@ def _validate(document: Any, locator: Locator) -> StudyFile:
 
 
 def _message(error: Any, loc: tuple[Any, ...]) -> str:
-    kind = error["type"]
-    if kind == "extra_forbidden":
-        key = str(loc[-1])
-        model: type[BaseModel] = StudyFile
-        if len(loc) > 1 and str(loc[0]) in MODELS:
-            model = MODELS[str(loc[0])]
-        allowed = sorted(model.model_fields)
-        close = difflib.get_close_matches(key, allowed, n=1)
-        hint = f"did you mean {close[0]!r}? " if close else ""
-        return f"unknown key {short_repr(key)}; {hint}allowed here: {', '.join(allowed)}"
-    if kind == "missing":
-        return f"missing required key {str(loc[-1])!r}"
-    return str(error["msg"]).removeprefix("Value error, ")
+    model: type[BaseModel] = StudyFile
+    if len(loc) > 1 and str(loc[0]) in MODELS:
+        model = MODELS[str(loc[0])]
+    return validation_message(error, loc, model.model_fields)
 
 
 _MOUNT_FIELD = re.compile(

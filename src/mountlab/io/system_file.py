@@ -7,7 +7,6 @@ the field, and says what would be right.
 from __future__ import annotations
 
 import dataclasses
-import difflib
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any, get_args
@@ -44,6 +43,7 @@ from mountlab.io._schema import (
     TfSpec,
     _element_tag,
 )
+from mountlab.io._validation import first_error, validation_message
 from mountlab.io._yaml import parse_document, plain
 from mountlab.io.table_csv import read_table_csv
 from mountlab.model import limits
@@ -147,32 +147,19 @@ def _validate(document: Any, locator: Locator) -> SystemSpec:
     try:
         return SystemSpec.model_validate(plain(document), context={"si": si})
     except ValidationError as exc:
-        errors = exc.errors(include_url=False)
-        # An unknown key explains a "missing" one (a misspelling): report it first.
-        error = next((e for e in errors if e["type"] == "extra_forbidden"), errors[0])
-        loc = tuple(error["loc"])
+        error, loc = first_error(exc)
         where = locator.locate(loc, skip=_SKIP)
         raise InputError(_message(error, loc), where) from None
 
 
 def _message(error: Any, loc: tuple[Any, ...]) -> str:
     kind = error["type"]
-    if kind == "extra_forbidden":
-        key = str(loc[-1])
-        allowed = sorted(getattr(_model_at(loc[:-1]), "model_fields", {}))
-        close = difflib.get_close_matches(key, allowed, n=1)
-        hint = f"did you mean {close[0]!r}? " if close else ""
-        return f"unknown key {short_repr(key)}; {hint}allowed here: {', '.join(allowed)}"
-    if kind == "missing":
-        return f"missing required key {str(loc[-1])!r}"
-    if loc == ("units",):
+    if loc == ("units",) and kind not in ("extra_forbidden", "missing"):
         return (
             f"{short_repr(error.get('input'))} is not understood; write 'units: SI' to read bare numbers as SI, "
             "or remove the key and write every quantity with its unit ('280 N/mm')"
         )
-    message = str(error["msg"])
-    for prefix in ("Value error, ", "Assertion failed, "):
-        message = message.removeprefix(prefix)
+    message = validation_message(error, loc, getattr(_model_at(loc[:-1]), "model_fields", {}))
     vectors = ("position", "orientation", "torque", "force", "point", "cg", "u", "v", "w", "gravity")
     if kind in ("too_short", "too_long") and "List" in message and loc and loc[-1] in vectors:
         message += " (a vector has three components [x, y, z])"
