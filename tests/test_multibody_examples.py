@@ -17,7 +17,7 @@ import mountlab
 from mountlab.cli import app
 from mountlab.plotting import plot_transmissibility, transmissibility
 
-EXAMPLES = Path(__file__).parent.parent / "examples" / "multibody"
+EXAMPLES = Path(__file__).parent.parent / "examples"
 
 
 def test_transverse_pendulum() -> None:

@@ -17,7 +17,7 @@ from typer.testing import CliRunner
 
 import mountlab
 from mountlab import signals
-from mountlab.assembly import extended_system
+from mountlab.assembly import extended_system, load_vector
 from mountlab.cli import app
 from mountlab.errors import InputError, MethodError
 from mountlab.model import Table
@@ -26,6 +26,9 @@ EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 EXAMPLE_FILES = sorted(
     p for p in EXAMPLES.glob("*.yaml") if not p.name.endswith((".spec.yaml", "_study.yaml"))
 )
+# An impulse is a load on a body; the engine-shake examples are excited by the ground's motion instead
+# (their time responses are checked in tests/test_multibody_base*.py).
+IMPULSE_FILES = [p for p in EXAMPLE_FILES if mountlab.load(p).excitation.base is None]
 METHODS = ("mechanical", "tf", "tf-paper")
 
 
@@ -38,7 +41,7 @@ def _state_matrix(system, method):  # type: ignore[no-untyped-def]
 def _impulse_initial_state(system, method):  # type: ignore[no-untyped-def]
     """p(0+) for A ṗ + B p = G0 e δ + G1 e δ': p = p_reg + A⁻¹G1 e δ, p_reg(0+) = A⁻¹(G0 − B A⁻¹ G1) e."""
     ext, _, a_inv = _state_matrix(system, method)
-    e = system.excitation.generalized
+    e = load_vector(system)  # the generalised load in the loaded body's block (any number of bodies)
     g0 = ext.forcing[0] @ e
     if len(ext.forcing) == 1:
         return a_inv @ g0
@@ -48,7 +51,7 @@ def _impulse_initial_state(system, method):  # type: ignore[no-untyped-def]
 
 
 @pytest.mark.parametrize("method", METHODS)
-@pytest.mark.parametrize("path", EXAMPLE_FILES, ids=lambda p: p.name)
+@pytest.mark.parametrize("path", IMPULSE_FILES, ids=lambda p: p.name)
 def test_impulse_matches_matrix_exponential(path: Path, method: str) -> None:
     system = mountlab.load(path)
     dt, duration = 2e-3, 1.0
@@ -56,15 +59,16 @@ def test_impulse_matches_matrix_exponential(path: Path, method: str) -> None:
     ext, a_sys, _ = _state_matrix(system, method)
     step = expm(a_sys * dt)
     p = _impulse_initial_state(system, method)
-    reference = np.empty_like(result.response)
+    response = result.body_responses.reshape(result.time_s.size, -1)  # every body's 6 coordinates
+    reference = np.empty_like(response)
     for k in range(result.time_s.size):
-        reference[k] = p[ext.body_rows]
+        reference[k] = ext.body_output @ p  # q = body_basis @ p[body_rows]
         p = step @ p
     peak = np.max(np.abs(reference))
     # Issue 4: agree to a relative 1e-7 of the peak.
-    assert np.max(np.abs(result.response - reference)) < 1e-7 * peak
+    assert np.max(np.abs(response - reference)) < 1e-7 * peak
     # Paper notes item 9: q̇(0+) = M⁻¹ f; q(0+) = 0.
-    assert np.max(np.abs(result.response[0])) < 1e-9 * peak
+    assert np.max(np.abs(response[0])) < 1e-9 * peak
 
 
 def test_impulse_mount_forces_agree_between_methods_and_with_the_mechanical_state() -> None:

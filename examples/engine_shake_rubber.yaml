@@ -1,4 +1,4 @@
-# Engine shake with rubber mounts only: compare with examples/multibody/engine_shake.yaml (hydraulic mount at 1).
+# Engine shake with rubber mounts only: compare with examples/engine_shake.yaml (hydraulic mount at 1).
 name: Park and Singh Sec. 5.2 powertrain, rubber mounts, engine shake (base excitation)
 body:
   mass: 100.5 kg

@@ -1,6 +1,6 @@
 # Engine shake (issue 12): the road moves the vehicle body (the ground here) vertically and the mounts pass
 # that motion to the powertrain. The Sec. 5.2 powertrain with the hydraulic mount at 1, whose inertia-track
-# resonance (13 Hz) lies near the bounce mode (16 Hz); examples/multibody/engine_shake_rubber.yaml has rubber at 1.
+# resonance (13 Hz) lies near the bounce mode (16 Hz); examples/engine_shake_rubber.yaml has rubber at 1.
 name: Park and Singh Sec. 5.2 powertrain, hydraulic mount at 1, engine shake (base excitation)
 body:
   mass: 100.5 kg
