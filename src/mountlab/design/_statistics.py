@@ -163,9 +163,40 @@ def _requirement(name: str, output: str, ok: NDArray[np.bool_]) -> RequirementRe
 
 
 def _ranks(x: FloatArray) -> FloatArray:
-    from scipy.stats import rankdata
+    """Average ranks (1-based, ties share the mean of their positions), as ``scipy.stats.rankdata``.
 
-    return np.asarray(rankdata(x), dtype=float)
+    The order comes from numpy's unstable argsort: ties are averaged afterwards, so the order within a tie
+    does not matter, and it is 2-3x faster than the stable sort rankdata uses (10^6 values: ~60 ms against
+    ~200 ms), which dominated the summary of a million-variant study.
+    """
+    n = x.size
+    ranks = np.empty(n)
+    if n == 0:
+        return ranks
+    order = np.argsort(x)
+    xs = x[order]
+    new_value = np.empty(n, dtype=bool)
+    new_value[0] = True
+    np.not_equal(xs[1:], xs[:-1], out=new_value[1:])
+    starts = np.flatnonzero(new_value)
+    if starts.size == n:  # no ties
+        ranks[order] = np.arange(1.0, n + 1.0)
+        return ranks
+    bounds = np.append(starts, n)
+    mean_rank = (bounds[:-1] + bounds[1:] + 1) / 2.0  # positions start..end-1, 1-based mean
+    ranks[order] = mean_rank[np.cumsum(new_value) - 1]
+    return ranks
+
+
+def _standardised(r: FloatArray) -> FloatArray | None:
+    """(r − mean)/‖r − mean‖, or None for a constant column (no correlation is defined)."""
+    centred = r - r.mean()
+    norm = float(np.linalg.norm(centred))
+    return centred / norm if norm > 0 else None
+
+
+def _column(columns: dict[str, NDArray[Any]], name: str, used: NDArray[np.bool_]) -> FloatArray:
+    return np.asarray(columns[name], dtype=float)[used]
 
 
 def summarize(
@@ -234,17 +265,22 @@ def summarize(
             "rank correlations instead"
         )
     if method == "spearman":
-        rank_p = [_ranks(np.asarray(columns[p], dtype=float)[used]) for p in parameters]
+        # Spearman's rho = Pearson's correlation of the ranks: standardise each rank column once, then one
+        # product per output gives its correlation with every parameter.
+        standardised = [(p, _standardised(_ranks(_column(columns, p, used)))) for p in parameters]
+        kept = [(p, z) for p, z in standardised if z is not None]
+        z_p = np.stack([z for _, z in kept]) if kept else np.zeros((0, int(used.sum())))
         for name in targets:
-            y = np.asarray(columns[name], dtype=float)[used]
+            y = _column(columns, name, used)
             if y.size < 3 or np.ptp(y) == 0:
                 continue
-            ry = _ranks(y)
-            for p, rp in zip(parameters, rank_p, strict=True):
-                if np.ptp(rp) == 0:
-                    continue
-                rho = float(np.corrcoef(rp, ry)[0, 1])
-                sens.append(Sensitivity(name, p, "spearman", rho))
+            z_y = _standardised(_ranks(y))
+            if z_y is None:
+                continue
+            rho = np.clip(z_p @ z_y, -1.0, 1.0)
+            sens.extend(
+                Sensitivity(name, p, "spearman", float(r)) for (p, _), r in zip(kept, rho, strict=True)
+            )
     return StudySummary(
         n_variants=n_total,
         n_ambiguous=int(ambiguous.sum()),
