@@ -44,6 +44,7 @@ from mountlab.io._study_sampler import study_sampler
 from mountlab.io._study_schema import MODELS, ParameterSpec, PeakSpec, RequirementSpec, StudyFile
 from mountlab.io._validation import first_error, validation_message
 from mountlab.io._yaml import parse_document, plain
+from mountlab.model.limits import MAX_POSITION
 from mountlab.model.study_spec import (
     MAX_GRID_LEVELS,
     NORMAL_TRUNCATION_SIGMA,
@@ -59,6 +60,10 @@ __all__ = ["load_study", "loads_study", "study_schema"]
 
 # Most parameters of one study, and most frequencies of one FRF peak output.
 MAX_PARAMETERS = 100
+# The reach of a sampled value: a scale up to 1000x (beyond it every rate or mass bound is left anyway),
+# a position offset within the file's position bound (1 km), an orientation offset within half a turn.
+MAX_SCALE = 1.0e3
+MAX_OFFSET = {"length": MAX_POSITION, "angle": math.pi}
 MAX_PEAK_POINTS = 20_000
 # Physical dimension of each element parameter that a study can vary.
 ELEMENT_FIELDS: dict[str, str] = {
@@ -337,6 +342,9 @@ class _Builder:
             low = mean - NORMAL_TRUNCATION_SIGMA * sigma
             high = mean + NORMAL_TRUNCATION_SIGMA * sigma
             grid_low, grid_high = mean - 2.0 * sigma, mean + 2.0 * sigma
+        self.within_reach(
+            spec, unit_kind, low, high, at, key="high" if spec.distribution == "uniform" else "sigma"
+        )
         self.positive_result(spec, pairs, system, low, at)
         levels = default_levels if spec.levels is None else spec.levels
         if not 2 <= levels <= MAX_GRID_LEVELS:
@@ -358,6 +366,34 @@ class _Builder:
             )
             for group in groups
         ]
+
+    def within_reach(
+        self,
+        spec: ParameterSpec,
+        unit_kind: str,
+        low: float,
+        high: float,
+        at: tuple[str | int, ...],
+        key: str,
+    ) -> None:
+        """Scales up to MAX_SCALE; offsets within MAX_OFFSET of their dimension (both ends of the range)."""
+        truncated = " (normal distributions reach mean ± 6 sigma)" if spec.distribution == "normal" else ""
+        if spec.kind == "scale":
+            if not high <= MAX_SCALE:
+                raise self.error(
+                    f"the scale reaches {high:g}{truncated}; keep every factor at or below {MAX_SCALE:g}",
+                    *at,
+                    key,
+                )
+            return
+        bound = MAX_OFFSET.get(unit_kind)
+        if bound is not None and not max(abs(low), abs(high)) <= bound:
+            shown = "1 km" if unit_kind == "length" else "180 deg"
+            raise self.error(
+                f"the offset reaches {max(abs(low), abs(high)):g} (SI){truncated}; keep it within {shown}",
+                *at,
+                key,
+            )
 
     def positive_result(
         self,
