@@ -143,7 +143,14 @@ def read_columns(
             ) from None
     values: dict[str, list[float]] = {key: [] for key in columns}
     lines: list[int] = []
+    width = len(header)
     for line, row in data:
+        if len(row) > width and any(c.strip() for c in row[width:]):
+            raise InputError(
+                f"the row has {len(row)} fields but the header names {width} columns; remove the extra "
+                "field or name its column in the header",
+                SourceLocation(name, line),
+            )
         for key, index in columns.items():
             cell = row[index].strip() if index < len(row) else ""
             number = _float(cell)

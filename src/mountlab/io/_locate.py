@@ -30,6 +30,8 @@ class Locator:
                 names.append(f"[{item}]")
                 node = node[item]
                 continue
+            if isinstance(item, str) and item in skip and _sibling_follows(node, item, items[position + 1 :]):
+                continue  # a union tag whose model also holds the keys written beside it (``curve:``)
             if isinstance(item, str) and isinstance(node, dict) and item in node:
                 value = node[item]
                 scalar = value is not None and not isinstance(value, dict | list)
@@ -45,6 +47,15 @@ class Locator:
             # else: a path step that is not in the data (e.g. inside a converted value): stop descending.
             break
         return SourceLocation(file=self.file, line=line, field="".join(names) or None)
+
+
+def _sibling_follows(node: Any, tag: str, rest: Sequence[str | int]) -> bool:
+    """True when the step after ``tag`` is a key beside it in the data, not inside it: the element's
+    tagged model (``hydraulic``) holds the axis keys written next to the tag (``curve``, ``scale_dynamic``)."""
+    if not rest or not isinstance(node, dict) or not isinstance(rest[0], str):
+        return False
+    inner = node.get(tag)
+    return rest[0] in node and not (isinstance(inner, dict) and rest[0] in inner)
 
 
 def _has_lines(node: Any) -> bool:

@@ -24,6 +24,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from mountlab.model.elements import TableRowError
+from mountlab.model.limits import MAX_STIFFNESS
 
 __all__ = ["MAX_CURVE_POINTS", "Curve", "Stop", "StopCurve", "TableCurve", "check_curve_points"]
 
@@ -173,6 +174,16 @@ def check_curve_points(deflection: FloatArray, force: FloatArray) -> None:
             int(zero[0]),
             f"the curve does not pass through (0, 0): the force at zero deflection is {f[zero[0]]:.6g} N; "
             "it must be 0 (the file's geometry is the unloaded state)",
+            "force",
+        )
+    slopes = np.diff(f) / np.diff(d)
+    steep = np.flatnonzero(slopes > MAX_STIFFNESS)
+    if steep.size:
+        i = int(steep[0]) + 1
+        raise TableRowError(
+            i,
+            f"the slope from the previous point is {slopes[i - 1]:.3g} N/m, more than the stiffness bound "
+            f"{MAX_STIFFNESS:g} N/m; check the units of the deflection and force columns",
             "force",
         )
 
