@@ -319,10 +319,12 @@ def response_and_forces(
         hi = lo + b.shape[1] // 2
         target = q_flat[:, 2 * lo : 2 * hi]
         block_matmul_columns(coef_q, b, target)
-        q_finite = q_finite and _row_sums(target, ones)
+        block_finite = _row_sums(target, ones)
+        q_finite = q_finite and block_finite
         target = f_flat[:, 2 * lo : 2 * hi]
-        forces.forces_block(q_t[:, lo:hi], w_all[lo:hi], target)
-        forces_finite = forces_finite and _row_sums(target, ones)
+        # Forces of a finite q block are finite where every element stiffness is (ForceKernel).
+        stiffness_finite = forces.forces_block(q_t[:, lo:hi], w_all[lo:hi], target)
+        forces_finite = forces_finite and block_finite and stiffness_finite
     return q_t.T, forces_t.T.reshape(w_all.size, forces.n_mounts, 3), q_finite, forces_finite
 
 

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -16,6 +16,10 @@ from numpy.typing import ArrayLike, NDArray
 from mountlab.assembly._bodies import assemble
 from mountlab.model.body import skew_L
 from mountlab.model.system import System
+
+if TYPE_CHECKING:
+    from mountlab.model._rational import RationalStiffness
+    from mountlab.model.elements import Element
 
 __all__ = [
     "FREQUENCY_BLOCK",
@@ -300,6 +304,71 @@ def general_stiffness_evaluator(
     return evaluate
 
 
+def _even_odd(coefficients: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """A real polynomial a(s) (descending) at s = jω as a(jω) = e(ω²) + jω o(ω²): the coefficients
+    (descending in ω²) of e and o, signs of j^k folded in."""
+    ascending = np.asarray(coefficients, dtype=float)[::-1]
+    even = np.array([ascending[k] * (-1.0) ** (k // 2) for k in range(0, ascending.size, 2)])
+    odd = np.array([ascending[k] * (-1.0) ** (k // 2) for k in range(1, ascending.size, 2)])
+    return even[::-1].copy(), (odd[::-1].copy() if odd.size else np.zeros(1))
+
+
+def _horner(coefficients: FloatArray, x: FloatArray, out: FloatArray) -> FloatArray:
+    """Σ c_i x^(n−i) (descending) into ``out``, real arithmetic without temporaries."""
+    out.fill(coefficients[0])
+    for c in coefficients[1:]:
+        np.multiply(out, x, out=out)
+        out += c
+    return out
+
+
+class _RationalOnGrid:
+    """K(jω) = P(jω) + E(jω)/D(jω) of one rational element, on a block of ω in real arithmetic.
+
+    The same decomposition the extended systems use (polynomial part plus strictly proper remainder; for
+    the hydraulic mount it is its own formula k_r + k_M + c_r s − k_M²/(m_M s² + c_M s + k_M)); about
+    five times faster than complex polynomial evaluation and division on the block (issue 10: mount
+    forces on request within twice the CG response). A pole on the grid gives a non-finite value.
+    """
+
+    def __init__(self, tf: RationalStiffness, block: int) -> None:
+        self._parts = [_even_odd(tf.polynomial_part), _even_odd(tf.remainder), _even_odd(tf.den)]
+        self._proper = tf.denominator_order > 0 and bool(np.any(tf.remainder))
+        self._buffers = np.empty((9, block))
+
+    def __call__(self, omega: FloatArray, out: ComplexArray) -> None:
+        n = omega.size
+        w2, pe, po, ee, eo, de, do, den, tmp = (row[:n] for row in self._buffers)
+        np.multiply(omega, omega, out=w2)
+        (p_even, p_odd), (e_even, e_odd), (d_even, d_odd) = self._parts
+        _horner(p_even, w2, pe)
+        _horner(p_odd, w2, po)
+        po *= omega
+        if self._proper:
+            _horner(e_even, w2, ee)
+            _horner(e_odd, w2, eo)
+            eo *= omega
+            _horner(d_even, w2, de)
+            _horner(d_odd, w2, do)
+            do *= omega
+            with np.errstate(divide="ignore", invalid="ignore"):
+                np.multiply(de, de, out=den)
+                np.multiply(do, do, out=tmp)
+                den += tmp
+                np.reciprocal(den, out=den)
+                # (e_r + j e_i)/(d_r + j d_i) = ((e_r d_r + e_i d_i) + j (e_i d_r − e_r d_i)) / |d|²
+                np.multiply(ee, de, out=tmp)
+                tmp += eo * do
+                tmp *= den
+                pe += tmp
+                np.multiply(eo, de, out=tmp)
+                tmp -= ee * do
+                tmp *= den
+                po += tmp
+        out.real = pe
+        out.imag = po
+
+
 class ForceKernel:
     """Mount forces from the CG response block by block, F = Σ_k (jω)^k A_k q + Σ_g K_g(jω) (t_g q) d_g.
 
@@ -326,13 +395,25 @@ class ForceKernel:
             np.hstack([*maps.polynomial, to_mount.reshape(n_gen, 3 * self.n_mounts).T])
         )
         self._general = np.ascontiguousarray(maps.general)  # (n_gen, n_q)
-        self._general_k = general_stiffness_evaluator(system, split, block)
+        elements = [element for _, _, element in system.elements()]
+        self._evaluators: list[_RationalOnGrid | Element] = []
+        for j in split.general:
+            tf = elements[j].transfer_function()
+            # Rational elements whose own formula is this decomposition (hydraulic) or num/den (tf); a
+            # Maxwell chain keeps its sum of branches, better conditioned than the product polynomials.
+            fast = tf is not None and elements[j].kind in ("hydraulic", "tf")
+            self._evaluators.append(_RationalOnGrid(tf, block) if fast and tf is not None else elements[j])
+        self._stiffness = np.empty((n_gen, block), dtype=complex)
         self._rows = np.empty((nq * self._powers + n_gen, 2 * block))
         self._deflection = np.empty((n_gen, block), dtype=complex)
         self._minus_omega = np.empty(block)
 
-    def forces_block(self, q: ComplexArray, omega: FloatArray, out: FloatArray) -> None:
-        """The forces of one block: q (n_q, n) complex, ω (n,) [rad/s], out (3 n_mounts, 2 n) real."""
+    def forces_block(self, q: ComplexArray, omega: FloatArray, out: FloatArray) -> bool:
+        """The forces of one block: q (n_q, n) complex, ω (n,) [rad/s], out (3 n_mounts, 2 n) real.
+
+        Returns whether every element stiffness K_g(jω) of the block was finite: with a finite q the
+        forces are then finite (sums of products of finite values far below the overflow bound), so a
+        caller that checked q need not scan the forces."""
         n = omega.size
         rows = self._rows[:, : 2 * n]
         nq = self.n_q
@@ -346,11 +427,20 @@ class ForceKernel:
         if self._general.size:
             x = self._deflection[:, :n]
             np.matmul(self._general, rows[:nq], out=x.view(float))
-            with np.errstate(invalid="ignore", over="ignore"):
-                element = self._general_k(omega).T * x  # (n_gen, n) [N] along each element's axis
-            rows[nq * self._powers :] = element.view(float)
+            stiffness = self._stiffness[:, :n]
+            for g, evaluate in enumerate(self._evaluators):
+                if isinstance(evaluate, _RationalOnGrid):
+                    evaluate(omega, stiffness[g])
+                else:
+                    stiffness[g] = evaluate.dynamic_stiffness(omega)
+            with np.errstate(invalid="ignore", over="ignore"):  # [N] along each element's axis
+                np.multiply(stiffness, x, out=rows[nq * self._powers :].view(complex))
+            finite = bool(np.isfinite(stiffness.view(float) @ np.ones(2 * n)).all())
+        else:
+            finite = True
         with np.errstate(invalid="ignore"):
             block_matmul_columns(self._map, rows, out)
+        return finite
 
     def forces(self, q: ComplexArray, omega: FloatArray) -> ComplexArray:
         """The forces for a whole grid, shape (n, n_mounts, 3) complex [N] (a view of a (3 n_mounts, n)
