@@ -18,6 +18,7 @@ import mountlab
 PUBLIC = [
     "Body",
     "ActiveElementWarning",
+    "BaseHistory",
     "BaseMotion",
     "ComplexModes",
     "CouplingReport",

@@ -98,6 +98,7 @@ _EXPORTS: dict[str, str] = {
     "System": "mountlab.model.system",
     "TorqueRod": "mountlab.model.torque_rod",
     "BaseMotion": "mountlab.model.base_motion",
+    "BaseHistory": "mountlab.model.base_motion",
     "DOF_NAMES": "mountlab.model.system",
     "KelvinVoigt": "mountlab.model.elements",
     "Hysteretic": "mountlab.model.elements",
@@ -186,7 +187,7 @@ if TYPE_CHECKING:
     from mountlab.io.write_system import dump_system, write_system
     from mountlab.model._rational import RationalStiffness
     from mountlab.model.amplitude import AmplitudeTable, PayneScaled, at_amplitude
-    from mountlab.model.base_motion import BaseMotion
+    from mountlab.model.base_motion import BaseHistory, BaseMotion
     from mountlab.model.body import Body
     from mountlab.model.curves import Stop, StopCurve, TableCurve
     from mountlab.model.elements import Hydraulic, Hysteretic, KelvinVoigt, Maxwell, Table, TransferFunction

@@ -23,6 +23,7 @@ from mountlab.errors import InputError
 
 __all__ = [
     "LoadHistory",
+    "chirp",
     "firing_torque",
     "harmonic",
     "ramp",
@@ -115,6 +116,20 @@ def harmonic(time_s: ArrayLike, amplitude: float, frequency_hz: float, phase_rad
         raise InputError(f"the frequency must be positive, got {frequency_hz:g} Hz")
     t = np.asarray(time_s, dtype=float)
     return float(amplitude) * np.sin(2.0 * np.pi * frequency_hz * t + phase_rad)
+
+
+def chirp(time_s: ArrayLike, amplitude: float, f_start_hz: float, f_end_hz: float) -> FloatArray:
+    """A linear swept sine over the time grid: s = amplitude · sin θ(t), with the phase
+    θ = 2π (f_start τ + (f_end − f_start) τ²/(2T)), τ = t − t₀ and T the grid's span, so that the
+    instantaneous frequency dθ/dt / 2π goes linearly from ``f_start_hz`` to ``f_end_hz`` (a shaker or road
+    sweep through the resonances)."""
+    if not (f_start_hz > 0 and f_end_hz > 0):
+        raise InputError(f"chirp frequencies must be positive, got {f_start_hz:g} and {f_end_hz:g} Hz")
+    t = np.asarray(time_s, dtype=float)
+    tau = t - t[0]
+    span = t[-1] - t[0]
+    theta = 2.0 * np.pi * (f_start_hz * tau + (f_end_hz - f_start_hz) * tau**2 / (2.0 * span))
+    return float(amplitude) * np.sin(theta)
 
 
 def _engine_torque(

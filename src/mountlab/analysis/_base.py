@@ -1,4 +1,4 @@
-"""Base (ground) excitation in the frequency domain, by the relative formulation.
+"""Base (ground) excitation by the relative formulation, in frequency and in time.
 
 With the ground moving rigidly, q_g = [d; θ] at the system's origin, each body's rigid follow-up is
 R q_g (body i: [I, L(c_i); 0, I] q_g, assembly), and every element's deflection is unchanged by the common
@@ -11,6 +11,13 @@ an ordinary load −M R a_g, constant for a base given by its acceleration ampli
 harmonic): every method (I, II, III, modal or direct) solves it unchanged, and internal coordinates act on
 the deflections as before (they are functions of δ, which the rigid motion leaves alone). The absolute
 response adds R q_g with q_g = −a_g/ω².
+
+In time the same holds sample by sample: M q̈_rel + (elements) = −M R a_g(t), a load history linear
+between samples when a_g(t) is (a :class:`~mountlab.model.base_motion.BaseHistory`), integrated by the
+transient's exact first-order hold; the absolute response adds R q_g(t), with q_g the ground's
+displacement integrated exactly from a_g(t), from rest at the first sample (the bodies start at rest too).
+Internal coordinates start at zero: the rigid motion leaves every deflection unchanged, and so every
+element's internal state (its force is a function of δ only).
 """
 
 from __future__ import annotations
@@ -19,10 +26,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 from mountlab.assembly import assemble, mass_matrix
-from mountlab.errors import InputError
+from mountlab.errors import InputError, MethodError
+from mountlab.model.base_motion import BaseHistory
 from mountlab.model.system import System
 
-__all__ = ["base_follow", "base_load"]
+__all__ = ["base_follow", "base_follow_history", "base_load", "base_load_history"]
 
 FloatArray = NDArray[np.float64]
 ComplexArray = NDArray[np.complex128]
@@ -49,3 +57,23 @@ def base_follow(system: System, f_hz: FloatArray) -> ComplexArray:
         )
     follow = assemble(system).rigid_follow @ base.generalized
     return np.asarray(-follow[None, :] / (omega**2)[:, None], dtype=complex)
+
+
+def base_load_history(system: System, history: BaseHistory) -> FloatArray:
+    """−M R a_g(t), shape (n, 6 n_bodies) [N, N m]: the relative formulation's load at every sample."""
+    if system.geometric_stiffness is not None:
+        # A preload's geometric stiffness resists a rigid rotation of the whole set (K_G R ≠ 0), so the
+        # rigid follow-up would strain the model and the relative formulation would not be exact.
+        raise MethodError(
+            "a base history cannot be combined with the geometric (preload) stiffness of an operating "
+            "point (it resists the ground's rigid rotation): leave out --geometric-stiffness"
+        )
+    pattern = mass_matrix(system) @ assemble(system).rigid_follow  # (6 n_bodies, 6)
+    return np.asarray(-(history.acceleration @ pattern.T), dtype=float)
+
+
+def base_follow_history(system: System, history: BaseHistory) -> FloatArray:
+    """R q_g(t), shape (n, 6 n_bodies) [m, rad]: each body's motion if it followed the ground rigidly,
+    q_g integrated exactly from the linear-between-samples a_g(t), at rest at the first sample."""
+    _, displacement = history.ground_motion()
+    return np.asarray(displacement @ assemble(system).rigid_follow.T, dtype=float)

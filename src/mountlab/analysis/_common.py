@@ -119,11 +119,13 @@ def dominant_labels(fractions: FloatArray, names: tuple[str, ...]) -> tuple[str,
     return tuple(f"{names[int(i) // 6]}.{DOF_NAMES[int(i) % 6]}" for i in index)
 
 
-def refuse_base(system: System, what: str) -> None:
+def refuse_base(system: System, what: str, instead: str = "") -> None:
     """Raise :class:`~mountlab.errors.MethodError` if the excitation is a base motion and ``what`` takes
-    loads only."""
+    loads only (``instead``: what to do for a base motion, besides frf)."""
     if system.excitation.base is not None:
         raise MethodError(
             f"{what} takes loads (torque, force); the excitation is a base motion, which the frequency "
-            "response (frf) handles: use frf, or give the excitation as a torque or force"
+            "response (frf) handles: use frf"
+            + (f" or {instead}" if instead else "")
+            + ", or give the excitation as a torque or force"
         )

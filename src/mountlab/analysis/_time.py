@@ -14,6 +14,10 @@ C_1 = B_1 + Λ C_2, and then ζ̇ = Λ ζ + D f with D = B_0 + Λ C_1.
 The force an element transmits is Σ_r K_j(λ_r) x_{j,r} η_r(t): in each mode the element's force is its
 transfer function at λ_r times the mode's deflection, and the force is linear in the state. An element
 with an s² term (p₂) adds p₂ times the input part of the acceleration.
+
+A base history (:class:`~mountlab.model.base_motion.BaseHistory`) is the load −M R a_g(t) of the relative
+formulation (:mod:`mountlab.analysis._base`), linear between samples like a load history; the absolute
+response adds R q_g(t), the ground's displacement integrated exactly for that interpolation.
 """
 
 from __future__ import annotations
@@ -25,6 +29,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from mountlab.analysis._base import base_follow_history, base_load_history
 from mountlab.analysis._common import refuse_base, warn_if_active
 from mountlab.analysis._complex import REAL_EIGENVALUE_TOLERANCE, Eigensolution, eigensolution
 from mountlab.analysis._finite import checked
@@ -38,6 +43,7 @@ from mountlab.assembly import (
     point_displacements,
 )
 from mountlab.errors import InputError, MethodError
+from mountlab.model.base_motion import BaseHistory
 from mountlab.model.system import DOF_NAMES, System
 from mountlab.signals import LoadHistory, time_grid
 
@@ -75,9 +81,11 @@ class TimeResponse:
         ``"transient"``.
     time_s : ndarray, shape (n,) [s]
     response : ndarray, shape (n, 6) [m, rad]
-        CG displacement [x, y, z, θx, θy, θz] of the first body.
+        CG displacement [x, y, z, θx, θy, θz] of the first body; under a base history absolute, or
+        relative to the ground's rigid motion with ``relative``.
     load : ndarray, shape (n, 6) [N, N m]
-        The input history at the loaded body's CG (zeros for an impulse response, whose input is e δ(t)).
+        The input history at the loaded body's CG (zeros for an impulse response, whose input is e δ(t),
+        and for a base history, whose input is ``base_acceleration``).
     point_names : tuple of str
     point_displacement : ndarray, shape (n, n_points, 3) [m]
     mount_names : tuple of str
@@ -85,7 +93,16 @@ class TimeResponse:
         Force each mount transmits to the base (to its second body), global x, y, z.
     body_names : tuple of str
     body_responses : ndarray, shape (n, n_bodies, 6) [m, rad]
-        Every body's CG displacement (``body_responses[:, 0]`` is ``response``).
+        Every body's CG displacement (``body_responses[:, 0]`` is ``response``); points and bodies are
+        absolute or relative as ``response`` is.
+    relative : bool
+        Under a base history: the responses are relative to the ground's rigid motion (the mount forces
+        are the same either way).
+    base_acceleration : ndarray, shape (n, 6) [m/s², rad/s²] or None
+        The base history a_g(t) at the system's origin; None for a load-excited response.
+    base_responses : ndarray, shape (n, n_bodies, 6) [m, rad]
+        Under a base history, each body's motion if it followed the ground rigidly (R q_g(t)); absolute =
+        relative + ``base_responses``. Zeros for a load-excited response.
     """
 
     method: str
@@ -99,6 +116,13 @@ class TimeResponse:
     mount_force: FloatArray
     body_names: tuple[str, ...]
     body_responses: FloatArray
+    relative: bool = False
+    base_acceleration: FloatArray | None = None
+    base_responses: FloatArray = None  # type: ignore[assignment]  # zeros unless given (__post_init__)
+
+    def __post_init__(self) -> None:
+        if self.base_responses is None:
+            object.__setattr__(self, "base_responses", np.zeros_like(self.body_responses))
 
     def dof(self, name: str) -> FloatArray:
         return np.asarray(self.response[:, DOF_NAMES.index(name)], dtype=float)
@@ -110,6 +134,17 @@ class TimeResponse:
             for b, body in enumerate(self.body_names)
         }
 
+    def base_to_dict(self) -> dict[str, Any]:
+        """``relative``, ``base`` (``{BODY: {DOF: [...]}}`` of the rigid follow-up) and
+        ``base_acceleration`` (``{DOF: [...]}`` at the origin) of a base-excited response."""
+        assert self.base_acceleration is not None
+        base = {
+            body: {dof: self.base_responses[:, b, i].tolist() for i, dof in enumerate(DOF_NAMES)}
+            for b, body in enumerate(self.body_names)
+        }
+        accel = {dof: self.base_acceleration[:, i].tolist() for i, dof in enumerate(DOF_NAMES)}
+        return {"relative": self.relative, "base": base, "base_acceleration": accel}
+
     def to_dict(self) -> dict[str, Any]:
         out: dict[str, Any] = {
             "method": self.method,
@@ -119,6 +154,8 @@ class TimeResponse:
         }
         if len(self.body_names) > 1:
             out["bodies"] = self.bodies_to_dict()
+        if self.base_acceleration is not None:
+            out |= self.base_to_dict()
         if self.point_names:
             out["points"] = {
                 name: {ax: self.point_displacement[:, p, a].tolist() for a, ax in enumerate("xyz")}
@@ -222,8 +259,13 @@ def _outputs(
     eta: ComplexArray,
     load: FloatArray,
     points: Mapping[str, ArrayLike] | None,
+    follow: FloatArray | None = None,
 ) -> tuple[FloatArray, tuple[str, ...], FloatArray, FloatArray]:
+    """q (plus ``follow``, the rigid follow-up of a base history, when given), point displacements of the
+    first body and mount forces (from the deflections: the same with or without ``follow``)."""
     q = np.real(eta @ modal.body.T)
+    if follow is not None:
+        q = q + follow
     element_force = np.real(eta @ modal.force_residue.T) + load @ modal.force_direct.T
     mount_force = np.asarray(mount_forces(axis_matrix(system), element_force), dtype=float)
     names, point_disp = point_displacements(points, q[:, :6])
@@ -240,7 +282,17 @@ def _response(
     names: tuple[str, ...],
     point_disp: FloatArray,
     mount_force: FloatArray,
+    base: tuple[bool, FloatArray, FloatArray] | None = None,
 ) -> TimeResponse:
+    """The result; ``base``: (relative, a_g(t) (n, 6), R q_g(t) (n, 6 n_bodies)) of a base history."""
+    extra: dict[str, Any] = {}
+    if base is not None:
+        relative, accel, follow = base
+        extra = {
+            "relative": relative,
+            "base_acceleration": accel,
+            "base_responses": follow.reshape(follow.shape[0], -1, 6),
+        }
     return TimeResponse(
         name,
         kind,
@@ -253,6 +305,7 @@ def _response(
         mount_force,
         body_names=system.body_names,
         body_responses=q.reshape(q.shape[0], -1, 6),
+        **extra,
     )
 
 
@@ -285,7 +338,7 @@ def impulse(
     method : {"auto", "mechanical", "tf", "tf-paper"} or an alias
         ``"auto"``: Method III if every element has a mechanical model, else Method II.
     """
-    refuse_base(system, "impulse responses")
+    refuse_base(system, "impulse responses", "give the base motion as a history to transient")
     warn_if_active(system)
     pattern = load_vector(system)
     if not np.any(pattern):
@@ -317,21 +370,27 @@ def _phi(lam: ComplexArray, h: float) -> tuple[ComplexArray, ComplexArray, Compl
 @checked("transient response")
 def transient(
     system: System,
-    history: LoadHistory,
+    history: LoadHistory | BaseHistory,
     method: str = "auto",
     *,
+    relative: bool = False,
     initial_state: ArrayLike | None = None,
     points: Mapping[str, ArrayLike] | None = None,
     progress: Progress | None = None,
 ) -> TimeResponse:
-    """Response to a sampled load history, exact for a load linear between samples (first-order hold).
+    """Response to a sampled load or base history, exact for input linear between samples (first-order hold).
 
     Parameters
     ----------
     system : System
-    history : LoadHistory
-        Generalised load at the CG on a time grid (uniform grids use a fast recursive filter).
+    history : LoadHistory or BaseHistory
+        Generalised load at the loaded body's CG on a time grid, or the ground's rigid acceleration
+        (base excitation; it replaces the file's excitation, and the system's ``excitation.base``, the
+        harmonic amplitude of ``frf``, is not used). Uniform grids use a fast recursive filter.
     method : {"auto", "mechanical", "tf", "tf-paper"} or an alias
+    relative : bool
+        With a base history: report the responses relative to the ground's rigid motion instead of
+        absolute ones (:mod:`mountlab.analysis._base`). The ground and the bodies start at rest.
     initial_state : array_like, optional
         State p(t₀⁻) of the extended system of ``method`` (scaled coordinates, ``[q̇_e; q_e; w]``, see
         :class:`~mountlab.assembly.ExtendedSystem`), just before the load starts (the load is zero before
@@ -340,13 +399,21 @@ def transient(
     progress : callable, optional
         Called with the fraction done (0..1) between chunks of a long run; the library never prints.
     """
-    refuse_base(system, "transient responses")
+    if isinstance(history, BaseHistory):
+        f = base_load_history(system, history)
+    else:
+        refuse_base(system, "a load history", "give the base motion as a BaseHistory (CLI --base-input)")
+        if relative:
+            raise InputError(
+                "relative responses (--relative) need a base excitation: a BaseHistory (CLI --base-input, "
+                "or a generator with excitation.base in the system file)"
+            )
+        f = _on_body(system, history.load)
     warn_if_active(system)
     name, modal = _modal(system, method)
     sol = modal.sol
     lam = modal.lam
     t = history.time_s
-    f = _on_body(system, history.load)
     n_s = lam.size
     if initial_state is None:
         eta0 = np.zeros(n_s, dtype=complex)
@@ -397,5 +464,12 @@ def transient(
     if np.any(modal.c2):
         fdot = np.vstack([np.diff(f, axis=0) / steps[:, None], ((f[-1] - f[-2]) / steps[-1])[None, :]])
         eta = eta + fdot @ modal.c2.T
-    q, names, point_disp, mount_force = _outputs(system, modal, eta, f, points)
-    return _response(system, name, "transient", t, q, history.load, names, point_disp, mount_force)
+    if not isinstance(history, BaseHistory):
+        q, names, point_disp, mount_force = _outputs(system, modal, eta, f, points)
+        return _response(system, name, "transient", t, q, history.load, names, point_disp, mount_force)
+    follow = base_follow_history(system, history)
+    shown = None if relative else follow
+    q, names, point_disp, mount_force = _outputs(system, modal, eta, f, points, shown)
+    zeros = np.zeros((t.size, 6))
+    base = (relative, history.acceleration, follow)
+    return _response(system, name, "transient", t, q, zeros, names, point_disp, mount_force, base)

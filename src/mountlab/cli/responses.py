@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable
 from enum import Enum
 from pathlib import Path
@@ -180,6 +181,7 @@ class Generator(str, Enum):
     harmonic = "harmonic"
     firing = "firing"
     sweep = "sweep"
+    chirp = "chirp"
 
 
 TimeMethodOpt = Annotated[
@@ -227,6 +229,8 @@ def _time_outputs(
         }
         if len(result.body_names) > 1:
             data["bodies"] = result.bodies_to_dict()
+        if result.base_acceleration is not None:
+            data |= result.base_to_dict()
         _export_json(result, data, forces, points, complex_values=False)
         return
     import numpy as np
@@ -242,6 +246,10 @@ def _time_outputs(
         for i, name in enumerate(DOF_NAMES)
     ]
     console.print("peak |response| [m, rad]: " + ", ".join(peaks), markup=False)
+    if result.base_acceleration is not None:
+        from mountlab.cli._base_input import base_summary
+
+        console.print(base_summary(result), markup=False)
     _wrote(csv, plot)
 
 
@@ -280,16 +288,25 @@ def impulse(
     _time_outputs(result, system, file, (csv, plot), (forces, body_points is not None), plot_units, json_out)
 
 
-def _input_history(input_csv: Path, system: Any, duration: float | None, dt: float | None) -> Any:
-    """The load history of --input; --duration may shorten it but not extend it (no zero padding)."""
+def _input_history(
+    input_csv: Path, system: Any, duration: float | None, dt: float | None, option: str = "--input"
+) -> Any:
+    """The load history of --input (the base history of --base-input); --duration may shorten it but not
+    extend it (no zero padding)."""
     from mountlab.errors import InputError
-    from mountlab.io.load_csv import read_load_history
     from mountlab.signals import LoadHistory
 
     if dt is not None:
-        raise InputError("--dt is for generators; with --input the CSV's own times are used, drop --dt")
-    history = read_load_history(input_csv, force_point=system.excitation.point, shown=str(input_csv))
-    check_sample_total(history.time_s.size, f"--input {input_csv}")
+        raise InputError(f"--dt is for generators; with {option} the CSV's own times are used, drop --dt")
+    if option == "--base-input":
+        from mountlab.cli._base_input import read_base_input
+
+        history = read_base_input(input_csv, system)
+    else:
+        from mountlab.io.load_csv import read_load_history
+
+        history = read_load_history(input_csv, force_point=system.excitation.point, shown=str(input_csv))
+    check_sample_total(history.time_s.size, f"{option} {input_csv}")
     if duration is None:
         return history
     t0, t1 = float(history.time_s[0]), float(history.time_s[-1])
@@ -297,12 +314,15 @@ def _input_history(input_csv: Path, system: Any, duration: float | None, dt: flo
         raise InputError(f"--duration is {duration:g} s; give a positive length")
     if t1 - t0 < duration * (1 - 1e-12):
         raise InputError(
-            f"--input {input_csv} covers {t1 - t0:g} s ({t0:g}-{t1:g} s), shorter than --duration "
-            f"{duration:g} s; the load is not extended with zeros: add samples (e.g. a final row of zeros "
+            f"{option} {input_csv} covers {t1 - t0:g} s ({t0:g}-{t1:g} s), shorter than --duration "
+            f"{duration:g} s; the input is not extended with zeros: add samples (e.g. a final row of zeros "
             "at the end time) or drop --duration"
         )
     keep = history.time_s <= t0 + duration * (1 + 1e-12)
-    return LoadHistory(time_s=history.time_s[keep], load=history.load[keep])
+    values = "load" if isinstance(history, LoadHistory) else "acceleration"
+    return dataclasses.replace(
+        history, time_s=history.time_s[keep], **{values: getattr(history, values)[keep]}
+    )
 
 
 @app.command()
@@ -314,10 +334,19 @@ def transient(
     input_csv: Annotated[
         Path | None, typer.Option("--input", help="CSV of t and any of fx, fy, fz [N], tx, ty, tz [N*m].")
     ] = None,
+    base_input: Annotated[
+        Path | None,
+        typer.Option(
+            "--base-input",
+            help="Base excitation: CSV of t and any of the ground's ax, ay, az [m/s^2] (at the file's "
+            "excitation.base.at, else the first body's CG) and alpha_x, alpha_y, alpha_z [rad/s^2].",
+        ),
+    ] = None,
     generator: Annotated[
         Generator | None,
         typer.Option(
-            help="Built-in history; its signal multiplies the file's excitation (make that a unit load)."
+            help="Built-in history; its signal multiplies the file's excitation (make that a unit load, or "
+            "a unit base acceleration: excitation.base)."
         ),
     ] = None,
     duration: Annotated[
@@ -337,7 +366,12 @@ def transient(
     amplitude: Annotated[float, typer.Option(help="step/harmonic amplitude; ramp: rate per second.")] = 1.0,
     t_start: Annotated[float, typer.Option("--t-start", help="step/ramp start time [s].")] = 0.0,
     rise_time: Annotated[float, typer.Option("--rise-time", help="step rise time [s] (tip-in).")] = 0.0,
-    frequency: Annotated[float, typer.Option("--frequency", help="harmonic frequency [Hz].")] = 10.0,
+    frequency: Annotated[
+        float, typer.Option("--frequency", help="harmonic frequency; chirp: start frequency [Hz].")
+    ] = 10.0,
+    frequency_end: Annotated[
+        float, typer.Option("--frequency-end", help="chirp: end frequency [Hz].")
+    ] = 100.0,
     rpm: Annotated[
         float, typer.Option("--rpm", help="firing: engine speed; sweep: start speed [rpm].")
     ] = 800.0,
@@ -376,17 +410,21 @@ def transient(
     plot: PlotOpt = None,
     plot_units: UnitsOpt = PlotUnits.si,
     force: ForceOpt = False,
+    relative: Annotated[
+        bool, typer.Option("--relative", help="Under base excitation: responses relative to the base motion.")
+    ] = False,
     json_out: JsonOpt = False,
 ) -> None:
-    """Response to a load history (CSV or a built-in generator), exact for linear-between-samples input."""
+    """Response to a load or base history (CSV or a built-in generator), exact for linear-between-samples
+    input."""
     from mountlab import signals
     from mountlab.analysis._time import transient as transient_fn
     from mountlab.errors import InputError, SourceLocation
     from mountlab.io.system_file import load
 
-    if (input_csv is None) == (generator is None):
-        raise InputError("give exactly one of --input CSV and --generator NAME")
-    if input_csv is None:
+    if sum(x is not None for x in (input_csv, base_input, generator)) != 1:
+        raise InputError("give exactly one of --input CSV, --base-input CSV and --generator NAME")
+    if generator is not None:
         duration = 1.0 if duration is None else duration
         dt = 1e-4 if dt is None else dt
         check_sample_count(duration, dt)
@@ -406,10 +444,13 @@ def transient(
         system = at_case(system, case, geometric_stiffness)
     if input_csv is not None:
         history = _input_history(input_csv, system, duration, dt)
+    elif base_input is not None:
+        history = _input_history(base_input, system, duration, dt, "--base-input")
     else:
         assert generator is not None and duration is not None and dt is not None
         highest = {
             Generator.harmonic: frequency,
+            Generator.chirp: max(frequency, frequency_end),
             Generator.firing: len(amplitudes) * cylinders / 2 * rpm / 60.0,
             Generator.sweep: len(amplitudes) * cylinders / 2 * max(rpm, rpm_end) / 60.0,
         }.get(generator, 0.0)
@@ -425,20 +466,32 @@ def transient(
             Generator.step: lambda: signals.step(t, amplitude, t_start, rise_time),
             Generator.ramp: lambda: signals.ramp(t, amplitude, t_start),
             Generator.harmonic: lambda: signals.harmonic(t, amplitude, frequency),
+            Generator.chirp: lambda: signals.chirp(t, amplitude, frequency, frequency_end),
             Generator.firing: lambda: signals.firing_torque(t, rpm, cylinders, mean_torque, amplitudes),
             Generator.sweep: lambda: signals.speed_sweep_torque(
                 t, rpm, rpm_end, cylinders, mean_torque, amplitudes
             ),
         }[generator]()
-        history = signals.scaled(t, shape, system.excitation.generalized)
+        if system.excitation.base is None:
+            history = signals.scaled(t, shape, system.excitation.generalized)
+        else:
+            from mountlab.cli._base_input import generated_base
+
+            history = generated_base(system, generator.value, t, shape)
     if nonlinear:
+        if not isinstance(history, signals.LoadHistory) or relative:
+            raise InputError(
+                "--nonlinear takes loads; a base excitation (and --relative) is linear only: drop --nonlinear"
+            )
         from mountlab.cli._nonlinear import nonlinear_command
 
         nonlinear_command(unloaded, file, case, history, rtol, (csv, plot), json_out)
         return
     progress_cb, finish = _progress(history.time_s.size)
     try:
-        result = transient_fn(system, history, method.value, points=body_points, progress=progress_cb)
+        result = transient_fn(
+            system, history, method.value, relative=relative, points=body_points, progress=progress_cb
+        )
     finally:
         finish()
     _time_outputs(result, system, file, (csv, plot), (forces, body_points is not None), plot_units, json_out)

@@ -18,14 +18,10 @@ from mountlab.errors import InputError
 from mountlab.io._schema import BodySpec, ExcitationSpec, SystemSpec
 from mountlab.model.base_motion import BaseMotion
 from mountlab.model.body import Body
+from mountlab.model.limits import MAX_BASE_ACCELERATION, MAX_BASE_ANGULAR_ACCELERATION
 from mountlab.model.system import GROUND
 
 __all__ = ["base_motion", "body_dofs", "check_connections", "excitation_cg", "system_bodies"]
-
-# Largest base acceleration [m/s²] (100 g) and angular acceleration [rad/s²]: beyond them a unit slip is
-# far more likely than a real road or shaker input.
-MAX_BASE_ACCELERATION = 1.0e3
-MAX_BASE_ANGULAR_ACCELERATION = 1.0e4
 
 
 class _Builder(Protocol):

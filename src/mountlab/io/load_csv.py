@@ -6,9 +6,11 @@ file's excitation point (the CG if it gives none); moments are about the CG.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from pathlib import Path
 
 import numpy as np
+from numpy.typing import NDArray
 
 from mountlab.errors import InputError, SourceLocation
 from mountlab.io._csv import Columns, ColumnSpec, read_columns
@@ -16,7 +18,7 @@ from mountlab.model import limits
 from mountlab.model.body import skew_L
 from mountlab.signals import LoadHistory
 
-__all__ = ["MAX_LOAD_DURATION", "read_load_history"]
+__all__ = ["MAX_LOAD_DURATION", "check_magnitudes", "check_times", "read_load_history"]
 
 # Longest load history [s] (and largest |time| of a sample): 10^6 s, about 11.6 days; a longer one is
 # a unit slip (ms read as s) or would need far more samples than a transient can hold.
@@ -44,18 +46,33 @@ def read_load_history(
             "no load column; add one or more of fx, fy, fz [N] and tx, ty, tz [N*m]",
             SourceLocation(cols.path, cols.header_line),
         )
-    _check_magnitudes(cols)
+    check_magnitudes(
+        cols,
+        {
+            key: (limits.MAX_FORCE, "N") if key.startswith("f") else (limits.MAX_TORQUE, "N*m")
+            for key in loads
+        },
+    )
+    t = check_times(cols, "load")
+    n = t.size
+    force = np.column_stack([cols.values.get(k, np.zeros(n)) for k in ("fx", "fy", "fz")])
+    torque = np.column_stack([cols.values.get(k, np.zeros(n)) for k in ("tx", "ty", "tz")])
+    point = np.zeros(3) if force_point is None else np.asarray(force_point, dtype=float)
+    load = np.hstack([force, torque + force @ skew_L(point)])
+    return LoadHistory(time_s=t, load=load)
+
+
+def check_times(cols: Columns, what: str) -> NDArray[np.float64]:
+    """The time column of a history CSV (``what``: "load", "base"): at least two rows, increasing, no
+    longer than :data:`MAX_LOAD_DURATION`."""
     t = cols.values["t"]
     n = t.size
     if n < 2:
         raise InputError(
-            f"the load history has {n} data row{'s' if n != 1 else ''}; it needs at least two samples "
-            "(a time and the load at that time on each row)",
+            f"the {what} history has {n} data row{'s' if n != 1 else ''}; it needs at least two samples "
+            f"(a time and the {what} values at that time on each row)",
             SourceLocation(cols.path, cols.lines[-1] if cols.lines else cols.header_line),
         )
-    force = np.column_stack([cols.values.get(k, np.zeros(n)) for k in ("fx", "fy", "fz")])
-    torque = np.column_stack([cols.values.get(k, np.zeros(n)) for k in ("tx", "ty", "tz")])
-    point = np.zeros(3) if force_point is None else np.asarray(force_point, dtype=float)
     steps = np.diff(t)
     if np.any(steps <= 0):
         i = int(np.flatnonzero(steps <= 0)[0]) + 1
@@ -65,23 +82,18 @@ def read_load_history(
         )
     if t[-1] - t[0] > MAX_LOAD_DURATION:
         raise InputError(
-            f"the load history lasts {t[-1] - t[0]:.6g} s, longer than the limit of {MAX_LOAD_DURATION:g} s; "
+            f"the {what} history lasts {t[-1] - t[0]:.6g} s, longer than the limit of {MAX_LOAD_DURATION:g} s; "
             "check the time unit (e.g. 't [ms]')",
             SourceLocation(cols.path, cols.lines[-1], "t"),
         )
-    load = np.hstack([force, torque + force @ skew_L(point)])
-    return LoadHistory(time_s=t, load=load)
+    return np.asarray(t, dtype=float)
 
 
-def _check_magnitudes(cols: Columns) -> None:
-    """Every value finite and within its bound (before any arithmetic on the columns)."""
+def check_magnitudes(cols: Columns, bounds: Mapping[str, tuple[float, str]]) -> None:
+    """Every value finite and within its bound (``bounds``: column to (bound, SI unit); the time column's
+    is :data:`MAX_LOAD_DURATION`), before any arithmetic on the columns."""
     for key, values in cols.values.items():
-        if key == "t":
-            bound, unit = MAX_LOAD_DURATION, "s"
-        elif key.startswith("f"):
-            bound, unit = limits.MAX_FORCE, "N"
-        else:
-            bound, unit = limits.MAX_TORQUE, "N*m"
+        bound, unit = (MAX_LOAD_DURATION, "s") if key == "t" else bounds[key]
         bad = ~(np.abs(values) <= bound)  # NaN and inf are out of bounds too
         if np.any(bad):
             i = int(np.flatnonzero(bad)[0])

@@ -11,6 +11,8 @@ from __future__ import annotations
 
 __all__ = [
     "MAX_AMPLITUDE",
+    "MAX_BASE_ACCELERATION",
+    "MAX_BASE_ANGULAR_ACCELERATION",
     "MAX_DAMPING",
     "MAX_FORCE",
     "MAX_INERTIA",
@@ -51,3 +53,7 @@ MAX_AMPLITUDE = 0.1
 MAX_OPERATING_DEFLECTION = 0.1
 # Largest body rotation at an operating point [rad]: 0.5 rad (29 deg), far beyond what mounts allow.
 MAX_OPERATING_ROTATION = 0.5
+# Largest base (ground) acceleration [m/s²] (100 g) and angular acceleration [rad/s²], harmonic amplitudes
+# and history samples alike: beyond them a unit slip is far more likely than a real road or shaker input.
+MAX_BASE_ACCELERATION = 1.0e3
+MAX_BASE_ANGULAR_ACCELERATION = 1.0e4
