@@ -260,9 +260,18 @@ def test_library_refusals() -> None:
         mountlab.transient(based, loads)
     with pytest.raises(MethodError, match="history to transient"):
         mountlab.impulse(based, 0.1, 1e-3)
-    preloaded = dataclasses.replace(system, geometric_stiffness=np.zeros((12, 12)))
+    # A preload's geometric stiffness sees a rotation of the whole set (here a made-up K_G on the
+    # rotations) but not a translation: the rotating base is refused in time and in frequency, the
+    # translating one is accepted.
+    kg = np.diag(np.tile([0.0, 0.0, 0.0, 300.0, 200.0, 100.0], 2))
+    preloaded = dataclasses.replace(system, geometric_stiffness=kg)
     with pytest.raises(MethodError, match="geometric"):
         mountlab.transient(preloaded, history)
+    with pytest.raises(MethodError, match="geometric"):
+        mountlab.frf(dataclasses.replace(preloaded, excitation=Excitation(base=BASE)), np.array([5.0]))
+    lift = BaseMotion(acceleration=np.array([0.0, 0.0, 1.0]), at=np.array([0.3, 0.1, 0.0]))
+    result = mountlab.transient(preloaded, BaseHistory.along(t, np.ones(t.size), lift))
+    assert np.all(np.isfinite(result.body_responses))
 
 
 # --- the command line -------------------------------------------------------------------------------
@@ -400,3 +409,17 @@ def test_cli_base_errors_exit_two(args: list[str], pattern: str, tmp_path: Path)
         "transient", str(EXAMPLES / "park_singh_sec52_hydraulic.yaml"), "--generator", "step", "--relative"
     )
     assert code == 2 and "need a base excitation" in text, text
+
+
+def test_road_step_example() -> None:
+    # examples/engine_shake_road_step.csv: one period of a 10 m/s² sine over T = 50 ms, then zero. The ground
+    # rises A T²/(2π) = 3.979 mm and stops; sampled at 1 ms (50 samples a period) the held sine's integral
+    # is low by about (2π/50)²/12 = 1.3e-3 of it (2e-3 allowed); after the pulse the ground is at rest, its
+    # displacement constant to rounding.
+    csv = EXAMPLES / "engine_shake_road_step.csv"
+    code, out = _run("transient", str(EXAMPLES / "engine_shake.yaml"), "--base-input", str(csv), "--json")
+    assert code == 0, out
+    data = json.loads(out)
+    ground = np.array(data["base"]["body"]["z"])
+    np.testing.assert_allclose(ground[-1], 10.0 * 0.05**2 / (2 * np.pi), rtol=2e-3)
+    np.testing.assert_allclose(ground[60:], ground[-1], rtol=1e-12)

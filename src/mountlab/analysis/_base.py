@@ -40,6 +40,7 @@ def base_load(system: System) -> FloatArray:
     """−M R a_g, shape (6 n_bodies,): the load of the relative formulation per unit base amplitude."""
     base = system.excitation.base
     assert base is not None
+    _check_preload(system, base.generalized[None, :])
     follow = assemble(system).rigid_follow
     return np.asarray(-(mass_matrix(system) @ (follow @ base.generalized)), dtype=float)
 
@@ -61,15 +62,31 @@ def base_follow(system: System, f_hz: FloatArray) -> ComplexArray:
 
 def base_load_history(system: System, history: BaseHistory) -> FloatArray:
     """−M R a_g(t), shape (n, 6 n_bodies) [N, N m]: the relative formulation's load at every sample."""
-    if system.geometric_stiffness is not None:
-        # A preload's geometric stiffness resists a rigid rotation of the whole set (K_G R ≠ 0), so the
-        # rigid follow-up would strain the model and the relative formulation would not be exact.
-        raise MethodError(
-            "a base history cannot be combined with the geometric (preload) stiffness of an operating "
-            "point (it resists the ground's rigid rotation): leave out --geometric-stiffness"
-        )
+    _check_preload(system, history.acceleration)
     pattern = mass_matrix(system) @ assemble(system).rigid_follow  # (6 n_bodies, 6)
     return np.asarray(-(history.acceleration @ pattern.T), dtype=float)
+
+
+# |K_G R a_g| below this fraction of |K_G| |R a_g| counts as zero (a translation gives exact zeros).
+PRELOAD_ROTATION_TOLERANCE = 1e-12
+
+
+def _check_preload(system: System, accelerations: FloatArray) -> None:
+    """Refuse a base motion that the geometric (preload) stiffness K_G sees: K_G resists a rigid rotation
+    of the whole set (gravity keeps its direction), K_G R q_g ≠ 0, and the relative formulation would miss
+    that term. A translation of the ground is exact (K_G R is zero on translations); q_g(t) lies in the
+    span of the samples a_g(t_k), so checking them is enough."""
+    kg = system.geometric_stiffness
+    if kg is None:
+        return
+    moved = accelerations @ assemble(system).rigid_follow.T  # R a_g, shape (n, 6 n_bodies)
+    seen = np.abs(moved @ np.asarray(kg).T)
+    if np.max(seen) > PRELOAD_ROTATION_TOLERANCE * np.max(np.abs(kg)) * np.max(np.abs(moved)):
+        raise MethodError(
+            "the geometric (preload) stiffness of an operating point resists a rotation of the ground "
+            "(the weight keeps its direction), which the relative formulation of a base excitation leaves "
+            "out: leave out --geometric-stiffness, or give a base motion without rotation"
+        )
 
 
 def base_follow_history(system: System, history: BaseHistory) -> FloatArray:
