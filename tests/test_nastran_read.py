@@ -291,9 +291,7 @@ def test_two_rigid_sets_are_refused(tmp_path: Path) -> None:
     base = _body_deck(
         "GRID,1,,0.,0.,0.\nCONM2,1,1,,1.\n,1.,0.,1.,0.,0.,1.\nGRID,2,,5.,0.,0.\nCONM2,2,2,,1.\n"
     )
-    with pytest.raises(
-        InputError, match=r"CONM2 2: the masses lie on 2 separate rigid sets.*not available yet"
-    ):
+    with pytest.raises(InputError, match=r"CONM2 2: the masses lie on 2 separate rigid sets.*no CBUSH joins"):
         read_bdf(_write(tmp_path, base), units="mm-kg-s")
 
 

@@ -2,7 +2,8 @@
 
 A constant TABLED1 (TC) scales a load; delays, phases, an imaginary part (TD) and enforced motion are
 refused: mountlab's excitation is one real load, the same at every frequency. Forces at one grid keep
-that grid as their point; forces at several grids are moved to the CG with their moments.
+that grid as their point; forces at several grids are moved to the CG with their moments. With several
+bodies every load must act on one body's grids, and moments are taken about that body's CG.
 """
 
 from __future__ import annotations
@@ -45,8 +46,11 @@ class Loads:
     def at(self, gid: int, card: Card, what: str) -> FloatArray:
         return self.geometry.position(gid, card, what)
 
-    def excitation(self, chosen: int | None, body: set[int], cg: FloatArray) -> Excitation:
-        """The excitation of DLOAD/RLOAD1 set ``chosen`` (None: the only one; none: no excitation)."""
+    def excitation(
+        self, chosen: int | None, bodies: dict[int, int], cgs: list[FloatArray]
+    ) -> tuple[Excitation, int]:
+        """The excitation of DLOAD/RLOAD1 set ``chosen`` (None: the only one; none: no excitation) and the
+        index of the loaded body (``bodies``: grid to body index; ``cgs``: each body's CG, basic)."""
         dloads = self._unique("DLOAD")
         rloads: dict[int, list[Card]] = defaultdict(list)
         for card in self.by_name["RLOAD1"]:
@@ -54,7 +58,7 @@ class Loads:
         if chosen is None:
             candidates = set(dloads) or set(rloads)
             if not candidates:
-                return Excitation()
+                return Excitation(), 0
             if len(candidates) > 1:
                 card = (list(dloads.values()) or [c for cs in rloads.values() for c in cs])[1]
                 raise card.error(
@@ -73,19 +77,30 @@ class Loads:
             terms = [(1.0, r) for r in rloads.get(chosen, [])]
         force, moment = np.zeros(3), np.zeros(3)
         points: list[FloatArray] = []
+        loaded: dict[int, Card] = {}
         for scale, rload in terms:
             factor = scale * self._rload_factor(rload)
-            f, m, p = self._loads(rload.integer(1, "EXCITEID"), rload, body, cg)
+            f, m, p = self._loads(rload.integer(1, "EXCITEID"), rload, bodies, loaded)
             force, moment = force + factor * f, moment + factor * m
             points += p
+        if len(loaded) > 1:
+            card = list(loaded.values())[1]
+            raise card.error(
+                f"loads act on {len(loaded)} bodies; mountlab's excitation acts on one body: keep the loads "
+                "of one"
+            )
+        index = next(iter(loaded), 0)
+        cg = cgs[index]
+        moment = moment - np.cross(cg, force)  # about the loaded body's CG
         length = self.units.length
         if len({tuple(p) for p in points}) == 1 and np.any(force):
             point = points[0]
             moment = moment - np.cross(point - cg, force)
-            return Excitation(
+            excitation = Excitation(
                 torque=moment * self.units.moment, force=force * self.units.force, point=(point - cg) * length
             )
-        return Excitation(torque=moment * self.units.moment, force=force * self.units.force)
+            return excitation, index
+        return Excitation(torque=moment * self.units.moment, force=force * self.units.force), index
 
     def _rload_factor(self, card: Card) -> float:
         for index, what in ((2, "DELAY"), (3, "DPHASE")):
@@ -122,23 +137,25 @@ class Loads:
         return ys[0]
 
     def _loads(
-        self, sid: int, owner: Card, body: set[int], cg: FloatArray
+        self, sid: int, owner: Card, bodies: dict[int, int], loaded: dict[int, Card]
     ) -> tuple[FloatArray, FloatArray, list[FloatArray]]:
-        """Total force, total moment about the CG and the force points of load set ``sid`` (deck units)."""
+        """Total force, total moment about the basic origin and the force points of load set ``sid`` (deck
+        units); ``loaded`` collects the bodies loaded, with a card of each."""
         force, moment = np.zeros(3), np.zeros(3)
         points: list[FloatArray] = []
         found = False
 
         def apply(gid: int, card: Card, vector: FloatArray, is_moment: bool) -> None:
             nonlocal force, moment
-            if gid not in body:
+            if gid not in bodies:
                 raise card.error(f"grid {gid} is not on the body; loads must act on the body's grids")
+            loaded.setdefault(bodies[gid], card)
             at = self.at(gid, card, "G")
             if is_moment:
                 moment = moment + vector
             elif np.any(vector):
                 force = force + vector
-                moment = moment + np.cross(at - cg, vector)
+                moment = moment + np.cross(at, vector)
                 points.append(at)
 
         for card in self.by_name["DAREA"]:

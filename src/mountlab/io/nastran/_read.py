@@ -14,6 +14,7 @@ system's and the mounts' names in ``$ mountlab: ...`` comments; other decks get 
 
 from __future__ import annotations
 
+import dataclasses
 import re
 from collections import defaultdict
 from pathlib import Path
@@ -22,6 +23,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from mountlab.errors import InputError, SourceLocation, UnrestrainedError
+from mountlab.io.nastran._bodies import DeckBody, deck_bodies, torque_rod
+from mountlab.io.nastran._bodies import is_tag as _is_tag
 from mountlab.io.nastran._cards import Card, Deck, components, read_deck
 from mountlab.io.nastran._geometry import DEGENERATE, Geometry
 from mountlab.io.nastran._loads import Loads
@@ -29,7 +32,7 @@ from mountlab.io.nastran._springs import PropertyReader
 from mountlab.io.nastran._units import UnitSystem, unit_system
 from mountlab.model import limits
 from mountlab.model.body import Body
-from mountlab.model.system import DOF_NAMES, Mount, System
+from mountlab.model.system import DOF_NAMES, GROUND, Mount, System, rod_mounts
 
 __all__ = ["NASTRAN_SUFFIXES", "read_bdf"]
 
@@ -268,62 +271,22 @@ class _Builder:
         inertia = mm[3:, 3:] + m * (cross @ cross)
         return m * self.units.mass, grid_at + d, inertia * self.units.inertia, card
 
-    def body(self, sets: dict[int, int]) -> tuple[Body, FloatArray, set[int]]:
-        masses = self.masses()
-        if not masses:
-            raise InputError(
-                "the deck has no CONM2 or CONM1: mountlab needs the body's mass and inertia",
-                SourceLocation(self.deck.files[0] if self.deck.files else None),
-            )
-        groups: dict[int, list[Card]] = defaultdict(list)
-        for *_, card in masses:
-            gid = card.integer(1, "G")
-            groups[sets.get(gid, gid)].append(card)
-        if len(groups) > 1:
-            listing = "; ".join(f"{', '.join(c.label() for c in cards)}" for cards in groups.values())
-            first = list(groups.values())[1][0]
-            raise first.error(
-                f"the masses lie on {len(groups)} separate rigid sets ({listing}); mountlab models one "
-                "rigid body (several bodies are not available yet): join them with RBE2"
-            )
-        root = next(iter(groups))
-        members = {g for g, r in sets.items() if r == root} | {root}
-        others = {r for r in sets.values() if r != root}
-        if others:
-            stray = next(c for c in self.by_name["RBE2"] if sets.get(c.integer(1, "GN")) in others)
-            raise stray.error(
-                "forms a second rigid set, not joined to the body's (the one with the mass); mountlab "
-                "models one rigid body (several bodies are not available yet)"
-            )
-        total = sum(m for m, *_ in masses)
-        if not limits.MIN_MASS <= total <= limits.MAX_MASS:
-            raise masses[0][3].error(
-                f"the body's mass {total:g} kg is outside [{limits.MIN_MASS:g}, {limits.MAX_MASS:g}] kg; check --units"
-            )
-        cg = np.asarray(sum(m * c for m, c, _, _ in masses) / total, dtype=float)
-        inertia = np.zeros((3, 3))
-        for m, c, own, _ in masses:
-            d = (c - cg) * self.units.length
-            inertia += own + m * (float(d @ d) * np.eye(3) - np.outer(d, d))
-        principal = np.linalg.eigvalsh(inertia)
-        if principal[-1] > limits.MAX_INERTIA:
-            raise masses[0][3].error(
-                f"the body's largest principal moment of inertia {principal[-1]:g} kg m^2 is beyond the bound "
-                f"of {limits.MAX_INERTIA:g} kg m^2; check --units"
-            )
-        if not principal[0] > 0 or principal[0] < limits.MIN_INERTIA:
-            raise masses[0][3].error(
-                f"the body's inertia tensor is not positive definite (principal moments {principal} kg m^2); "
-                "give I11, I22, I33 (and check the signs of I21, I31, I32)"
-            )
-        return Body(mass=total, inertia=inertia), cg, members
+    def bodies(self, sets: dict[int, int]) -> list[DeckBody]:
+        file = self.deck.files[0] if self.deck.files else None
+        cards = self.by_name
+        return deck_bodies(self.masses(), sets, (cards["RBE2"], cards["CBUSH"]), self.units.length, file)
 
     # -- mounts --------------------------------------------------------------------------------------
-    def mounts(self, body: set[int], fixed: dict[int, tuple[str, Card]], cg: FloatArray) -> tuple[Mount, ...]:
+    def mounts(
+        self, bodies: list[DeckBody], fixed: dict[int, tuple[str, Card]], origin: FloatArray
+    ) -> tuple[Mount, ...]:
+        """The CBUSHes as mounts (positions relative to ``origin``, the first body's CG); with several
+        bodies each names the bodies it joins (``connects``), GA's first."""
         mounts = []
         names: dict[str, Card] = {}
+        owner = {g: k for k, b in enumerate(bodies) for g in b.members}
         for card in self.by_name["CBUSH"]:
-            mount = self._mount(card, body, fixed, cg)
+            mount = self._mount(card, owner, fixed, origin, [b.name for b in bodies])
             if mount.name in names:
                 raise card.error(f"mount name {mount.name!r} is used twice")
             names[mount.name] = card
@@ -349,18 +312,30 @@ class _Builder:
             )
         return False
 
-    def _mount(self, card: Card, body: set[int], fixed: dict[int, tuple[str, Card]], cg: FloatArray) -> Mount:
+    def _mount(
+        self,
+        card: Card,
+        owner: dict[int, int],
+        fixed: dict[int, tuple[str, Card]],
+        cg: FloatArray,
+        body_names: list[str],
+    ) -> Mount:
         ga = card.integer(2, "GA")
         gb = card.optional_integer(3, "GB")
-        ga_body, gb_body = ga in body, gb in body
+        a, b = owner.get(ga), None if gb is None else owner.get(gb)
         ga_ground = self._ground(ga, card, "GA", fixed)
         gb_ground = self._ground(gb, card, "GB", fixed)
-        if not ((ga_body and gb_ground) or (gb_body and ga_ground)):
-            side = "both on the body" if ga_body and gb_body else "not between the body and ground"
+        grounded = (a is not None and gb_ground) or (b is not None and ga_ground)
+        if not (grounded or (a is not None and b is not None and a != b)):
+            side = (
+                "both on one body"
+                if a is not None and a == b
+                else "not between two bodies or a body and ground"
+            )
             raise card.error(
                 f"joins grids {ga} and {gb if gb is not None else '(blank)'}, {side}: each CBUSH must join a "
-                "grid of the body's rigid set (RBE2 with the CONM2) to a grid fixed by SPC 123456 (or a "
-                "blank GB); other grids would make a flexible structure"
+                "grid of a body's rigid set (RBE2 with the CONM2) to another body's or to a grid fixed by "
+                "SPC 123456 (or a blank GB); other grids would make a flexible structure"
             )
         pa = self.at(ga, card, "GA")
         pb = None if gb is None else self.at(gb, card, "GB")
@@ -388,7 +363,13 @@ class _Builder:
             ),
             card.text(0),
         )
-        return Mount(name, position, axes, elements)
+        connects = None
+        if len(body_names) > 1:
+            first = a if a is not None else b
+            assert first is not None
+            second = GROUND if grounded else body_names[b if first == a and b is not None else first]
+            connects = (body_names[first], second)
+        return Mount(name, position, axes, elements, connects=connects)
 
     def _axes(
         self, card: Card, ga: int, pa: FloatArray, pb: FloatArray | None, has_length: bool
@@ -417,16 +398,25 @@ class _Builder:
         return np.column_stack([x, np.cross(z, x), z])
 
     # -- held dofs -----------------------------------------------------------------------------------
-    def dofs(self, body: set[int], fixed: dict[int, tuple[str, Card]], cg: FloatArray) -> tuple[str, ...]:
+    def dofs(self, body: DeckBody, fixed: dict[int, tuple[str, Card]]) -> tuple[str, ...]:
+        """The body's kept dofs: SPC on a grid at its CG in basic axes holds the others; a torque rod's
+        spin (SPC 4 at its CG, in the rod's axes) is no dof of the rod."""
         held = ""
+        cg = body.cg
         for gid, (comps, card) in fixed.items():
-            if gid not in body:
+            if gid not in body.members:
                 continue
             at = self.at(gid, card, "G")
             grid = self.geometry.grids[gid]
-            if np.linalg.norm(at - cg) > AT_CG * max(float(np.linalg.norm(cg)), 1.0) or grid.integer(
-                5, "CD", 0
-            ):
+            far = np.linalg.norm(at - cg) > AT_CG * max(float(np.linalg.norm(cg)), 1.0)
+            if body.rod:
+                if far or comps != "4":
+                    raise card.error(
+                        f"constrains grid {gid} of torque rod {body.name} in {comps}; a rod's grids are held "
+                        "only at its CG in component 4 (its spin, in the rod's axes)"
+                    )
+                continue
+            if far or grid.integer(5, "CD", 0):
                 raise card.error(
                     f"constrains grid {gid} of the body, which is not at the CG in basic axes; mountlab "
                     "holds body dofs at the CG only (put the SPC on a grid at the CG)"
@@ -459,11 +449,6 @@ def _check_inertia(card: Card, name: str, inertia: float, *, diagonal: bool) -> 
         )
 
 
-def _is_tag(comment: str, key: str) -> bool:
-    head, sep, rest = comment.partition(":")
-    return bool(sep) and head.strip().lower() == "mountlab" and rest.strip().lower().startswith(key)
-
-
 def read_bdf(
     path: str | Path,
     *,
@@ -494,24 +479,44 @@ def read_bdf(
     builder = _Builder(deck, system_units, ignore_rotational)
     fixed = builder.constraints()
     sets = builder.rigid_sets()
-    body, cg, members = builder.body(sets)
-    mounts = builder.mounts(members, fixed, cg)
+    found = builder.bodies(sets)
+    origin = found[0].cg  # the model's frame: the first body's CG
+    mounts = builder.mounts(found, fixed, origin)
     loads = Loads(builder.by_name, builder.geometry, builder.springs.tables, system_units)
-    excitation = loads.excitation(_selected(builder.cc, "DLOAD"), members, cg)
-    dofs = builder.dofs(members, fixed, cg)
-    if not dofs:
-        raise InputError("the SPCs hold every body dof; leave at least one free", SourceLocation(shown))
+    owner = {g: k for k, b in enumerate(found) for g in b.members}
+    excitation, loaded = loads.excitation(_selected(builder.cc, "DLOAD"), owner, [b.cg for b in found])
+    if len(found) > 1:
+        excitation = dataclasses.replace(excitation, body=found[loaded].name)
+    bodies, rods = [], []
+    for item in found:
+        cg = (item.cg - origin) * system_units.length
+        dofs = builder.dofs(item, fixed)
+        if not dofs:
+            raise InputError(
+                f"the SPCs hold every dof of body {item.name}; leave at least one free", SourceLocation(shown)
+            )
+        if item.rod:
+            rods.append(torque_rod(item, cg, mounts))
+            bodies.append(rods[-1].body())
+        else:
+            bodies.append(Body(mass=item.mass, inertia=item.inertia, name=item.name, cg=cg, dofs=dofs))
+    # A rod's bushings as the rod model makes them (its axes, from its ends) in the deck's places.
+    rebuilt = {m.name: m for rod in rods for m in rod_mounts(rod)}
+    mounts = tuple(rebuilt.get(m.name, m) for m in mounts)
+    dofs = bodies[0].dofs
     tagged = [c for card in deck.cards for c in card.comments if _is_tag(c, "name")]
     title = builder.cc.get("TITLE", ("",))[0]
     name = tagged[0].split(":", 1)[1].strip()[len("name") :].strip() if tagged else title or Path(path).stem
     system = System(
-        body=body,
+        body=dataclasses.replace(bodies[0], dofs=DOF_NAMES),
+        other_bodies=tuple(bodies[1:]),
         mounts=mounts,
         excitation=excitation,
         name=name,
         source=shown,
         dofs=dofs,
         input_files=tuple(deck.files),
+        torque_rods=tuple(rods),
     )
     from mountlab.assembly._checks import free_motions
 

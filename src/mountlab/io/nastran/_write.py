@@ -10,6 +10,12 @@ Maxwell) is a PBUSHT of its K(jω) sampled on the given frequencies, with its st
 PBUSH value (Nastran's modes use that). The excitation is RLOAD1 30 (DAREA 31, a constant TABLED1 32);
 SOL 111 adds FREQ 20 with the grid. Numbers fill 16 columns (up to 13 significant digits), so
 :func:`~mountlab.io.nastran.read_bdf` gives the same system back to about 1e-13.
+
+Several bodies: body k (0-based) has its CG grid, CONM2 and RBE2 ``ids.cg_grid(k)`` (1, then 101, 102,
+...), tagged ``$ mountlab: body NAME``; a mount between two bodies joins grid 1000+i, on the RBE2 of its
+first body, to the coincident grid 2000+i on its second body's RBE2 (instead of the SPC1). A torque rod is
+a body tagged ``$ mountlab: torque rod NAME``: its CG grid has the rod's axes (u, v, w) as its displacement
+system (CD = CORD2R of the same id) and SPC component 4 holds its spin, which is no coordinate.
 """
 
 from __future__ import annotations
@@ -118,6 +124,34 @@ def _sampled(
     return f, k, c
 
 
+def _body_cards(system: System, units: UnitSystem) -> list[str]:
+    """Each body's CG grid and CONM2 (and for a torque rod its axes as the grid's displacement system)."""
+    several = system.n_bodies > 1
+    rods = {rod.name for rod in system.torque_rods}
+    lines = [] if several else ["$ body: CG grid, mass and inertia about the CG"]
+    for b, body in enumerate(system.bodies):
+        gid = ids.cg_grid(b)
+        grid: list[Field] = [gid, 0, *(float(v) for v in body.cg / units.length)]
+        if np.any(body.axes != np.eye(3)):
+            a = body.axes
+            lines += _card(
+                "CORD2R", [gid, 0, 0.0, 0.0, 0.0, *(float(v) for v in a[:, 2]), *map(float, a[:, 0])]
+            )
+            grid.append(gid)
+        lines += _card("GRID", grid)
+        if several:  # the tag is read from the comments before the CONM2
+            kind = "torque rod" if body.name in rods else "body"
+            lines.append(f"$ mountlab: {kind} {body.name}")
+        # Body.inertia is about the body's axes; CONM2 (CID 0) takes it in basic axes, with
+        # I21 = ∫x1 x2 dm, the negative of the tensor entry (its Remark 6).
+        j = body.axes @ body.inertia @ body.axes.T / units.inertia
+        inertia = [j[0, 0], -j[1, 0], j[1, 1], -j[2, 0], -j[2, 1], j[2, 2]]
+        lines += _card(
+            "CONM2", [gid, gid, 0, body.mass / units.mass, 0.0, 0.0, 0.0, None, *map(float, inertia)]
+        )
+    return lines
+
+
 def _mount_cards(system: System, units: UnitSystem, f_hz: FloatArray | None) -> list[str]:
     lines: list[str] = []
     length, stiffness, damping = units.length, units.stiffness, units.damping
@@ -177,20 +211,23 @@ def _mount_cards(system: System, units: UnitSystem, f_hz: FloatArray | None) -> 
 def _excitation_cards(system: System, units: UnitSystem) -> tuple[list[str], list[int]]:
     """The load set (RLOAD1 30, DAREA 31, TABLED1 32) and the extra body grids it needs."""
     exc = system.excitation
-    if exc.is_zero:
+    if not np.any(exc.generalized):  # no load (a base excitation is not written: not_in_deck)
         return [], []
     lines: list[str] = []
     grids: list[int] = []
-    force_grid = ids.CG_GRID
+    loaded = system.body_index(exc.body)
+    cg_grid = ids.cg_grid(loaded)
+    force_grid = cg_grid
     if np.any(exc.force) and np.any(exc.point):
         force_grid = ids.EXCITATION_GRID
         grids.append(force_grid)
-        lines += _card("GRID", [force_grid, 0, *(float(v) for v in exc.point / units.length)])
+        at = (system.bodies[loaded].cg + exc.point) / units.length
+        lines += _card("GRID", [force_grid, 0, *(float(v) for v in at)])
     for c in range(3):
         if exc.force[c]:
             lines += _card("DAREA", [ids.DAREA, force_grid, c + 1, float(exc.force[c] / units.force)])
         if exc.torque[c]:
-            lines += _card("DAREA", [ids.DAREA, ids.CG_GRID, c + 4, float(exc.torque[c] / units.moment)])
+            lines += _card("DAREA", [ids.DAREA, cg_grid, c + 4, float(exc.torque[c] / units.moment)])
     lines += _card("RLOAD1", [ids.RLOAD, ids.DAREA, None, None, ids.LOAD_TABLE])
     lines += _tabled1(ids.LOAD_TABLE, np.array([0.0, 1.0]), np.array([1.0, 1.0]))
     return lines, grids
@@ -250,11 +287,8 @@ def dump_bdf(
         sampled as PBUSHT tables; required for either.
     """
     u = unit_system(units)
-    if system.n_bodies > 1:
-        raise InputError(
-            f"the Nastran writer handles one body; the system has {system.n_bodies} "
-            f"({', '.join(system.body_names)}): export a single-body system"
-        )
+    if system.n_bodies > ids.MAX_BODIES:
+        raise InputError(f"a deck holds at most {ids.MAX_BODIES} bodies; the system has {system.n_bodies}")
     if sol not in (103, 111):
         raise InputError(f"--sol {sol}: give 103 (modes) or 111 (modal frequency response)")
     if sol == 111 and f_hz is None:
@@ -286,25 +320,37 @@ def dump_bdf(
         note = f"not in this deck (Nastran's linear cards cannot hold them): {'; '.join(lost)}"
         head[2:2] = [f"$ {line}" for line in textwrap.wrap(note, 70, break_on_hyphens=False)]
     head.append("BEGIN BULK")
-    bulk = [f"$ mountlab: name {name}", "$ body: CG grid, mass and inertia about the CG"]
-    bulk += _card("GRID", [ids.CG_GRID, 0, 0.0, 0.0, 0.0])
-    j = system.body.inertia / u.inertia
-    # CONM2 takes I21 = ∫x1 x2 dm, the negative of the tensor entry (its Remark 6).
-    inertia = [j[0, 0], -j[1, 0], j[1, 1], -j[2, 0], -j[2, 1], j[2, 2]]
-    bulk += _card(
-        "CONM2",
-        [ids.CG_GRID, ids.CG_GRID, 0, system.body.mass / u.mass, 0.0, 0.0, 0.0, None, *map(float, inertia)],
-    )
+    bulk = [f"$ mountlab: name {name}", *_body_cards(system, u)]
     excitation, extra = _excitation_cards(system, u)
     bulk += _mount_cards(system, u, f_hz)
-    members = [*extra, *(ids.BODY_GRID + i for i in range(1, len(system.mounts) + 1))]
-    bulk += ["$ the rigid body and the fixed base"]
-    bulk += _card("RBE2", [ids.RIGID, ids.CG_GRID, 123456, *members])
-    bulk += _card("SPC1", [ids.SPC, 123456, *(ids.GROUND_GRID + i for i in range(1, len(system.mounts) + 1))])
-    held = "".join(str(i + 1) for i, d in enumerate(DOF_NAMES) if d not in system.dofs)
-    if held:
-        bulk += _card("SPC", [ids.SPC, ids.CG_GRID, held, 0.0])
-    bulk += _card("EIGRL", [ids.EIGRL, None, None, len(system.dofs)])
+    # Each body's rigid set: its CG grid, the mount grids on it (1000+i on a mount's first body, 2000+i on
+    # its second) and the excitation grid of the loaded body; the other 2000+i are the fixed base.
+    members: list[list[int]] = [[] for _ in system.bodies]
+    members[system.body_index(system.excitation.body)] += extra
+    fixed = []
+    for i, mount in enumerate(system.mounts, start=1):
+        a, b = system.mount_bodies(mount)
+        members[a].append(ids.BODY_GRID + i)
+        if b is None:
+            fixed.append(ids.GROUND_GRID + i)
+        else:
+            members[b].append(ids.GROUND_GRID + i)
+    bulk += [
+        "$ the rigid body and the fixed base"
+        if system.n_bodies == 1
+        else "$ the rigid bodies and the fixed base"
+    ]
+    for b, grids in enumerate(members):
+        gid = ids.cg_grid(b)
+        bulk += _card("RBE2", [ids.RIGID if b == 0 else gid, gid, 123456, *grids])
+    if fixed:
+        bulk += _card("SPC1", [ids.SPC, 123456, *fixed])
+    for b, body in enumerate(system.bodies):
+        kept = system.dofs if b == 0 else body.dofs
+        held = "".join(str(i + 1) for i, d in enumerate(DOF_NAMES) if d not in kept)
+        if held:
+            bulk += _card("SPC", [ids.SPC, ids.cg_grid(b), held, 0.0])
+    bulk += _card("EIGRL", [ids.EIGRL, None, None, system.n_dof])
     bulk += excitation
     if sol == 111:
         assert f_hz is not None
