@@ -23,6 +23,7 @@ from mountlab.errors import InputError
 
 __all__ = [
     "LoadHistory",
+    "checked_samples",
     "chirp",
     "firing_torque",
     "harmonic",
@@ -52,19 +53,26 @@ class LoadHistory:
     load: FloatArray
 
     def __post_init__(self) -> None:
-        t = np.asarray(self.time_s, dtype=float).reshape(-1)
-        f = np.asarray(self.load, dtype=float)
-        if f.ndim != 2 or f.shape != (t.size, 6):
-            raise InputError(f"a load history needs shape (n, 6) for n = {t.size} times, got {f.shape}")
-        if t.size < 2:
-            raise InputError("a load history needs at least two samples")
-        if not (np.all(np.isfinite(t)) and np.all(np.isfinite(f))):
-            raise InputError("a load history holds a value that is not a finite number")
-        if np.any(np.diff(t) <= 0):
-            i = int(np.flatnonzero(np.diff(t) <= 0)[0]) + 1
-            raise InputError(f"time sample {i} ({t[i]:.6g} s) does not increase; times must increase")
+        t, f = checked_samples(self.time_s, self.load, "load")
         object.__setattr__(self, "time_s", t)
         object.__setattr__(self, "load", f)
+
+
+def checked_samples(time_s: ArrayLike, values: ArrayLike, what: str) -> tuple[FloatArray, FloatArray]:
+    """The times (n,) and values (n, 6) of a ``what`` history ("load", "base") as float arrays, checked:
+    the shapes agree, n >= 2, every number finite, the times strictly increasing."""
+    t = np.asarray(time_s, dtype=float).reshape(-1)
+    v = np.asarray(values, dtype=float)
+    if v.ndim != 2 or v.shape != (t.size, 6):
+        raise InputError(f"a {what} history needs shape (n, 6) for n = {t.size} times, got {v.shape}")
+    if t.size < 2:
+        raise InputError(f"a {what} history needs at least two samples")
+    if not (np.all(np.isfinite(t)) and np.all(np.isfinite(v))):
+        raise InputError(f"a {what} history holds a value that is not a finite number")
+    if np.any(np.diff(t) <= 0):
+        i = int(np.flatnonzero(np.diff(t) <= 0)[0]) + 1
+        raise InputError(f"time sample {i} ({t[i]:.6g} s) does not increase; times must increase")
+    return t, v
 
 
 def time_grid(duration_s: float, dt_s: float) -> FloatArray:

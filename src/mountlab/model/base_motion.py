@@ -11,6 +11,7 @@ from numpy.typing import ArrayLike, NDArray
 from mountlab.errors import InputError
 from mountlab.model.body import skew_L
 from mountlab.model.limits import MAX_BASE_ACCELERATION, MAX_BASE_ANGULAR_ACCELERATION
+from mountlab.signals import checked_samples
 
 __all__ = ["BaseHistory", "BaseMotion"]
 
@@ -80,17 +81,7 @@ class BaseHistory:
     acceleration: FloatArray
 
     def __post_init__(self) -> None:
-        t = np.asarray(self.time_s, dtype=float).reshape(-1)
-        a = np.asarray(self.acceleration, dtype=float)
-        if a.ndim != 2 or a.shape != (t.size, 6):
-            raise InputError(f"a base history needs shape (n, 6) for n = {t.size} times, got {a.shape}")
-        if t.size < 2:
-            raise InputError("a base history needs at least two samples")
-        if not (np.all(np.isfinite(t)) and np.all(np.isfinite(a))):
-            raise InputError("a base history holds a value that is not a finite number")
-        if np.any(np.diff(t) <= 0):
-            i = int(np.flatnonzero(np.diff(t) <= 0)[0]) + 1
-            raise InputError(f"time sample {i} ({t[i]:.6g} s) does not increase; times must increase")
+        t, a = checked_samples(self.time_s, self.acceleration, "base")
         object.__setattr__(self, "time_s", t)
         object.__setattr__(self, "acceleration", a)
 

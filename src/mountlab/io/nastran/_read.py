@@ -1,12 +1,13 @@
 """Read a Nastran bulk data deck (.bdf, .dat, .nas) into a :class:`~mountlab.model.System`.
 
-The body is the rigid set (RBE2 with CM = 123456, chained RBE2 joined) that holds the CONM2/CONM1
-masses; several masses on it are combined about their common CG (parallel-axis theorem). Each CBUSH
-joins a grid of that set to ground (a grid fixed in 123456 by SPC/SPC1 or GRID PS, or a blank GB); its
+Each rigid set (RBE2 with CM = 123456, chained RBE2 joined) that holds CONM2/CONM1 masses is a body
+(:mod:`mountlab.io.nastran._bodies`); several masses on it are combined about their common CG
+(parallel-axis theorem), and the first body's CG is the model's origin. Each CBUSH joins a grid of one
+body's set to another body's or to ground (a grid fixed in 123456 by SPC/SPC1 or GRID PS, or a blank GB); its
 spring location (S on the line GA-GB, or the OCID offset) is the mount's position and its element axes
 (CID, or the X vector / G0 with the x axis GA to GB) are the mount's u, v, w. The excitation is the RLOAD1
 (through DLOAD, if any) that case control selects, or the only one, with DAREA/FORCE/MOMENT on body
-grids; SPC on a body grid at the CG holds those dofs (``System.dofs``).
+grids of one body; SPC on a body grid at its CG holds those dofs (``System.dofs``, ``Body.dofs``).
 
 Nastran has no units: the caller states the consistent unit system. mountlab-written decks carry the
 system's and the mounts' names in ``$ mountlab: ...`` comments; other decks get the CBUSH ids.
@@ -79,7 +80,7 @@ AT_CG = 1e-9
 def _unsupported(card: Card) -> InputError:
     why = next((w for p, w in _WHY.items() if card.name.startswith(p)), None)
     if why is None and card.name.startswith(_FLEXIBLE):
-        why = "part of a flexible structure; mountlab models one rigid body on mounts"
+        why = "part of a flexible structure; mountlab models rigid bodies on mounts"
     if why is None:
         why = "not a card mountlab reads"
     return card.error(
