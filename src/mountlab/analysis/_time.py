@@ -395,7 +395,8 @@ def transient(
         State p(t₀⁻) of the extended system of ``method`` (scaled coordinates, ``[q̇_e; q_e; w]``, see
         :class:`~mountlab.assembly.ExtendedSystem`), just before the load starts (the load is zero before
         t₀); zero (at rest) if omitted. In the paper's form of Method II a load that does not start from
-        zero makes the force coordinates jump at t₀; the modal variable ζ does not.
+        zero makes the force coordinates jump at t₀; the modal variable ζ does not. With a base history it
+        is the state relative to the ground's rigid motion (the ground itself starts at rest).
     progress : callable, optional
         Called with the fraction done (0..1) between chunks of a long run; the library never prints.
     """
