@@ -81,4 +81,5 @@ def test_cli_static_of_two_bodies(tmp_path: Path) -> None:
     table = runner.invoke(app, ["static", str(path)])
     assert table.exit_code == 0 and "subframe" in table.output
     gravity = runner.invoke(app, ["static", str(path), "--gravity"])
-    assert gravity.exit_code == 2 and "several bodies" in gravity.output
+    # --gravity adds every body's weight (issue 12's operating points of several bodies)
+    assert gravity.exit_code == 0 and "subframe" in gravity.output, gravity.output

@@ -6,20 +6,22 @@ frozen :class:`~mountlab.model.System` at the equilibrium pose: mount positions 
 CG (R r), the inertia rotated (R J Rᵀ), the excitation point moved with the body, and each axis's
 dynamic element scaled by k_t(δ₀)/k_t(0), the ratio of its curve's tangent rates at the operating
 deflection and at zero (axes without a curve, and axes with ``scale_dynamic: false``, keep their
-element). Every analysis takes that system.
+element). Every analysis takes that system. Several bodies are solved together
+(:mod:`mountlab.analysis._operating_bodies`): each body's weight, the case's loads on its body, each
+body's own pose.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-from mountlab.analysis._common import dof_dict, refuse_bodies
+from mountlab.analysis._common import bodies_dict, dof_dict
 from mountlab.analysis._equilibrium import AxisModel, Equilibrium, solve_equilibrium
 from mountlab.analysis._finite import checked
 from mountlab.errors import InputError
@@ -43,16 +45,17 @@ class OperatingPoint:
     ----------
     case : str
     load : ndarray, shape (6,) [N, N m]
-        The case's dead load [F; T] at the CG.
+        The case's dead load [F; T] at the CG (of the first body).
     displacement : ndarray, shape (6,) [m, rad]
-        The pose: CG translation c and the rotation vector θ (rx, ry, rz), global axes.
+        The pose: CG translation c and the rotation vector θ (rx, ry, rz), global axes (of the first
+        body).
     rotation : ndarray, shape (3, 3)
-        R(θ).
+        R(θ) (of the first body).
     mount_names : tuple of str
     deflection : ndarray, shape (n_mounts, 3) [m]
         Exact deflection δ = Eᵀ u along each mount's u, v, w.
     force : ndarray, shape (n_mounts, 3) [N]
-        f(δ), the static force each axis transmits to the base along u, v, w.
+        f(δ), the static force each axis transmits to the base (to its second body) along u, v, w.
     force_global : ndarray, shape (n_mounts, 3) [N]
         The same forces in global x, y, z.
     rate : ndarray, shape (n_mounts, 3) [N/m]
@@ -68,12 +71,19 @@ class OperatingPoint:
         Load steps used (1: the full load at once).
     residual : float
         ‖[g_F; g_M/ℓ]‖ / ‖[F_a; T_a/ℓ]‖ at the solution (ℓ the largest mount distance from the CG).
-    tangent_stiffness : ndarray, shape (6, 6) [N/m, N, N m]
-        Exact tangent −∂g/∂q of the equilibrium equations in q = [dc; δφ] (material plus geometric).
-    geometric_stiffness : ndarray, shape (6, 6)
+    tangent_stiffness : ndarray, shape (6 n_bodies, 6 n_bodies) [N/m, N, N m]
+        Exact tangent −∂g/∂q of the equilibrium equations in q = [dc; δφ] per body (material plus
+        geometric); δφ about the posed body's rotation axes (global but for a torque rod).
+    geometric_stiffness : ndarray, shape (6 n_bodies, 6 n_bodies)
         Its preload (geometric) part, asymmetric in general.
     system : System
         The system at the operating point.
+    body_names : tuple of str
+    body_displacements : ndarray, shape (n_bodies, 6) [m, rad]
+        Every body's pose [c; θ] (row 0 is ``displacement``); θ the rotation vector about the body's
+        rotation axes: global, but a torque rod's u, v, w (its spin, about u, is zero).
+    body_loads : ndarray, shape (n_bodies, 6) [N, N m]
+        Every body's dead load at its CG (row 0 is ``load``).
     """
 
     case: str
@@ -93,6 +103,9 @@ class OperatingPoint:
     tangent_stiffness: FloatArray
     geometric_stiffness: FloatArray
     system: System
+    body_names: tuple[str, ...] = ("body",)
+    body_displacements: FloatArray = field(default_factory=lambda: np.zeros((1, 6)))
+    body_loads: FloatArray = field(default_factory=lambda: np.zeros((1, 6)))
 
     def nearest_stop(self) -> tuple[str, float] | None:
         """``("MOUNT.AXIS side", remaining travel [m])`` of the axis nearest one of its stops, or None."""
@@ -106,8 +119,23 @@ class OperatingPoint:
 
     def to_dict(self) -> dict[str, Any]:
         """The static response's fields plus ``case``, ``iterations``, ``residual``, and per mount ``rate``
-        and ``travel`` ({u, v, w: [to the negative stop, to the positive stop] or null})."""
-        return {
+        and ``travel`` ({u, v, w: [to the negative stop, to the positive stop] or null}); with several
+        bodies also ``bodies`` {BODY: {displacement, load}}."""
+        several = (
+            {
+                "bodies": {
+                    name: {"displacement": d, "load": f}
+                    for (name, d), f in zip(
+                        bodies_dict(self.body_displacements, self.body_names).items(),
+                        bodies_dict(self.body_loads, self.body_names).values(),
+                        strict=True,
+                    )
+                }
+            }
+            if len(self.body_names) > 1
+            else {}
+        )
+        return several | {
             "case": self.case,
             "load": dof_dict(self.load),
             "displacement": dof_dict(self.displacement),
@@ -132,7 +160,7 @@ class OperatingPoint:
         }
 
 
-def _travel(model: AxisModel, deflection: FloatArray) -> tuple[tuple[Travel, Travel, Travel], ...]:
+def travel_of(model: AxisModel, deflection: FloatArray) -> tuple[tuple[Travel, Travel, Travel], ...]:
     out: list[tuple[Travel, Travel, Travel]] = []
     flat = deflection.ravel().tolist()
     for m in range(deflection.shape[0]):
@@ -144,7 +172,7 @@ def _travel(model: AxisModel, deflection: FloatArray) -> tuple[tuple[Travel, Tra
     return tuple(out)
 
 
-def _scales(system: System, model: AxisModel, rate: FloatArray) -> FloatArray:
+def axis_scales(system: System, model: AxisModel, rate: FloatArray) -> FloatArray:
     scale = np.ones((len(system.mounts), 3))
     for m, mount in enumerate(system.mounts):
         for a in range(3):
@@ -209,18 +237,21 @@ def operating_point(
         not got, or no equilibrium (a curve that saturates below the load, a body left free), naming
         the case and the mount axis that ran away.
     """
-    refuse_bodies(system, "the operating point")
     if system.geometric_stiffness is not None:
         raise InputError(
             "the system is already at an operating point with a geometric stiffness; start from the "
             "unloaded system (the file's)"
         )
     load_case = system.load_case(case) if isinstance(case, str) else case
+    if system.n_bodies > 1:
+        from mountlab.analysis._operating_bodies import bodies_operating_point
+
+        return bodies_operating_point(system, load_case, geometric_stiffness=geometric_stiffness)
     load = load_case.load(system.body.mass, system.gravity)
     eq = solve_equilibrium(system, load, load_case.name, load_case.location)
     model = AxisModel.of(system)
-    _check_plausible(system, eq.pose, eq.deflection, load_case)
-    scale = _scales(system, model, eq.rate)
+    check_plausible(system, eq.pose, eq.deflection, load_case)
+    scale = axis_scales(system, model, eq.rate)
     force_global = np.einsum("nia,na->ni", model.axes, eq.force)
     n = len(system.mounts)
     return OperatingPoint(
@@ -234,17 +265,20 @@ def operating_point(
         force_global=force_global,
         rate=eq.rate.reshape(n, 3),
         scale=scale,
-        travel=_travel(model, eq.deflection),
+        travel=travel_of(model, eq.deflection),
         iterations=eq.iterations,
         load_steps=eq.load_steps,
         residual=eq.residual,
         tangent_stiffness=eq.material_stiffness + eq.geometric_stiffness,
         geometric_stiffness=eq.geometric_stiffness,
         system=posed_system(system, eq, scale, geometric_stiffness=geometric_stiffness),
+        body_names=system.body_names,
+        body_displacements=eq.pose.reshape(1, 6).copy(),
+        body_loads=load.reshape(1, 6).copy(),
     )
 
 
-def _check_plausible(system: System, pose: FloatArray, deflection: FloatArray, case: LoadCase) -> None:
+def check_plausible(system: System, pose: FloatArray, deflection: FloatArray, case: LoadCase) -> None:
     """Refuse an equilibrium no mount can reach; warn where a table curve is extrapolated.
 
     Newton finds an equilibrium for any load on curves extrapolated linearly; one that deflects a mount by
@@ -253,14 +287,17 @@ def _check_plausible(system: System, pose: FloatArray, deflection: FloatArray, c
     """
     from mountlab.errors import ExtrapolationWarning
 
+    poses = np.asarray(pose, dtype=float).reshape(-1, 6)
+    for name, row in zip(system.body_names, poses, strict=True):
+        angle = float(np.linalg.norm(row[3:]))
+        if angle > MAX_OPERATING_ROTATION:
+            which = "the body" if poses.shape[0] == 1 else f"body {name!r}"
+            raise InputError(
+                f"load case {case.name!r}: the equilibrium turns {which} by {np.degrees(angle):.4g} deg, "
+                f"more than {np.degrees(MAX_OPERATING_ROTATION):.3g} deg; check the loads and their units",
+                case.location,
+            )
     d = np.asarray(deflection, dtype=float).reshape(-1, 3)
-    angle = float(np.linalg.norm(pose[3:]))
-    if angle > MAX_OPERATING_ROTATION:
-        raise InputError(
-            f"load case {case.name!r}: the equilibrium turns the body by {np.degrees(angle):.4g} deg, more "
-            f"than {np.degrees(MAX_OPERATING_ROTATION):.3g} deg; check the loads and their units",
-            case.location,
-        )
     worst = np.unravel_index(int(np.argmax(np.abs(d))), d.shape)
     if abs(float(d[worst])) > MAX_OPERATING_DEFLECTION:
         label = f"{system.mounts[worst[0]].name}.{AXES[worst[1]]}"

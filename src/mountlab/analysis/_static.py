@@ -76,12 +76,23 @@ class StaticResponse:
 
 
 @checked("static response")
-def static(system: System) -> StaticResponse:
-    """Static response K(0) q = f to the system's excitation applied as a constant load."""
+def static(system: System, *, gravity: FloatArray | None = None) -> StaticResponse:
+    """Static response K(0) q = f to the system's excitation applied as a constant load.
+
+    Parameters
+    ----------
+    system : System
+    gravity : ndarray, shape (3,) [m/s²], optional
+        Adds every body's weight m_i g at its CG (torque rods included) to the excitation's load.
+    """
     refuse_base(system, "the static response")
     warn_if_active(system)
     refuse_geometric(system, "the linear static response")
     f = load_vector(system)
+    if gravity is not None:
+        weight = np.asarray(gravity, dtype=float).reshape(1, 3)
+        masses = np.array([[b.mass] for b in system.bodies])
+        f = f + np.hstack([masses * weight, np.zeros((system.n_bodies, 3))]).ravel()
     if not np.any(f):
         raise InputError(
             "the system has no excitation; add 'excitation: {torque: [1 N*m, 0 N*m, 0 N*m]}' (or a force)",

@@ -88,9 +88,8 @@ def _build(system: System) -> Assembly:
         block = np.zeros((3, 6 * n))
         block[:, 6 * a : 6 * a + 6] = _lever(mount.rotation, mount.position - bodies[a].cg, bodies[a].axes)
         if b is not None:
-            block[:, 6 * b : 6 * b + 6] = -_lever(
-                mount.rotation, mount.position - bodies[b].cg, bodies[b].axes
-            )
+            held = mount.position if mount.position_second is None else mount.position_second
+            block[:, 6 * b : 6 * b + 6] = -_lever(mount.rotation, held - bodies[b].cg, bodies[b].axes)
         rows.append(block)
     vectors = np.vstack(rows) if rows else np.zeros((0, 6 * n))
     follow = np.zeros((6 * n, 6))

@@ -43,9 +43,11 @@ def _table(points: list[Any]) -> None:
     from rich.markup import escape
     from rich.table import Table
 
-    table = Table(title="operating points of the load cases")
+    several = len(points[0].body_names) > 1 if points else False
+    table = Table(title="operating points of the load cases" + (" (pose of each body)" if several else ""))
     headers = (
         "case",
+        *(("body",) if several else ()),
         "largest |d| [mm]",
         "at",
         "nearest stop",
@@ -60,23 +62,35 @@ def _table(points: list[Any]) -> None:
         "residual",
     )
     for header in headers:
-        left = header in ("case", "at", "nearest stop")
+        left = header in ("case", "body", "at", "nearest stop")
         table.add_column(escape(header), justify="left" if left else "right", no_wrap=left)
     for p in points:
         flat = np.abs(p.deflection).ravel()
         j = int(np.argmax(flat))
         at = f"{p.mount_names[j // 3]}.{'uvw'[j % 3]}"
         near = p.nearest_stop()
-        table.add_row(
-            escape(p.case),
+        case_cells = (
             f"{1e3 * flat[j]:.3g}",
             escape(at),
             "-" if near is None else escape(near[0]),
             "-" if near is None else _mm(near[1]),
-            *(f"{1e3 * v:.3g}" for v in p.displacement),
-            str(p.iterations),
-            f"{p.residual:.1e}",
         )
+        solve_cells = (str(p.iterations), f"{p.residual:.1e}")
+        if not several:
+            table.add_row(
+                escape(p.case), *case_cells, *(f"{1e3 * v:.3g}" for v in p.displacement), *solve_cells
+            )
+            continue
+        for b, (name, pose) in enumerate(zip(p.body_names, p.body_displacements, strict=True)):
+            first = b == 0
+            table.add_row(
+                escape(p.case) if first else "",
+                escape(name),
+                *(case_cells if first else ("",) * len(case_cells)),
+                *(f"{1e3 * v:.3g}" for v in pose),
+                *(solve_cells if first else ("", "")),
+                end_section=b == len(p.body_names) - 1,
+            )
     _console().print(table)
 
 
@@ -87,10 +101,15 @@ def _one(p: Any) -> None:
     from mountlab.model.system import DOF_NAMES
 
     console = _console()
-    body = Table(title=escape(f"load case {p.case}: equilibrium pose at the CG (rotation vector)"))
+    several = len(p.body_names) > 1
+    at = "each body's CG" if several else "the CG"
+    body = Table(title=escape(f"load case {p.case}: equilibrium pose at {at} (rotation vector)"))
+    if several:
+        body.add_column("body", no_wrap=True)
     for name in DOF_NAMES:
         body.add_column(escape(f"{name} [{'mm' if name in 'xyz' else 'mrad'}]"), justify="right")
-    body.add_row(*(f"{1e3 * v:.4g}" for v in p.displacement))
+    for name, pose in zip(p.body_names, p.body_displacements, strict=True):
+        body.add_row(*([escape(name)] if several else []), *(f"{1e3 * v:.4g}" for v in pose))
     console.print(body)
     mounts = Table(
         title="mount deflection, force, tangent rate and travel to the negative/positive stop along u, v, w"

@@ -203,7 +203,8 @@ def static(
         bool,
         typer.Option(
             "--gravity",
-            help="Add the body weight, m g [N] with g = 9.80665 m/s², along -z of the file at the CG.",
+            help="Add the body weight, m g [N] with g = 9.80665 m/s², along -z of the file at the CG (with "
+            "several bodies, every body's weight at its CG).",
         ),
     ] = False,
     case: Annotated[
@@ -223,6 +224,8 @@ def static(
 ) -> None:
     """Static deflection of the body and of each mount under the file's excitation (and, with --gravity,
     the body weight), or at the equilibrium of a load case (--case, --all)."""
+    import numpy as np
+
     from mountlab.analysis._static import static as static_fn
     from mountlab.io.system_file import load
 
@@ -232,14 +235,10 @@ def static(
 
         static_cases(system, case, all_cases, gravity, json_out)
         return
-    if gravity and system.n_bodies > 1:
-        from mountlab.errors import InputError
-
-        raise InputError(
-            "--gravity adds one body's weight; with several bodies give each weight as a load case "
-            "(gravity: and load_cases:) once operating points handle several bodies"
-        )
-    result = static_fn(with_gravity(system) if gravity else system)
+    if gravity and system.n_bodies > 1:  # every body's weight at its CG
+        result = static_fn(system, gravity=np.array([0.0, 0.0, -STANDARD_GRAVITY]))
+    else:
+        result = static_fn(with_gravity(system) if gravity else system)
     if json_out:
         _emit_json(result.to_dict())
         return

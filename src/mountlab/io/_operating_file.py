@@ -11,6 +11,7 @@ from typing import Any, Protocol
 
 import numpy as np
 
+from mountlab._units import short_repr
 from mountlab.errors import InputError, SourceLocation
 from mountlab.io._csv import ColumnSpec, read_columns
 from mountlab.io._locate import Locator
@@ -143,8 +144,11 @@ def _stop_curve(builder: _Builder, data: CurveSpec, at: tuple[str | int, ...]) -
     return StopCurve(data.rate, positive=stops["positive"], negative=stops["negative"])
 
 
-def load_cases(builder: _Builder, spec: SystemSpec, file: str | None) -> tuple[Any, tuple[LoadCase, ...]]:
-    """The gravity vector (or None) and the load cases of the file."""
+def load_cases(
+    builder: _Builder, spec: SystemSpec, file: str | None, bodies: tuple[str, ...] = ("body",)
+) -> tuple[Any, tuple[LoadCase, ...]]:
+    """The gravity vector (or None) and the load cases of the file (``bodies``: every body's name, torque
+    rods included, for a case's ``body:``)."""
     gravity = None
     if spec.gravity is not None:
         for j, value in enumerate(spec.gravity):
@@ -153,12 +157,25 @@ def load_cases(builder: _Builder, spec: SystemSpec, file: str | None) -> tuple[A
     cases: list[LoadCase] = []
     seen: dict[str, int] = {}
     for i, case in enumerate(spec.load_cases or ()):
-        cases.append(_case(builder, case, i, gravity is not None, seen))
+        cases.append(_case(builder, case, i, gravity is not None, seen, bodies))
     return gravity, tuple(cases)
 
 
-def _case(builder: _Builder, case: LoadCaseSpec, i: int, has_gravity: bool, seen: dict[str, int]) -> LoadCase:
+def _case(
+    builder: _Builder,
+    case: LoadCaseSpec,
+    i: int,
+    has_gravity: bool,
+    seen: dict[str, int],
+    bodies: tuple[str, ...],
+) -> LoadCase:
     at = ("load_cases", i)
+    if case.body is not None and case.body not in bodies:
+        raise builder.error(
+            f"no body {short_repr(case.body)}; a load case's 'body:' names one of: {', '.join(bodies)}",
+            *at,
+            "body",
+        )
     if not case.name.strip():
         raise builder.error("the load case name is empty; give each case a name such as 'curb'", *at, "name")
     if case.name in seen:
@@ -190,4 +207,5 @@ def _case(builder: _Builder, case: LoadCaseSpec, i: int, has_gravity: bool, seen
         acceleration=np.zeros(3) if case.acceleration is None else np.array(case.acceleration),
         gravity=gravity,
         location=builder.locator.locate(at),
+        body=case.body,
     )

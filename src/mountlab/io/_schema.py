@@ -396,6 +396,9 @@ class LoadCaseSpec(_Frozen):
     gravity: bool | None = Field(
         default=None, description="add the weight; default: true when 'gravity:' is given"
     )
+    body: str | None = Field(
+        default=None, description="the body that force and torque act on, at its CG (default: the first body)"
+    )
 
 
 class SystemSpec(_Frozen):

@@ -557,7 +557,7 @@ def _build(
                 f"dofs {list(spec.dofs)}: give each kept dof once, e.g. [y, z, rx] for a plane model", "dofs"
             )
         dofs = tuple(spec.dofs)
-    gravity, cases = load_cases(builder, spec, file)
+    gravity, cases = load_cases(builder, spec, file, tuple(b.name for b in bodies))
     system = System(
         body=bodies[0],
         other_bodies=tuple(bodies[1:]),

@@ -261,6 +261,8 @@ def dump_system(system: System) -> str:
                     node[key] = _vector(getattr(case, key), 1.0, unit)
             if case.gravity != (system.gravity is not None):
                 node["gravity"] = case.gravity
+            if case.body is not None:
+                node["body"] = case.body
             cases.append(node)
         doc["load_cases"] = cases
     doc["mounts"] = [

@@ -33,6 +33,9 @@ class LoadCase:
         Acceleration of the base (the vehicle); in the base frame it adds the inertia force −m a at the CG.
     gravity : bool
         Add the weight m g with the system's gravity vector.
+    body : str or None
+        The body that ``force`` and ``torque`` act on, at its CG (None: the first body). With several
+        bodies the weight and the base acceleration act on every body.
     location : SourceLocation or None
         Where the case stands in its file, for messages.
     """
@@ -43,6 +46,7 @@ class LoadCase:
     acceleration: FloatArray = field(default_factory=_zeros)
     gravity: bool = False
     location: SourceLocation | None = None
+    body: str | None = None
 
     def __post_init__(self) -> None:
         for name in ("force", "torque", "acceleration"):
@@ -50,13 +54,34 @@ class LoadCase:
 
     def load(self, mass: float, gravity: FloatArray | None) -> FloatArray:
         """The generalised load [F; T], shape (6,) [N, N m] at the CG: F = force + m g − m a, T = torque."""
-        force = self.force - mass * self.acceleration
-        if self.gravity:
-            if gravity is None:
-                raise InputError(
-                    f"load case {self.name!r} asks for gravity but the system has no gravity vector; add "
-                    "'gravity: [0 m/s^2, 0 m/s^2, -9.80665 m/s^2]' at the top of the file",
-                    self.location,
-                )
-            force = force + mass * np.asarray(gravity, dtype=float)
+        force = self.force - mass * self.acceleration + mass * self._gravity(gravity)
         return np.concatenate([force, self.torque])
+
+    def _gravity(self, gravity: FloatArray | None) -> FloatArray:
+        """The gravity vector the case adds (zero without ``gravity``) [m/s²]."""
+        if not self.gravity:
+            return np.zeros(3)
+        if gravity is None:
+            raise InputError(
+                f"load case {self.name!r} asks for gravity but the system has no gravity vector; add "
+                "'gravity: [0 m/s^2, 0 m/s^2, -9.80665 m/s^2]' at the top of the file",
+                self.location,
+            )
+        return np.asarray(gravity, dtype=float)
+
+    def body_loads(
+        self, masses: FloatArray, names: tuple[str, ...], gravity: FloatArray | None
+    ) -> FloatArray:
+        """The generalised loads [F_i; T_i] of every body, shape (n_bodies, 6) [N, N m] at the CGs: each body
+        its weight m_i g (when ``gravity``) and −m_i a; the case's force and torque on :attr:`body`."""
+        masses = np.asarray(masses, dtype=float)
+        if self.body is not None and self.body not in names:
+            raise InputError(
+                f"load case {self.name!r}: no body {self.body!r}; the bodies are: {', '.join(names)}",
+                self.location,
+            )
+        out = np.zeros((masses.size, 6))
+        out[:, :3] = masses[:, None] * (self._gravity(gravity) - self.acceleration)
+        i = 0 if self.body is None else names.index(self.body)
+        out[i] += np.concatenate([self.force, self.torque])
+        return out

@@ -46,6 +46,10 @@ class Mount:
     connects : tuple of 2 str, or None
         The bodies the mount joins, ``(A, B)``: it acts on δ = Eᵀ(u_A − u_B) at its position, −E K δ on A
         and +E K δ on B; B may be :data:`GROUND`. None (default): the system's first body to ground.
+    position_second : ndarray, shape (3,) [m], or None
+        Where the mount holds its second body B, when that differs from ``position`` (set by an operating
+        point of several bodies: the two sides' points have moved apart by the static deflection).
+        None (default): ``position``.
     """
 
     name: str
@@ -55,9 +59,14 @@ class Mount:
     curves: tuple[Curve | None, Curve | None, Curve | None] = (None, None, None)
     scale_dynamic: tuple[bool, bool, bool] = (True, True, True)
     connects: tuple[str, str] | None = None
+    position_second: FloatArray | None = None
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "position", np.array(self.position, dtype=float).reshape(3))
+        if self.position_second is not None:
+            object.__setattr__(
+                self, "position_second", np.array(self.position_second, dtype=float).reshape(3)
+            )
         object.__setattr__(self, "rotation", np.array(self.rotation, dtype=float).reshape(3, 3))
         if len(self.elements) != 3:
             raise ValueError("a mount has exactly three elements (u, v, w)")
