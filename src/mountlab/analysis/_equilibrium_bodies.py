@@ -34,6 +34,7 @@ from mountlab.analysis._equilibrium import (
     MIN_LINE_STEP,
     MIN_LOAD_STEP,
     SINGULAR_CONDITION,
+    SMALL_ANGLE,
     AxisModel,
     left_jacobian,
     rodrigues,
@@ -114,17 +115,32 @@ class _State:
     residual: FloatArray  # (n_bodies, 6): [force; A_iᵀ moment]
 
 
+def _turn(thetas: FloatArray, arms: FloatArray) -> FloatArray:
+    """(R(θ) − I) r = (sin φ/φ) θ × r + ((1 − cos φ)/φ²) θ × (θ × r) row by row, shapes (m, 3)."""
+    phi = np.linalg.norm(thetas, axis=1)
+    small = phi < SMALL_ANGLE
+    safe = np.where(small, 1.0, phi)
+    p2 = phi * phi
+    a = np.where(small, 1.0 - p2 / 6.0, np.sin(safe) / safe)
+    b = np.where(small, 0.5 - p2 / 24.0, (1.0 - np.cos(safe)) / safe**2)
+    cross = np.cross(thetas, arms)
+    return np.asarray(a[:, None] * cross + b[:, None] * np.cross(thetas, cross), dtype=float)
+
+
 def _state(model: BodiesModel, pose: FloatArray, load: FloatArray) -> _State:
     """Everything at the pose (n_bodies, 6) under the dead loads ``load`` (n_bodies, 6) [N, N m]."""
     thetas = model.global_rotations(pose)
     rotations = np.array([rodrigues(t) for t in thetas])
-    arms_a = np.einsum("mij,mj->mi", rotations[model.first], model.arm_first)
     ground = model.second < 0
     b = np.maximum(model.second, 0)
-    arms_b = np.where(ground[:, None], 0.0, np.einsum("mij,mj->mi", rotations[b], model.arm_second))
-    # x_A − x_B = c_A + R_A r_A − r_A − (c_B + R_B r_B − r_B): the positions cancel (p = cg + r on each side)
-    move_b = np.where(ground[:, None], 0.0, pose[b, :3] + arms_b - model.arm_second)
-    d = pose[model.first, :3] + arms_a - model.arm_first - move_b
+    # x_A − x_B = c_A + (R_A − I) r_A − c_B − (R_B − I) r_B (p = cg + r on each side cancels), with
+    # (R − I) r from the series, not as R r − r: the difference would lose |r| ε k of force to rounding
+    turn_a = _turn(thetas[model.first], model.arm_first)
+    turn_b = np.where(ground[:, None], 0.0, _turn(thetas[b], model.arm_second))
+    arms_a = model.arm_first + turn_a
+    arms_b = np.where(ground[:, None], 0.0, model.arm_second + turn_b)
+    move_b = np.where(ground[:, None], 0.0, pose[b, :3] + turn_b)
+    d = pose[model.first, :3] + turn_a - move_b
     axes = model.axes_model.axes
     deflection = np.einsum("mia,mi->ma", axes, d)
     force, rate = model.axes_model.evaluate(deflection)
