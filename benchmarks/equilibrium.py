@@ -9,7 +9,9 @@ stop curves on four more axes), case ``drive_1st`` (stops engaged). Printed: the
 of :func:`mountlab.operating_point` (the solve and the posed system), of the Newton solve alone, and,
 as the baseline measured in the same process, of one linear static solve (:func:`mountlab.static` of
 the same system under the same load at K(0)), as ratios to that baseline; and the absolute time against
-the 20 ms goal.
+the 20 ms goal. Then the same for several bodies: ``examples/transverse_pendulum_cases.yaml`` (powertrain,
+subframe and a torque rod, 17 coordinates; snubbers engaged in drive_1st) against its own linear static
+solve of the same loads.
 """
 
 from __future__ import annotations
@@ -21,9 +23,12 @@ from pathlib import Path
 
 import mountlab
 from mountlab.analysis._equilibrium import solve_equilibrium
+from mountlab.analysis._equilibrium_bodies import solve_bodies_equilibrium
+from mountlab.analysis._operating_bodies import case_loads
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLE = ROOT / "examples" / "powertrain_load_cases.yaml"
+BODIES = ROOT / "examples" / "transverse_pendulum_cases.yaml"
 REPEATS = 20
 GOAL_S = 20e-3
 
@@ -60,6 +65,35 @@ def main() -> None:
     elapsed = times["operating_point (solve + posed system)"]
     verdict = "meets" if elapsed < GOAL_S else "MISSES"
     print(f"operating_point: {1e3 * elapsed:.2f} ms, {verdict} the {1e3 * GOAL_S:.0f} ms goal")
+    several()
+
+
+def several() -> None:
+    """The several-body line: the pendulum's drive_1st against its linear static solve."""
+    system = mountlab.load(BODIES)
+    case = system.load_case("drive_1st")
+    loads = case_loads(system, case)
+    excitation = mountlab.Excitation(torque=case.torque, body="powertrain")  # plus every weight below
+    linear = dataclasses.replace(system, excitation=excitation)
+    gravity = system.gravity
+    point = mountlab.operating_point(system, "drive_1st")
+    cases = {
+        "linear static solve, all weights (baseline)": lambda: mountlab.static(linear, gravity=gravity),
+        "Newton solve, 3 bodies (stop curves)": lambda: solve_bodies_equilibrium(system, loads, case.name),
+        "operating_point, 3 bodies": lambda: mountlab.operating_point(system, "drive_1st"),
+    }
+    times = {name: best(call) for name, call in cases.items()}
+    base = times["linear static solve, all weights (baseline)"]
+    print(
+        f"{BODIES.name}, case drive_1st ({system.n_bodies} bodies, {system.n_dof} coordinates): "
+        f"{point.iterations} Newton iterations, {point.load_steps} load step(s), residual {point.residual:.1e}"
+    )
+    print(f"{'case':42s} {'time [ms]':>10s} {'/ linear':>9s}")
+    for name, elapsed in times.items():
+        print(f"{name:42s} {1e3 * elapsed:10.3f} {elapsed / base:9.2f}")
+    elapsed = times["operating_point, 3 bodies"]
+    verdict = "meets" if elapsed < GOAL_S else "MISSES"
+    print(f"operating_point, 3 bodies: {1e3 * elapsed:.2f} ms, {verdict} the {1e3 * GOAL_S:.0f} ms goal")
 
 
 if __name__ == "__main__":

@@ -38,7 +38,6 @@ from mountlab.analysis._equilibrium import (
     AxisModel,
     left_jacobian,
     rodrigues,
-    skew,
 )
 from mountlab.errors import InputError, SourceLocation
 from mountlab.model.system import DOF_NAMES, System
@@ -115,6 +114,23 @@ class _State:
     residual: FloatArray  # (n_bodies, 6): [force; A_iᵀ moment]
 
 
+def _cross(a: FloatArray, b: FloatArray) -> FloatArray:
+    """a × b row by row, shapes (m, 3) (np.cross costs more in its axis handling than in the products)."""
+    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    out[:, 0] = a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1]
+    out[:, 1] = a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2]
+    out[:, 2] = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+    return out
+
+
+def _skews(v: FloatArray) -> FloatArray:
+    """[v]× row by row, shape (m, 3, 3)."""
+    out = np.zeros((v.shape[0], 3, 3))
+    out[:, 0, 1], out[:, 0, 2], out[:, 1, 2] = -v[:, 2], v[:, 1], -v[:, 0]
+    out[:, 1, 0], out[:, 2, 0], out[:, 2, 1] = v[:, 2], -v[:, 1], v[:, 0]
+    return out
+
+
 def _turn(thetas: FloatArray, arms: FloatArray) -> FloatArray:
     """(R(θ) − I) r = (sin φ/φ) θ × r + ((1 − cos φ)/φ²) θ × (θ × r) row by row, shapes (m, 3)."""
     phi = np.linalg.norm(thetas, axis=1)
@@ -123,8 +139,8 @@ def _turn(thetas: FloatArray, arms: FloatArray) -> FloatArray:
     p2 = phi * phi
     a = np.where(small, 1.0 - p2 / 6.0, np.sin(safe) / safe)
     b = np.where(small, 0.5 - p2 / 24.0, (1.0 - np.cos(safe)) / safe**2)
-    cross = np.cross(thetas, arms)
-    return np.asarray(a[:, None] * cross + b[:, None] * np.cross(thetas, cross), dtype=float)
+    cross = _cross(thetas, arms)
+    return np.asarray(a[:, None] * cross + b[:, None] * _cross(thetas, cross), dtype=float)
 
 
 def _state(model: BodiesModel, pose: FloatArray, load: FloatArray) -> _State:
@@ -147,10 +163,10 @@ def _state(model: BodiesModel, pose: FloatArray, load: FloatArray) -> _State:
     mount_force = np.einsum("mia,ma->mi", axes, force)
     residual = np.array(load, dtype=float, copy=True)
     np.add.at(residual[:, :3], model.first, -mount_force)
-    np.add.at(residual[:, 3:], model.first, -np.cross(arms_a, mount_force))
+    np.add.at(residual[:, 3:], model.first, -_cross(arms_a, mount_force))
     on_b = ~ground
     np.add.at(residual[:, :3], model.second[on_b], mount_force[on_b])
-    np.add.at(residual[:, 3:], model.second[on_b], np.cross(arms_b[on_b], mount_force[on_b]))
+    np.add.at(residual[:, 3:], model.second[on_b], _cross(arms_b[on_b], mount_force[on_b]))
     residual[:, 3:] = np.einsum("nji,nj->ni", model.body_axes, residual[:, 3:])
     return _State(rotations, arms_a, arms_b, deflection, force, rate, mount_force, residual)
 
@@ -164,8 +180,8 @@ def tangent_parts(model: BodiesModel, state: _State) -> tuple[FloatArray, FloatA
     w = np.zeros((m, 3, n6))
     rows = np.arange(m)
     eye = np.eye(3)
-    skew_a = np.array([skew(a) for a in state.arms_first])
-    skew_b = np.array([skew(a) for a in state.arms_second])
+    skew_a = _skews(state.arms_first)
+    skew_b = _skews(state.arms_second)
     for k in range(3):
         w[rows, :, 6 * model.first + k] += eye[:, k]
         w[rows, :, 6 * model.first + 3 + k] -= skew_a[:, :, k]
@@ -177,14 +193,15 @@ def tangent_parts(model: BodiesModel, state: _State) -> tuple[FloatArray, FloatA
     axes = model.axes_model.axes
     local = np.einsum("mia,ma,mja->mij", axes, state.rate, axes)
     k_mat = np.einsum("mip,mij,mjq->pq", w, local, w)
+    skew_f = _skews(state.mount_force)
+    on_a = np.einsum("mij,mjk->mik", skew_f, skew_a)
+    on_second = np.einsum("mij,mjk->mik", skew_f, skew_b)
+    blocks = np.zeros((model.n_bodies, 3, 3))
+    np.add.at(blocks, model.first, on_a)
+    np.add.at(blocks, model.second[on_b], -on_second[on_b])
     k_geo = np.zeros((n6, n6))
-    for j in range(m):
-        f = skew(state.mount_force[j])
-        a = 6 * int(model.first[j]) + 3
-        k_geo[a : a + 3, a : a + 3] += f @ skew_a[j]
-        if on_b[j]:
-            b = 6 * int(model.second[j]) + 3
-            k_geo[b : b + 3, b : b + 3] -= f @ skew_b[j]
+    for i in range(model.n_bodies):
+        k_geo[6 * i + 3 : 6 * i + 6, 6 * i + 3 : 6 * i + 6] = blocks[i]
     return k_mat, k_geo
 
 
@@ -280,7 +297,11 @@ def _newton(
 
 
 def solve_bodies_equilibrium(
-    system: System, load: FloatArray, name: str = "", location: SourceLocation | None = None
+    system: System,
+    load: FloatArray,
+    name: str = "",
+    location: SourceLocation | None = None,
+    model: BodiesModel | None = None,
 ) -> BodiesEquilibrium:
     """Solve the equilibrium of every body under the dead loads ``load`` (n_bodies, 6) [N, N m] at the CGs.
 
@@ -289,8 +310,10 @@ def solve_bodies_equilibrium(
     InputError
         No equilibrium (a curve that saturates below the load, a body left free in some direction), at
         ``location``, naming the case and the mount axis that ran away (or the free body coordinate).
+
+    ``model``: ``BodiesModel.of(system)`` when the caller has it already.
     """
-    model = BodiesModel.of(system)
+    model = BodiesModel.of(system) if model is None else model
     load = np.asarray(load, dtype=float).reshape(model.n_bodies, 6)
     mask = np.zeros(6 * model.n_bodies)
     mask[model.keep] = 1.0

@@ -93,11 +93,16 @@ def _coordinate_basis(axes: FloatArray) -> FloatArray:
 
 
 def posed_bodies_system(
-    system: System, eq: BodiesEquilibrium, scale: FloatArray, *, geometric_stiffness: bool = False
+    system: System,
+    eq: BodiesEquilibrium,
+    scale: FloatArray,
+    *,
+    geometric_stiffness: bool = False,
+    model: BodiesModel | None = None,
 ) -> System:
     """``system`` at the poses of ``eq`` with its elements scaled by ``scale`` (n_mounts, 3)."""
     bodies, axes = _posed_bodies(system, eq)
-    model = BodiesModel.of(system)
+    model = BodiesModel.of(system) if model is None else model
     mounts = []
     for m, mount in enumerate(system.mounts):
         u, v, w = (
@@ -132,8 +137,9 @@ def bodies_operating_point(
 ) -> OperatingPoint:
     """The operating point of a system of several bodies under ``case`` (see the module docstring)."""
     loads = case_loads(system, case)
-    eq = solve_bodies_equilibrium(system, loads, case.name, case.location)
-    model = BodiesModel.of(system).axes_model
+    bodies_model = BodiesModel.of(system)
+    eq = solve_bodies_equilibrium(system, loads, case.name, case.location, bodies_model)
+    model = bodies_model.axes_model
     check_plausible(system, eq.pose, eq.deflection, case)
     scale = axis_scales(system, model, eq.rate)
     basis = _coordinate_basis(_posed_bodies(system, eq)[1])
@@ -155,7 +161,9 @@ def bodies_operating_point(
         residual=eq.residual,
         tangent_stiffness=tangent,
         geometric_stiffness=basis.T @ eq.geometric_stiffness @ basis,
-        system=posed_bodies_system(system, eq, scale, geometric_stiffness=geometric_stiffness),
+        system=posed_bodies_system(
+            system, eq, scale, geometric_stiffness=geometric_stiffness, model=bodies_model
+        ),
         body_names=system.body_names,
         body_displacements=_about_body_axes(system, eq.pose),
         body_loads=loads,
