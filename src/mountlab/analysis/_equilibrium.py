@@ -14,7 +14,9 @@ fails, load stepping with adaptive steps. Only the kept dofs (``System.dofs``) m
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any, TypeVar
 
 import numpy as np
 from numpy.typing import NDArray
@@ -28,10 +30,15 @@ __all__ = [
     "MAX_ITERATIONS",
     "AxisModel",
     "Equilibrium",
+    "NewtonFailure",
+    "Stepping",
     "left_jacobian",
+    "newton",
     "rodrigues",
+    "runaway_detail",
     "skew",
     "solve_equilibrium",
+    "step_loads",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -227,44 +234,116 @@ def _measure(residual: FloatArray, mask: FloatArray, length: float, size: float)
     return float(np.linalg.norm(np.concatenate([residual[:3], residual[3:] / length]) * mask)) / size
 
 
-class _Failure(Exception):
-    def __init__(self, pose: FloatArray, why: str, iterations: int) -> None:
+class NewtonFailure(Exception):
+    """Newton's method gave up at ``pose``: ``why`` is "singular", "stalled" or "iterations"."""
+
+    def __init__(self, pose: Any, why: str, iterations: int) -> None:
         self.pose = pose
         self.why = why
         self.iterations = iterations
 
 
-def _newton(
-    model: AxisModel, pose: FloatArray, load: FloatArray, keep: NDArray[np.int_], scales: tuple[float, float]
-) -> tuple[FloatArray, _State, int]:
-    """Newton with backtracking from ``pose`` under ``load``; raises _Failure."""
-    mask = np.zeros(6)
-    mask[keep] = 1.0
-    length, size = scales
-    state = _state(model, pose, load)
-    measure = _measure(state.residual, mask, length, size)
+S = TypeVar("S")
+
+
+def newton(
+    evaluate: Callable[[FloatArray], tuple[S, float]],
+    direction: Callable[[FloatArray, S], FloatArray | None],
+    pose: FloatArray,
+) -> tuple[FloatArray, S, int]:
+    """Newton's method with backtracking from ``pose``: ``evaluate`` gives a pose's state and scaled
+    residual measure, ``direction`` the Newton step at a state (None: the Jacobian is singular). Converged
+    at a measure below EQUILIBRIUM_TOLERANCE; raises NewtonFailure."""
+    state, measure = evaluate(pose)
     for iteration in range(MAX_ITERATIONS + 1):
         if measure <= EQUILIBRIUM_TOLERANCE:
             return pose, state, iteration
         if iteration == MAX_ITERATIONS:
             break
-        jac = _jacobian(model, state, pose[3:])[np.ix_(keep, keep)]
-        if np.linalg.cond(jac) > SINGULAR_CONDITION:
-            raise _Failure(pose, "singular", iteration)
-        step = np.zeros(6)
-        step[keep] = np.linalg.solve(jac, -state.residual[keep])
+        step = direction(pose, state)
+        if step is None:
+            raise NewtonFailure(pose, "singular", iteration)
         alpha = 1.0
         while True:
             trial = pose + alpha * step
-            trial_state = _state(model, trial, load)
-            trial_measure = _measure(trial_state.residual, mask, length, size)
+            trial_state, trial_measure = evaluate(trial)
             if np.isfinite(trial_measure) and trial_measure <= (1.0 - 1e-4 * alpha) * measure:
                 break
             alpha *= 0.5
             if alpha < MIN_LINE_STEP:
-                raise _Failure(pose, "stalled", iteration)
+                raise NewtonFailure(pose, "stalled", iteration)
         pose, state, measure = trial, trial_state, trial_measure
-    raise _Failure(pose, "iterations", MAX_ITERATIONS)
+    raise NewtonFailure(pose, "iterations", MAX_ITERATIONS)
+
+
+@dataclass(frozen=True, eq=False)
+class Stepping:
+    """The outcome of :func:`step_loads`: the last converged pose, Newton iterations over every attempt,
+    converged load steps, the load fraction reached, and the last failure (None if there was none)."""
+
+    pose: FloatArray
+    iterations: int
+    steps: int
+    reached: float
+    failure: NewtonFailure | None
+
+    @property
+    def converged(self) -> bool:
+        return self.reached >= 1.0
+
+
+def step_loads(solve: Callable[[FloatArray, float], tuple[FloatArray, int]], pose: FloatArray) -> Stepping:
+    """Adaptive load stepping: ``solve(pose, fraction)`` (Newton under that fraction of the load, from
+    ``pose``; raises NewtonFailure) is tried on the full load first, then on shorter steps (a quarter,
+    halving on each failure, doubling after each success) until the full load or MIN_LOAD_STEP."""
+    iterations = 0
+    steps = 0  # attempted load steps (bounded); ``done``: those that converged
+    done = 0
+    reached = 0.0
+    fraction = 1.0
+    failure: NewtonFailure | None = None
+    while reached < 1.0:
+        target = min(1.0, reached + fraction)
+        steps += 1
+        if steps > MAX_LOAD_STEPS:
+            break
+        try:
+            pose_new, used = solve(pose, target)
+        except NewtonFailure as exc:
+            iterations += exc.iterations
+            failure = exc
+            fraction *= 0.25 if reached == 0.0 and fraction == 1.0 else 0.5
+            if fraction < MIN_LOAD_STEP:
+                break
+            continue
+        iterations += used
+        done += 1
+        pose, reached = pose_new, target
+        fraction = min(1.0 - reached, 2.0 * fraction) if reached < 1.0 else fraction
+    return Stepping(pose, iterations, done, reached, failure)
+
+
+def _newton(
+    model: AxisModel, pose: FloatArray, load: FloatArray, keep: NDArray[np.int_], scales: tuple[float, float]
+) -> tuple[FloatArray, _State, int]:
+    """Newton with backtracking from ``pose`` under ``load``; raises NewtonFailure."""
+    mask = np.zeros(6)
+    mask[keep] = 1.0
+    length, size = scales
+
+    def evaluate(p: FloatArray) -> tuple[_State, float]:
+        state = _state(model, p, load)
+        return state, _measure(state.residual, mask, length, size)
+
+    def direction(p: FloatArray, state: _State) -> FloatArray | None:
+        jac = _jacobian(model, state, p[3:])[np.ix_(keep, keep)]
+        if np.linalg.cond(jac) > SINGULAR_CONDITION:
+            return None
+        step = np.zeros(6)
+        step[keep] = np.linalg.solve(jac, -state.residual[keep])
+        return step
+
+    return newton(evaluate, direction, pose)
 
 
 def solve_equilibrium(
@@ -287,35 +366,17 @@ def solve_equilibrium(
     if size == 0.0:
         state = _state(model, pose, load)
         return _result(model, pose, state, 0.0, 0, 1)
-    iterations = 0
-    steps = 0  # attempted load steps (bounded); ``done``: those that converged
-    done = 0
-    reached = 0.0
-    fraction = 1.0
-    failure: _Failure | None = None
-    while reached < 1.0:
-        target = min(1.0, reached + fraction)
-        steps += 1
-        if steps > MAX_LOAD_STEPS:
-            break
-        try:
-            pose_new, state, used = _newton(model, pose, target * load, keep, (length, size * target))
-        except _Failure as exc:
-            iterations += exc.iterations
-            failure = exc
-            fraction *= 0.25 if reached == 0.0 and fraction == 1.0 else 0.5
-            if fraction < MIN_LOAD_STEP:
-                break
-            continue
-        iterations += used
-        done += 1
-        pose, reached = pose_new, target
-        fraction = min(1.0 - reached, 2.0 * fraction) if reached < 1.0 else fraction
-    else:
-        final = _state(model, pose, load)
+
+    def solve(p: FloatArray, target: float) -> tuple[FloatArray, int]:
+        found, _, used = _newton(model, p, target * load, keep, (length, size * target))
+        return found, used
+
+    run = step_loads(solve, pose)
+    if run.converged:
+        final = _state(model, run.pose, load)
         residual = _measure(final.residual, mask, length, size)
-        return _result(model, pose, final, residual, iterations, done)
-    raise _no_equilibrium(model, system, failure, pose, reached, name, location)
+        return _result(model, run.pose, final, residual, run.iterations, run.steps)
+    raise _no_equilibrium(model, system, run.failure, run.pose, run.reached, name, location)
 
 
 def _result(
@@ -341,7 +402,7 @@ def _result(
 def _no_equilibrium(
     model: AxisModel,
     system: System,
-    failure: _Failure | None,
+    failure: NewtonFailure | None,
     pose: FloatArray,
     reached: float,
     name: str,
@@ -351,11 +412,9 @@ def _no_equilibrium(
     state = _state(model, where, np.zeros(6))
     deflection = state.deflection.ravel()
     j = int(np.argmax(np.abs(deflection)))
-    rate0 = model.curves[j].evaluate(0.0)[1]
-    force, rate = model.curves[j].evaluate(float(deflection[j]))
     case = f"load case {name!r}" if name else "the load"
     found = f"no static equilibrium for {case} (reached {100 * reached:.3g} % of the load)"
-    saturates = abs(rate) < 1e-6 * rate0
+    saturates, detail = runaway_detail(model.curves[j], float(deflection[j]))
     if not saturates and failure is not None and failure.why == "singular":
         jac = _jacobian(model, _state(model, where, np.zeros(6)), where[3:])
         keep = system.dof_indices
@@ -369,12 +428,20 @@ def _no_equilibrium(
             f"mount axis {model.labels[j]} ran away to {1e3 * deflection[j]:.4g} mm",
             location,
         )
+    return InputError(
+        f"{found}: mount axis {model.labels[j]} ran away to {1e3 * deflection[j]:.4g} mm{detail}", location
+    )
+
+
+def runaway_detail(curve: Curve, deflection: float) -> tuple[bool, str]:
+    """Whether the curve of the axis that ran away saturates there, and the message's ending."""
+    rate0 = curve.evaluate(0.0)[1]
+    force, rate = curve.evaluate(deflection)
+    saturates = abs(rate) < 1e-6 * rate0
     detail = (
         f"; its curve saturates at {force:.6g} N (tangent rate 0 beyond it), below what the load needs: "
         "extend the curve or add a stop"
         if saturates
         else "; check the curves and the load (a curve that flattens out cannot carry more)"
     )
-    return InputError(
-        f"{found}: mount axis {model.labels[j]} ran away to {1e3 * deflection[j]:.4g} mm{detail}", location
-    )
+    return saturates, detail

@@ -28,16 +28,15 @@ import numpy as np
 from numpy.typing import NDArray
 
 from mountlab.analysis._equilibrium import (
-    EQUILIBRIUM_TOLERANCE,
-    MAX_ITERATIONS,
-    MAX_LOAD_STEPS,
-    MIN_LINE_STEP,
-    MIN_LOAD_STEP,
     SINGULAR_CONDITION,
     SMALL_ANGLE,
     AxisModel,
+    NewtonFailure,
     left_jacobian,
+    newton,
     rodrigues,
+    runaway_detail,
+    step_loads,
 )
 from mountlab.errors import InputError, SourceLocation
 from mountlab.model.system import DOF_NAMES, System
@@ -255,13 +254,6 @@ def _size(values: FloatArray, mask: FloatArray, length: float) -> float:
     return float(np.linalg.norm(scaled * mask))
 
 
-class _Failure(Exception):
-    def __init__(self, pose: FloatArray, why: str, iterations: int) -> None:
-        self.pose = pose
-        self.why = why
-        self.iterations = iterations
-
-
 def _newton(
     model: BodiesModel, pose: FloatArray, load: FloatArray, length: float, size: float
 ) -> tuple[FloatArray, _State, int]:
@@ -269,31 +261,20 @@ def _newton(
     keep = model.keep
     mask = np.zeros(n6)
     mask[keep] = 1.0
-    state = _state(model, pose, load)
-    measure = _size(state.residual, mask, length) / size
-    for iteration in range(MAX_ITERATIONS + 1):
-        if measure <= EQUILIBRIUM_TOLERANCE:
-            return pose, state, iteration
-        if iteration == MAX_ITERATIONS:
-            break
-        jac = _jacobian(model, state, pose)[np.ix_(keep, keep)]
+
+    def evaluate(p: FloatArray) -> tuple[_State, float]:
+        state = _state(model, p, load)
+        return state, _size(state.residual, mask, length) / size
+
+    def direction(p: FloatArray, state: _State) -> FloatArray | None:
+        jac = _jacobian(model, state, p)[np.ix_(keep, keep)]
         if np.linalg.cond(jac) > SINGULAR_CONDITION:
-            raise _Failure(pose, "singular", iteration)
+            return None
         flat = np.zeros(n6)
         flat[keep] = np.linalg.solve(jac, -state.residual.ravel()[keep])
-        step = flat.reshape(-1, 6)
-        alpha = 1.0
-        while True:
-            trial = pose + alpha * step
-            trial_state = _state(model, trial, load)
-            trial_measure = _size(trial_state.residual, mask, length) / size
-            if np.isfinite(trial_measure) and trial_measure <= (1.0 - 1e-4 * alpha) * measure:
-                break
-            alpha *= 0.5
-            if alpha < MIN_LINE_STEP:
-                raise _Failure(pose, "stalled", iteration)
-        pose, state, measure = trial, trial_state, trial_measure
-    raise _Failure(pose, "iterations", MAX_ITERATIONS)
+        return flat.reshape(-1, 6)
+
+    return newton(evaluate, direction, pose)
 
 
 def solve_bodies_equilibrium(
@@ -321,31 +302,17 @@ def solve_bodies_equilibrium(
     pose = np.zeros((model.n_bodies, 6))
     if size == 0.0:
         return _result(model, pose, _state(model, pose, load), 0.0, 0, 1)
-    iterations = steps = done = 0
-    reached, fraction = 0.0, 1.0
-    failure: _Failure | None = None
-    while reached < 1.0:
-        target = min(1.0, reached + fraction)
-        steps += 1
-        if steps > MAX_LOAD_STEPS:
-            break
-        try:
-            pose_new, _, used = _newton(model, pose, target * load, length, size * target)
-        except _Failure as exc:
-            iterations += exc.iterations
-            failure = exc
-            fraction *= 0.25 if reached == 0.0 and fraction == 1.0 else 0.5
-            if fraction < MIN_LOAD_STEP:
-                break
-            continue
-        iterations += used
-        done += 1
-        pose, reached = pose_new, target
-        fraction = min(1.0 - reached, 2.0 * fraction) if reached < 1.0 else fraction
-    else:
-        final = _state(model, pose, load)
-        return _result(model, pose, final, _size(final.residual, mask, length) / size, iterations, done)
-    raise _no_equilibrium(model, system, failure, pose, reached, name, location)
+
+    def solve(p: FloatArray, target: float) -> tuple[FloatArray, int]:
+        found, _, used = _newton(model, p, target * load, length, size * target)
+        return found, used
+
+    run = step_loads(solve, pose)
+    if run.converged:
+        final = _state(model, run.pose, load)
+        residual = _size(final.residual, mask, length) / size
+        return _result(model, run.pose, final, residual, run.iterations, run.steps)
+    raise _no_equilibrium(model, system, run.failure, run.pose, run.reached, name, location)
 
 
 def _result(
@@ -373,7 +340,7 @@ def _result(
 def _no_equilibrium(
     model: BodiesModel,
     system: System,
-    failure: _Failure | None,
+    failure: NewtonFailure | None,
     pose: FloatArray,
     reached: float,
     name: str,
@@ -385,12 +352,10 @@ def _no_equilibrium(
     deflection = state.deflection.ravel()
     j = int(np.argmax(np.abs(deflection)))
     curves, labels = model.axes_model.curves, model.axes_model.labels
-    rate0 = curves[j].evaluate(0.0)[1]
-    force, rate = curves[j].evaluate(float(deflection[j]))
     case = f"load case {name!r}" if name else "the load"
     found = f"no static equilibrium for {case} (reached {100 * reached:.3g} % of the load)"
     ran = f"mount axis {labels[j]} ran away to {1e3 * deflection[j]:.4g} mm"
-    saturates = abs(rate) < 1e-6 * rate0
+    saturates, detail = runaway_detail(curves[j], float(deflection[j]))
     if not saturates and failure is not None and failure.why == "singular":
         keep = model.keep
         _, _, vt = np.linalg.svd(_jacobian(model, state, where)[np.ix_(keep, keep)])
@@ -402,10 +367,4 @@ def _no_equilibrium(
             f"{found}: a body is left free (or nearly) in the direction dominated by {dominant}; {ran}",
             location,
         )
-    detail = (
-        f"; its curve saturates at {force:.6g} N (tangent rate 0 beyond it), below what the load needs: "
-        "extend the curve or add a stop"
-        if saturates
-        else "; check the curves and the load (a curve that flattens out cannot carry more)"
-    )
     return InputError(f"{found}: {ran}{detail}", location)
