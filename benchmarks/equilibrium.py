@@ -42,6 +42,19 @@ def best(call: Callable[[], object]) -> float:
     return min(times)
 
 
+def report(heading: str, cases: dict[str, Callable[[], object]], goal: str) -> None:
+    """Time each case; print them against the first (the baseline) and the ``goal`` case against GOAL_S."""
+    times = {name: best(call) for name, call in cases.items()}
+    base = next(iter(times.values()))
+    print(heading)
+    print(f"{'case':42s} {'time [ms]':>10s} {'/ linear':>9s}")
+    for name, elapsed in times.items():
+        print(f"{name:42s} {1e3 * elapsed:10.3f} {elapsed / base:9.2f}")
+    elapsed = times[goal]
+    verdict = "meets" if elapsed < GOAL_S else "MISSES"
+    print(f"{goal.split(' (')[0]}: {1e3 * elapsed:.2f} ms, {verdict} the {1e3 * GOAL_S:.0f} ms goal")
+
+
 def main() -> None:
     system = mountlab.load(EXAMPLE)
     case = system.load_case("drive_1st")
@@ -53,18 +66,11 @@ def main() -> None:
         "Newton solve (table + stop curves)": lambda: solve_equilibrium(system, load, case.name),
         "operating_point (solve + posed system)": lambda: mountlab.operating_point(system, "drive_1st"),
     }
-    times = {name: best(call) for name, call in cases.items()}
-    base = times["linear static solve (baseline)"]
-    print(
+    heading = (
         f"{EXAMPLE.name}, case drive_1st: {point.iterations} Newton iterations, "
         f"{point.load_steps} load step(s), residual {point.residual:.1e}; best of {REPEATS}"
     )
-    print(f"{'case':42s} {'time [ms]':>10s} {'/ linear':>9s}")
-    for name, elapsed in times.items():
-        print(f"{name:42s} {1e3 * elapsed:10.3f} {elapsed / base:9.2f}")
-    elapsed = times["operating_point (solve + posed system)"]
-    verdict = "meets" if elapsed < GOAL_S else "MISSES"
-    print(f"operating_point: {1e3 * elapsed:.2f} ms, {verdict} the {1e3 * GOAL_S:.0f} ms goal")
+    report(heading, cases, "operating_point (solve + posed system)")
     several()
 
 
@@ -80,20 +86,13 @@ def several() -> None:
     cases = {
         "linear static solve, all weights (baseline)": lambda: mountlab.static(linear, gravity=gravity),
         "Newton solve, 3 bodies (stop curves)": lambda: solve_bodies_equilibrium(system, loads, case.name),
-        "operating_point, 3 bodies": lambda: mountlab.operating_point(system, "drive_1st"),
+        "operating_point, 3 bodies (solve + posed)": lambda: mountlab.operating_point(system, "drive_1st"),
     }
-    times = {name: best(call) for name, call in cases.items()}
-    base = times["linear static solve, all weights (baseline)"]
-    print(
+    heading = (
         f"{BODIES.name}, case drive_1st ({system.n_bodies} bodies, {system.n_dof} coordinates): "
         f"{point.iterations} Newton iterations, {point.load_steps} load step(s), residual {point.residual:.1e}"
     )
-    print(f"{'case':42s} {'time [ms]':>10s} {'/ linear':>9s}")
-    for name, elapsed in times.items():
-        print(f"{name:42s} {1e3 * elapsed:10.3f} {elapsed / base:9.2f}")
-    elapsed = times["operating_point, 3 bodies"]
-    verdict = "meets" if elapsed < GOAL_S else "MISSES"
-    print(f"operating_point, 3 bodies: {1e3 * elapsed:.2f} ms, {verdict} the {1e3 * GOAL_S:.0f} ms goal")
+    report(heading, cases, "operating_point, 3 bodies (solve + posed)")
 
 
 if __name__ == "__main__":
