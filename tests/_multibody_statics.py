@@ -10,6 +10,7 @@ equations are the components along v₀ and w₀.
 
 from __future__ import annotations
 
+import textwrap
 from collections.abc import Callable
 
 import numpy as np
@@ -19,6 +20,8 @@ from scipy.spatial.transform import Rotation
 from mountlab.model.curves import StopCurve
 from mountlab.model.elements import KelvinVoigt
 from mountlab.model.system import System
+
+G = 9.80665  # [m/s²]
 
 
 def _force(curve: object, element: object, d: float) -> float:
@@ -118,3 +121,40 @@ class Statics:
         assert np.linalg.norm(self.residual(x)) < 1e-8 * max(np.abs(self.loads).max(), 1.0)
         out = np.array([np.r_[c, r.as_rotvec()] for c, r in poses])
         return out, self.wrenches(poses)[2]
+
+
+def chain_file(k1: float = 200.0, k2: float = 800.0, extra: str = "") -> str:
+    """m1 = 120 kg on four vertical mounts of k1/4 [N/mm] each on m2 = 40 kg on four of k2/4 to ground."""
+    quarter1, quarter2 = k1 / 4, k2 / 4
+
+    def mounts(name: str, connects: str, z: int, k: float) -> str:
+        lines = []
+        for j, (x, y) in enumerate(((300, 200), (300, -200), (-300, 200), (-300, -200))):
+            lines.append(
+                f"  - {{name: {name}{j}, connects: {connects}, position: [{x} mm, {y} mm, {z} mm], "
+                f"u: {{k: {k} N/mm}}, v: {{k: {k} N/mm}}, w: {{k: {k} N/mm}}}}"
+            )
+        return "\n".join(lines)
+
+    inertia = "{xx: 2 kg*m^2, yy: 3 kg*m^2, zz: 4 kg*m^2, xy: 0 kg*m^2, xz: 0 kg*m^2, yz: 0 kg*m^2}"
+    return (
+        textwrap.dedent(
+            f"""\
+            bodies:
+              - {{name: top, mass: 120 kg, inertia: {inertia}, cg: [0 mm, 0 mm, 300 mm]}}
+              - {{name: bottom, mass: 40 kg, inertia: {inertia}, cg: [0 mm, 0 mm, 0 mm]}}
+            gravity: [0 m/s^2, 0 m/s^2, -9.80665 m/s^2]
+            load_cases:
+              - name: curb
+              - name: push
+                force: [0 N, 0 N, -500 N]
+                body: bottom
+            {extra}
+            mounts:
+            """
+        )
+        + mounts("upper", "[top, bottom]", 150, quarter1)
+        + "\n"
+        + mounts("lower", "[bottom, ground]", -150, quarter2)
+        + "\n"
+    )

@@ -9,15 +9,14 @@ operating point (the heavy, stiff subframe limit).
 from __future__ import annotations
 
 import dataclasses
-import textwrap
 from pathlib import Path
 
 import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
-from tests._multibody_statics import Statics
 
 import mountlab
+from _multibody_statics import G, Statics, chain_file
 from mountlab import loads
 from mountlab.model.body import Body
 from mountlab.model.elements import KelvinVoigt
@@ -25,48 +24,10 @@ from mountlab.model.load_cases import LoadCase
 from mountlab.model.system import Mount
 
 EXAMPLES = Path(__file__).parent.parent / "examples"
-G = 9.80665
-
-
-def _chain(k1: float = 200.0, k2: float = 800.0, extra: str = "") -> str:
-    """m1 = 120 kg on four vertical mounts of k1/4 [N/mm] each on m2 = 40 kg on four of k2/4 to ground."""
-    quarter1, quarter2 = k1 / 4, k2 / 4
-
-    def mounts(name: str, connects: str, z: int, k: float) -> str:
-        lines = []
-        for j, (x, y) in enumerate(((300, 200), (300, -200), (-300, 200), (-300, -200))):
-            lines.append(
-                f"  - {{name: {name}{j}, connects: {connects}, position: [{x} mm, {y} mm, {z} mm], "
-                f"u: {{k: {k} N/mm}}, v: {{k: {k} N/mm}}, w: {{k: {k} N/mm}}}}"
-            )
-        return "\n".join(lines)
-
-    inertia = "{xx: 2 kg*m^2, yy: 3 kg*m^2, zz: 4 kg*m^2, xy: 0 kg*m^2, xz: 0 kg*m^2, yz: 0 kg*m^2}"
-    return (
-        textwrap.dedent(
-            f"""\
-            bodies:
-              - {{name: top, mass: 120 kg, inertia: {inertia}, cg: [0 mm, 0 mm, 300 mm]}}
-              - {{name: bottom, mass: 40 kg, inertia: {inertia}, cg: [0 mm, 0 mm, 0 mm]}}
-            gravity: [0 m/s^2, 0 m/s^2, -9.80665 m/s^2]
-            load_cases:
-              - name: curb
-              - name: push
-                force: [0 N, 0 N, -500 N]
-                body: bottom
-            {extra}
-            mounts:
-            """
-        )
-        + mounts("upper", "[top, bottom]", 150, quarter1)
-        + "\n"
-        + mounts("lower", "[bottom, ground]", -150, quarter2)
-        + "\n"
-    )
 
 
 def test_two_body_chain_sags_by_hand() -> None:
-    system = loads(_chain(), file="chain.yaml")
+    system = loads(chain_file(), file="chain.yaml")
     m1, m2, k1, k2 = 120.0, 40.0, 200e3, 800e3
     point = mountlab.operating_point(system, "curb")
     # Hand: the lower stage carries both weights, the upper one the top body's.
@@ -268,3 +229,21 @@ def test_posed_system_holds_both_sides_of_each_mount() -> None:
     assert np.allclose(rod.axes, r @ system.bodies[2].axes, atol=1e-14)
     r0 = Rotation.from_rotvec(point.displacement[3:]).as_matrix()
     assert np.allclose(point.system.body.inertia, r0 @ system.body.inertia @ r0.T, atol=1e-12)
+
+
+def test_dofs_per_body_hold_in_the_equilibrium() -> None:
+    """dofs: {top: [z], bottom: [z]}: the chain solves in z alone and sags as by hand; a sideways force on
+    the top body moves nothing (x is held), its load goes to the supports."""
+    text = chain_file(extra="dofs: {top: [z], bottom: [z]}").replace(
+        "force: [0 N, 0 N, -500 N]\n    body: bottom", "force: [300 N, 0 N, 0 N]\n    body: top"
+    )
+    system = loads(text, file="chain.yaml")
+    assert system.n_dof == 2
+    point = mountlab.operating_point(system, "curb")
+    sag_bottom = 160.0 * G / 800e3
+    assert point.body_displacements[:, 2] == pytest.approx(
+        [-(120.0 * G / 200e3 + sag_bottom), -sag_bottom], rel=1e-10
+    )
+    push = mountlab.operating_point(system, "push")
+    assert np.abs(push.body_displacements[:, [0, 1, 3, 4, 5]]).max() == 0.0
+    assert push.body_displacements[:, 2] == pytest.approx(point.body_displacements[:, 2], rel=1e-12)

@@ -14,11 +14,11 @@ import pytest
 from typer.testing import CliRunner
 
 import mountlab
+from _multibody_statics import G, chain_file
 from mountlab import loads
 from mountlab.cli import app
 from mountlab.errors import InputError
 from mountlab.model.load_cases import LoadCase
-from tests.test_multibody_oppoints import G, _chain
 
 EXAMPLES = Path(__file__).parent.parent / "examples"
 CASES = str(EXAMPLES / "transverse_pendulum_cases.yaml")
@@ -56,7 +56,9 @@ def test_static_case_and_all_print_a_row_per_body() -> None:
 
 def test_static_gravity_adds_every_weight(tmp_path: Path) -> None:
     path = tmp_path / "chain.yaml"
-    path.write_text(_chain(extra="excitation: {force: [0 N, 0 N, 0 N], torque: [0 N*m, 0 N*m, 1e-9 N*m]}"))
+    path.write_text(
+        chain_file(extra="excitation: {force: [0 N, 0 N, 0 N], torque: [0 N*m, 0 N*m, 1e-9 N*m]}")
+    )
     code, out = _run("static", str(path), "--gravity", "--json")
     assert code == 0, out
     data = json.loads(out)
@@ -103,7 +105,7 @@ def test_modes_at_a_case_are_those_of_the_posed_system() -> None:
 
 
 def test_unknown_body_in_a_load_case_is_one_line(tmp_path: Path) -> None:
-    text = _chain().replace("body: bottom", "body: wheel")
+    text = chain_file().replace("body: bottom", "body: wheel")
     path = tmp_path / "chain.yaml"
     path.write_text(text)
     code, out = _run("static", str(path), "--case", "push")
@@ -145,7 +147,7 @@ def test_no_equilibrium_of_several_bodies_names_the_case(tmp_path: Path) -> None
     flat = (
         "curve: {points: [[-20 mm, -401 N], [-10 mm, -400 N], [0 mm, 0 N], [10 mm, 400 N], [20 mm, 401 N]]}"
     )
-    text = _chain().replace("-500 N", "-5000 N")
+    text = chain_file().replace("-500 N", "-5000 N")
     text = text.replace("w: {k: 200.0 N/mm}}", "w: {k: 200.0 N/mm, " + flat + "}}")
     assert text.count("curve:") == 4
     path = tmp_path / "chain.yaml"

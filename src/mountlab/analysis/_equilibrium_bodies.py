@@ -224,11 +224,13 @@ def _jacobian(model: BodiesModel, state: _State, pose: FloatArray) -> FloatArray
 class BodiesEquilibrium:
     """The solved poses and what the operating point is built from.
 
-    ``pose`` (n_bodies, 6) holds [c_i; θ_i] with θ_i the global rotation vector; the stiffnesses are in
-    q = [dc_i; δφ_i] (global axes), shape (6 n_bodies, 6 n_bodies).
+    ``pose`` (n_bodies, 6) holds [c_i; θ_i] with θ_i the global rotation vector, ``coordinates`` the same
+    with ϑ_i about the body's rotation axes (θ_i = A_i ϑ_i; a torque rod's spin exactly zero); the
+    stiffnesses are in q = [dc_i; δφ_i] (global axes), shape (6 n_bodies, 6 n_bodies).
     """
 
     pose: FloatArray
+    coordinates: FloatArray
     rotations: FloatArray
     arms_first: FloatArray
     arms_second: FloatArray
@@ -323,6 +325,7 @@ def _result(
     out[:, 3:] = model.global_rotations(pose)
     return BodiesEquilibrium(
         pose=out,
+        coordinates=pose.copy(),
         rotations=state.rotations,
         arms_first=state.arms_first,
         arms_second=state.arms_second,

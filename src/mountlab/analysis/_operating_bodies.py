@@ -72,15 +72,6 @@ def _posed_bodies(system: System, eq: BodiesEquilibrium) -> tuple[list[Body], Fl
     return bodies, np.array([b.axes for b in bodies])
 
 
-def _about_body_axes(system: System, pose: FloatArray) -> FloatArray:
-    """The poses (n_bodies, 6) with each rotation vector about its body's rotation axes (A_iᵀ θ_i: the
-    global components but for a torque rod, whose are about its u, v, w, spin zero)."""
-    out = np.array(pose, dtype=float, copy=True)
-    for i, body in enumerate(system.bodies):
-        out[i, 3:] = body.axes.T @ pose[i, 3:]
-    return out
-
-
 def _coordinate_basis(axes: FloatArray) -> FloatArray:
     """S, shape (6 n, 6 n), with [dc_i; δφ_i] = S q: δφ_i = A'_i dθ_i about each posed body's rotation
     axes (n, 3, 3); a stiffness in [dc; δφ] is Sᵀ K S in q."""
@@ -165,6 +156,6 @@ def bodies_operating_point(
             system, eq, scale, geometric_stiffness=geometric_stiffness, model=bodies_model
         ),
         body_names=system.body_names,
-        body_displacements=_about_body_axes(system, eq.pose),
+        body_displacements=eq.coordinates.copy(),
         body_loads=loads,
     )

@@ -38,60 +38,64 @@ def static_cases(system: Any, case: str | None, all_cases: bool, gravity: bool, 
         _table(points)
 
 
+_POSE = ("x [mm]", "y [mm]", "z [mm]", "rx [mrad]", "ry [mrad]", "rz [mrad]")
+
+
 def _table(points: list[Any]) -> None:
+    """One row per case; with several bodies the poses go to a second table, a row per case and body."""
     import numpy as np
     from rich.markup import escape
     from rich.table import Table
 
     several = len(points[0].body_names) > 1 if points else False
-    table = Table(title="operating points of the load cases" + (" (pose of each body)" if several else ""))
+    table = Table(title="operating points of the load cases")
     headers = (
         "case",
-        *(("body",) if several else ()),
         "largest |d| [mm]",
         "at",
         "nearest stop",
         "travel [mm]",
-        "x [mm]",
-        "y [mm]",
-        "z [mm]",
-        "rx [mrad]",
-        "ry [mrad]",
-        "rz [mrad]",
+        *(() if several else _POSE),
         "iter",
         "residual",
     )
     for header in headers:
-        left = header in ("case", "body", "at", "nearest stop")
+        left = header in ("case", "at", "nearest stop")
         table.add_column(escape(header), justify="left" if left else "right", no_wrap=left)
     for p in points:
         flat = np.abs(p.deflection).ravel()
         j = int(np.argmax(flat))
         at = f"{p.mount_names[j // 3]}.{'uvw'[j % 3]}"
         near = p.nearest_stop()
-        case_cells = (
+        table.add_row(
+            escape(p.case),
             f"{1e3 * flat[j]:.3g}",
             escape(at),
             "-" if near is None else escape(near[0]),
             "-" if near is None else _mm(near[1]),
+            *(() if several else (f"{1e3 * v:.3g}" for v in p.displacement)),
+            str(p.iterations),
+            f"{p.residual:.1e}",
         )
-        solve_cells = (str(p.iterations), f"{p.residual:.1e}")
-        if not several:
-            table.add_row(
-                escape(p.case), *case_cells, *(f"{1e3 * v:.3g}" for v in p.displacement), *solve_cells
-            )
-            continue
+    console = _console()
+    console.print(table)
+    if not several:
+        return
+    poses = Table(
+        title="equilibrium pose of each body at its CG (rotation vector; a torque rod's about its u, v, w)"
+    )
+    for header in ("case", "body", *_POSE):
+        left = header in ("case", "body")
+        poses.add_column(escape(header), justify="left" if left else "right", no_wrap=left)
+    for p in points:
         for b, (name, pose) in enumerate(zip(p.body_names, p.body_displacements, strict=True)):
-            first = b == 0
-            table.add_row(
-                escape(p.case) if first else "",
+            poses.add_row(
+                escape(p.case) if b == 0 else "",
                 escape(name),
-                *(case_cells if first else ("",) * len(case_cells)),
                 *(f"{1e3 * v:.3g}" for v in pose),
-                *(solve_cells if first else ("", "")),
                 end_section=b == len(p.body_names) - 1,
             )
-    _console().print(table)
+    console.print(poses)
 
 
 def _one(p: Any) -> None:
