@@ -247,3 +247,24 @@ def test_dofs_per_body_hold_in_the_equilibrium() -> None:
     push = mountlab.operating_point(system, "push")
     assert np.abs(push.body_displacements[:, [0, 1, 3, 4, 5]]).max() == 0.0
     assert push.body_displacements[:, 2] == pytest.approx(point.body_displacements[:, 2], rel=1e-12)
+
+
+def test_heavy_stiff_subframe_with_geometric_stiffness_gives_the_one_body_modes() -> None:
+    """--geometric-stiffness on several bodies: the preload stiffness enters the posed system in each
+    body's coordinates; with the heavy, stiff subframe the complex modes (mechanical, with the hydraulic
+    mount's internal coordinate) are the one-body operating point's, and so is the body's preload block."""
+    one = mountlab.load(EXAMPLES / "powertrain_load_cases.yaml")
+    two = _with_heavy_subframe(one, 1e6)
+    p1 = mountlab.operating_point(one, "drive_1st", geometric_stiffness=True)
+    p2 = mountlab.operating_point(two, "drive_1st", geometric_stiffness=True)
+    # The body's block: the same mount forces at the same arms, to the subframe's compliance (1e-6).
+    block = p2.geometric_stiffness[:6, :6]
+    assert np.abs(block - p1.geometric_stiffness).max() < 1e-6 * np.abs(p1.geometric_stiffness).max()
+    m1 = mountlab.modes(p1.system, "mechanical")
+    m2 = mountlab.modes(p2.system, "mechanical")
+    body = m2.body_share[:, 0] > 0.5
+    assert body.sum() == m1.natural_frequencies_hz.size
+    # 1e-6 as the issue asks (measured 2e-7: the subframe's compliance to the mount forces).
+    np.testing.assert_allclose(m2.natural_frequencies_hz[body], m1.natural_frequencies_hz, rtol=1e-6)
+    # Damping ratios (Re/|λ| of the same eigenvalues) are less well conditioned than |λ|: 1e-5.
+    np.testing.assert_allclose(m2.damping_ratios[body], m1.damping_ratios, rtol=1e-5, atol=1e-9)
