@@ -38,11 +38,16 @@ def static_cases(system: Any, case: str | None, all_cases: bool, gravity: bool, 
         _table(points)
 
 
+_POSE = ("x [mm]", "y [mm]", "z [mm]", "rx [mrad]", "ry [mrad]", "rz [mrad]")
+
+
 def _table(points: list[Any]) -> None:
+    """One row per case; with several bodies the poses go to a second table, a row per case and body."""
     import numpy as np
     from rich.markup import escape
     from rich.table import Table
 
+    several = len(points[0].body_names) > 1 if points else False
     table = Table(title="operating points of the load cases")
     headers = (
         "case",
@@ -50,12 +55,7 @@ def _table(points: list[Any]) -> None:
         "at",
         "nearest stop",
         "travel [mm]",
-        "x [mm]",
-        "y [mm]",
-        "z [mm]",
-        "rx [mrad]",
-        "ry [mrad]",
-        "rz [mrad]",
+        *(() if several else _POSE),
         "iter",
         "residual",
     )
@@ -73,11 +73,29 @@ def _table(points: list[Any]) -> None:
             escape(at),
             "-" if near is None else escape(near[0]),
             "-" if near is None else _mm(near[1]),
-            *(f"{1e3 * v:.3g}" for v in p.displacement),
+            *(() if several else (f"{1e3 * v:.3g}" for v in p.displacement)),
             str(p.iterations),
             f"{p.residual:.1e}",
         )
-    _console().print(table)
+    console = _console()
+    console.print(table)
+    if not several:
+        return
+    poses = Table(
+        title="equilibrium pose of each body at its CG (rotation vector; a torque rod's about its u, v, w)"
+    )
+    for header in ("case", "body", *_POSE):
+        left = header in ("case", "body")
+        poses.add_column(escape(header), justify="left" if left else "right", no_wrap=left)
+    for p in points:
+        for b, (name, pose) in enumerate(zip(p.body_names, p.body_displacements, strict=True)):
+            poses.add_row(
+                escape(p.case) if b == 0 else "",
+                escape(name),
+                *(f"{1e3 * v:.3g}" for v in pose),
+                end_section=b == len(p.body_names) - 1,
+            )
+    console.print(poses)
 
 
 def _one(p: Any) -> None:
@@ -87,10 +105,15 @@ def _one(p: Any) -> None:
     from mountlab.model.system import DOF_NAMES
 
     console = _console()
-    body = Table(title=escape(f"load case {p.case}: equilibrium pose at the CG (rotation vector)"))
+    several = len(p.body_names) > 1
+    at = "each body's CG" if several else "the CG"
+    body = Table(title=escape(f"load case {p.case}: equilibrium pose at {at} (rotation vector)"))
+    if several:
+        body.add_column("body", no_wrap=True)
     for name in DOF_NAMES:
         body.add_column(escape(f"{name} [{'mm' if name in 'xyz' else 'mrad'}]"), justify="right")
-    body.add_row(*(f"{1e3 * v:.4g}" for v in p.displacement))
+    for name, pose in zip(p.body_names, p.body_displacements, strict=True):
+        body.add_row(*([escape(name)] if several else []), *(f"{1e3 * v:.4g}" for v in pose))
     console.print(body)
     mounts = Table(
         title="mount deflection, force, tangent rate and travel to the negative/positive stop along u, v, w"
