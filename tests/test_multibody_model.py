@@ -16,7 +16,7 @@ from typer.testing import CliRunner
 
 from mountlab import load, loads
 from mountlab.cli import app
-from mountlab.errors import InputError, MethodError, UnrestrainedError
+from mountlab.errors import InputError, UnrestrainedError
 from mountlab.model.body import Body
 from mountlab.model.elements import KelvinVoigt
 from mountlab.model.system import Excitation, Mount, System
@@ -171,22 +171,19 @@ def _kv3() -> tuple[KelvinVoigt, KelvinVoigt, KelvinVoigt]:
     return (KelvinVoigt(k=1.0), KelvinVoigt(k=1.0), KelvinVoigt(k=1.0))
 
 
-def test_unported_analyses_refuse_several_bodies(tmp_path: Path) -> None:
+def test_axes_and_coupling_take_several_bodies(tmp_path: Path) -> None:
+    # Ported in issue 12 (tests/test_multibody_axes.py checks the numbers): each runs on the first body
+    # with the other held fixed, and the CLI reports every body.
     import mountlab
 
-    system = loads(_two_bodies(), file="two.yaml")
-    for call in (
-        lambda: mountlab.coupling(system),
-        lambda: mountlab.elastic_centre(system),
-        lambda: mountlab.torque_roll_axis(system),
-    ):
-        with pytest.raises(MethodError, match="single body so far; the system has 2 bodies"):
-            call()
     path = tmp_path / "two.yaml"
     path.write_text(_two_bodies(excitation="excitation: {torque: [1 N*m, 0 N*m, 0 N*m]}"))
-    result = CliRunner().invoke(app, ["coupling", str(path)])
-    assert result.exit_code == 2 and "Traceback" not in result.output
-    assert "2 bodies" in result.output
+    system = mountlab.load(path)
+    assert mountlab.torque_roll_axis(system).direction.shape == (3,)
+    assert mountlab.elastic_centre(system).position.shape == (3,)
+    assert mountlab.coupling(system, "real").real.ke_fractions.shape == (6, 6)
+    result = CliRunner().invoke(app, ["coupling", str(path), "--method", "real"])
+    assert result.exit_code == 0 and "Traceback" not in result.output, result.output
 
 
 def test_written_two_body_file_reads_back_the_same() -> None:

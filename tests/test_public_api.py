@@ -18,6 +18,11 @@ import mountlab
 PUBLIC = [
     "Body",
     "ActiveElementWarning",
+    "BodiesCoupling",
+    "BodyCoupling",
+    "ModesInBody",
+    "blocked_system",
+    "body_coupling",
     "BaseMotion",
     "ComplexModes",
     "CouplingReport",

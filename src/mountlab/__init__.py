@@ -43,6 +43,11 @@ _EXPORTS: dict[str, str] = {
     "ModalCoupling": "mountlab.design._coupling",
     "DecouplingCheck": "mountlab.design._coupling",
     "ResponseCoupling": "mountlab.design._coupling",
+    "body_coupling": "mountlab.design._body_coupling",
+    "BodiesCoupling": "mountlab.design._body_coupling",
+    "BodyCoupling": "mountlab.design._body_coupling",
+    "ModesInBody": "mountlab.design._body_coupling",
+    "blocked_system": "mountlab.analysis._blocked",
     "focalize": "mountlab.design._focalize",
     "fit": "mountlab.fitting",
     "FitResult": "mountlab.fitting",
@@ -138,6 +143,7 @@ def __dir__() -> list[str]:
 
 if TYPE_CHECKING:
     from mountlab.analysis._axes import ElasticCentre, TorqueRollAxis, elastic_centre, torque_roll_axis
+    from mountlab.analysis._blocked import blocked_system
     from mountlab.analysis._complex import ComplexModes, complex_modes
     from mountlab.analysis._frf import FrequencyResponse, frf
     from mountlab.analysis._linearise import EquivalentLinearisation, LevelResponse, frf_level
@@ -148,6 +154,7 @@ if TYPE_CHECKING:
     from mountlab.analysis._static import StaticResponse, static
     from mountlab.analysis._time import TimeResponse, impulse, transient
     from mountlab.assembly import ExtendedSystem, extended_system
+    from mountlab.design._body_coupling import BodiesCoupling, BodyCoupling, ModesInBody, body_coupling
     from mountlab.design._coupling import (
         CouplingReport,
         DecouplingCheck,

@@ -24,7 +24,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from mountlab.analysis._common import dof_dict, refuse_bodies, refuse_geometric
+from mountlab.analysis._blocked import body_system
+from mountlab.analysis._common import dof_dict, refuse_geometric
 from mountlab.analysis._finite import checked
 from mountlab.assembly import mass_matrix, stiffness_matrix
 from mountlab.errors import InputError, UnrestrainedError
@@ -126,21 +127,26 @@ def _tra_vector(system: System, torque: FloatArray) -> FloatArray:
 
 
 @checked("torque roll axis")
-def torque_roll_axis(system: System, torque: ArrayLike | None = None) -> TorqueRollAxis:
-    """Torque roll axis of a system.
+def torque_roll_axis(
+    system: System, torque: ArrayLike | None = None, *, body: str | None = None
+) -> TorqueRollAxis:
+    """Torque roll axis of a system, or of one of its bodies.
 
     Parameters
     ----------
     system : System
     torque : array_like, shape (3,) [N m], optional
-        Defaults to the system's excitation torque.
+        Defaults to the system's excitation torque (whichever body it loads).
+    body : str, optional
+        For several bodies: the body (default the first). Its TRA is a property of its own inertia,
+        M_i⁻¹[0; T], through its CG (see :func:`~mountlab.analysis._blocked.blocked_system`).
 
     Raises
     ------
     InputError
-        No torque, or none in the kept rotational dofs.
+        No torque, none in the kept rotational dofs, an unknown body or a torque rod.
     """
-    refuse_bodies(system, "the torque roll axis")
+    system = body_system(system, body)
     t = _system_torque(system, torque)
     vector = _tra_vector(system, t)
     direction = vector[3:].copy()
@@ -271,9 +277,13 @@ def _line_distance(p: FloatArray, e: FloatArray, d: FloatArray) -> float:
 
 @checked("elastic centre")
 def elastic_centre(
-    system: System, omega_ref: float = 0.0, *, torque: ArrayLike | None = None
+    system: System, omega_ref: float = 0.0, *, torque: ArrayLike | None = None, body: str | None = None
 ) -> ElasticCentre:
     """Elastic centre (exact or least-squares) and principal elastic axes, related to the TRA.
+
+    For several bodies, of one body (default the first) on its own mounts with every other body held
+    fixed: its block K_ii of the stiffness, positions relative to its CG
+    (:func:`~mountlab.analysis._blocked.blocked_system`).
 
     Parameters
     ----------
@@ -283,15 +293,17 @@ def elastic_centre(
     torque : array_like, shape (3,) [N m], optional
         Torque defining the TRA: defaults to the system's excitation torque, or a unit torque about x
         (the crankshaft axis, paper notes item 1) when the system has none.
+    body : str, optional
+        For several bodies: the body's name (not a torque rod).
 
     Raises
     ------
     InputError
-        No rotational dof is kept.
+        No rotational dof is kept, an unknown body or a torque rod.
     UnrestrainedError
         The mounts leave a kept translation free (K_tt singular), so there is no elastic centre.
     """
-    refuse_bodies(system, "the elastic centre")
+    system = body_system(system, body)
     refuse_geometric(system, "the elastic centre")
     keep = system.dof_indices
     a = np.array([i for i in keep if i < 3], dtype=int)
@@ -349,8 +361,3 @@ def elastic_centre(
             [[_acute_angle(axes[:, i], tra.principal_axes[:, j]) for j in range(3)] for i in range(b.size)]
         ).reshape(b.size, 3),
     )
-
-
-# --------------------------------------------------------------------------------------------------
-# Modal coupling indices
-# --------------------------------------------------------------------------------------------------

@@ -56,30 +56,100 @@ def coupling_command(
     ] = 400,
     case: CaseOpt = None,
     geometric_stiffness: GeometricOpt = False,
+    body: Annotated[
+        str | None,
+        typer.Option(
+            "--body",
+            help="For several bodies: only this body (default every body but the torque rods), on its own "
+            "mounts with the other bodies held fixed, and the system's modes seen from it.",
+        ),
+    ] = None,
     json_out: JsonOpt = False,
 ) -> None:
     """Torque roll axis, elastic centre, modal coupling indices and the TRA decoupling check; with
-    --fmin also the response-based index."""
-    import numpy as np
-    from rich.markup import escape
-    from rich.table import Table
-
+    --fmin also the response-based index. For several bodies, each body's (see --body)."""
+    from mountlab.analysis._blocked import body_system
     from mountlab.analysis._frf import frequency_grid
+    from mountlab.design._body_coupling import body_coupling
     from mountlab.design._coupling import coupling
     from mountlab.io.system_file import load
-    from mountlab.model.system import DOF_NAMES
 
     check_frequency_count(points)
     f_hz = None if fmin is None else frequency_grid(fmin, fmax, points, "lin")
     system = load(file, allow_outside=allow_outside, units=units)
+    if body is not None:
+        body_system(system, body)  # an unknown name or a rod: one line, before any work
     system = at_case(system, case, geometric_stiffness, NO_GEOMETRIC)
-    report = coupling(system, method.value, f_hz=f_hz)
+    if system.n_bodies > 1:
+        bodies = None if body is None else (body,)
+        several = body_coupling(system, method.value, bodies=bodies, f_hz=f_hz)
+        if json_out:
+            data = several.to_dict()
+            if f_hz is None:
+                data["response_note"] = RESPONSE_INDEX_OMITTED
+            _emit_json(data)
+            return
+        for entry in several.bodies:
+            _print_body(entry)
+        return
+    report = coupling(system, method.value, f_hz=f_hz, body=body)
     if json_out:
         data = report.to_dict()
         if report.response is None:
             data["response_note"] = RESPONSE_INDEX_OMITTED
         _emit_json(data)
         return
+    _print_report(report, "")
+
+
+def _print_body(entry: Any) -> None:
+    """One body of several: its blocked report, then the system's modes seen from it."""
+    from rich.markup import escape
+    from rich.table import Table
+
+    from mountlab.model.system import DOF_NAMES
+
+    console = _console()
+    console.rule(escape(f"{entry.body}: on its own mounts, the other bodies held fixed"))
+    _print_report(entry.blocked, "blocked ")
+    for result in (entry.real, entry.modal) if entry.modal is not entry.real else (entry.real,):
+        table = Table(
+            title=escape(
+                f"system {result.method} modes seen from {entry.body}: its share and its KE fractions "
+                "(within it)"
+            )
+        )
+        for header in ("mode", "f [Hz]", "kind", f"{entry.body} %"):
+            table.add_column(escape(header))
+        for name in DOF_NAMES:
+            table.add_column(f"KE {name} %", justify="right")
+        table.add_column("TRA align", justify="right")
+        for r, f in enumerate(result.natural_frequencies_hz):
+            table.add_row(
+                str(r + 1),
+                f"{f:.3f}",
+                result.kinds[r],
+                f"{100 * result.body_share[r]:.1f}",
+                *(f"{100 * v:.1f}" for v in result.ke_fractions[r]),
+                f"{result.tra_alignment[r]:.4f}",
+            )
+        console.print(table)
+        console.print(
+            f"{entry.body} roll mode {result.roll_mode + 1} of the system ({result.method}): roll "
+            f"{100 * result.roll_purity:.2f} % within {entry.body}, which has "
+            f"{100 * result.roll_share:.1f} % of the mode's energy",
+            markup=False,
+        )
+
+
+def _print_report(report: Any, prefix: str) -> None:
+    """The text output of one body's coupling report (``prefix``: ``"blocked "`` for one of several)."""
+    import numpy as np
+    from rich.markup import escape
+    from rich.table import Table
+
+    from mountlab.model.system import DOF_NAMES
+
     console = _console()
     tra, centre = report.tra, report.elastic_centre
     console.print(
@@ -94,7 +164,9 @@ def coupling_command(
         markup=False,
     )
     for result in (report.real, report.modal) if report.modal is not report.real else (report.real,):
-        table = Table(title=escape(f"{result.method} modes: kinetic-energy fractions and TRA alignment"))
+        table = Table(
+            title=escape(f"{prefix}{result.method} modes: kinetic-energy fractions and TRA alignment")
+        )
         for header in ("mode", "f [Hz]", "kind"):
             table.add_column(escape(header))
         for name in DOF_NAMES:

@@ -3,7 +3,9 @@ coupling report (Secs. 8-9). The torque roll axis and the elastic centre are in 
 
 Coordinates q = [x, y, z, θx, θy, θz] at the CG (paper notes item 1); x is the crankshaft (roll) axis.
 For a system that keeps only some dofs (``System.dofs``) every quantity is computed in the kept subspace
-and reported with zeros in the dropped dofs.
+and reported with zeros in the dropped dofs. For several bodies each function takes ``body=`` (default the
+first) and works on that body with the other bodies held fixed (:func:`~mountlab.analysis._blocked.
+blocked_system`); :mod:`._body_coupling` adds the system's own modes seen from each body.
 """
 
 from __future__ import annotations
@@ -22,11 +24,11 @@ from mountlab.analysis._axes import (
     elastic_centre,
     torque_roll_axis,
 )
+from mountlab.analysis._blocked import body_system
 from mountlab.analysis._common import (
     dof_dict,
     mass_weighted_cosine,
     refuse_base,
-    refuse_bodies,
     warn_if_active,
 )
 from mountlab.analysis._complex import BODY_KINDS, ComplexModes
@@ -163,6 +165,7 @@ def modal_coupling(
     *,
     reference_frequency_hz: float = 0.0,
     torque: ArrayLike | None = None,
+    body: str | None = None,
 ) -> ModalCoupling:
     """Coupling indices of the modes of ``method`` (see :func:`mountlab.modes`).
 
@@ -175,12 +178,15 @@ def modal_coupling(
         Only for ``"real"``.
     torque : array_like, shape (3,) [N m], optional
         Torque defining the TRA; defaults to the system's.
+    body : str, optional
+        For several bodies: that body (default the first) with the other bodies held fixed.
 
     Raises
     ------
     InputError
-        No torque.
+        No torque, an unknown body or a torque rod.
     """
+    system = body_system(system, body)
     tra = torque_roll_axis(system, torque)
     result = modes(system, method, reference_frequency_hz=reference_frequency_hz)
     m = mass_matrix(system)
@@ -318,6 +324,7 @@ def decoupling_check(
     *,
     tolerance: float = DECOUPLING_TOLERANCE,
     torque: ArrayLike | None = None,
+    body: str | None = None,
 ) -> DecouplingCheck:
     """Check whether a mode of ``system`` lies along its TRA (paper Sec. 9), right and adjoint vectors.
 
@@ -330,15 +337,17 @@ def decoupling_check(
         Largest off-TRA kinetic-energy fraction 1 − cos² accepted as "along the TRA".
     torque : array_like, shape (3,) [N m], optional
         Defaults to the system's excitation torque.
+    body : str, optional
+        For several bodies: that body (default the first) with the other bodies held fixed.
 
     Raises
     ------
     InputError
-        No torque, or a tolerance outside [0, 1).
+        No torque, a tolerance outside [0, 1), an unknown body or a torque rod.
     """
     if not 0.0 <= tolerance < 1.0:
         raise InputError(f"the decoupling tolerance is {tolerance:g}; give an energy fraction in [0, 1)")
-    return _decoupling_from(modal_coupling(system, method, torque=torque), tolerance)
+    return _decoupling_from(modal_coupling(system, method, torque=torque, body=body), tolerance)
 
 
 # --------------------------------------------------------------------------------------------------
@@ -409,6 +418,7 @@ def response_coupling(
     method: FrfMethod = "direct",
     *,
     torque: ArrayLike | None = None,
+    body: str | None = None,
 ) -> ResponseCoupling:
     """Response-based coupling index under a torque alone (any force in the file is left out).
 
@@ -421,12 +431,15 @@ def response_coupling(
         Frequency-response method (see :func:`mountlab.frf`).
     torque : array_like, shape (3,) [N m], optional
         Defaults to the system's excitation torque.
+    body : str, optional
+        For several bodies: that body (default the first) with the other bodies held fixed.
 
     Raises
     ------
     InputError
-        No torque, or a bad frequency grid.
+        No torque, a bad frequency grid, an unknown body or a torque rod.
     """
+    system = body_system(system, body)
     t = _system_torque(system, torque)
     tra = torque_roll_axis(system, t)
     response = frf(replace(system, excitation=Excitation(torque=t)), f_hz, method)
@@ -493,6 +506,7 @@ def coupling(
     f_hz: ArrayLike | None = None,
     frf_method: FrfMethod = "direct",
     tolerance: float = DECOUPLING_TOLERANCE,
+    body: str | None = None,
 ) -> CouplingReport:
     """All coupling measures of a system under its excitation torque.
 
@@ -507,16 +521,20 @@ def coupling(
         Frequency-response method for that index.
     tolerance : float
         See :func:`decoupling_check`.
+    body : str, optional
+        For several bodies: that body (default the first) on its own mounts with the other bodies held
+        fixed; :func:`~mountlab.design._body_coupling.body_coupling` gives every body and the system's
+        modes seen from each.
 
     Raises
     ------
     InputError
-        No torque.
+        No torque, an unknown body or a torque rod.
     UnrestrainedError
         The mounts leave a kept translation free.
     """
-    refuse_bodies(system, "the coupling indices")
     refuse_base(system, "the coupling indices")
+    system = body_system(system, body)
     warn_if_active(system)
     if not 0.0 <= tolerance < 1.0:
         raise InputError(f"the decoupling tolerance is {tolerance:g}; give an energy fraction in [0, 1)")

@@ -3,7 +3,8 @@
 One dataset 164 (units code 1, SI) and then one binary dataset 58 (58b: double precision, so the values
 and frequencies read back exactly; pyuff's ASCII form keeps 12 digits and 6-digit abscissae) per function:
 
-- the CG response, node 1, directions 1-6 (x, y, z, rx, ry, rz) [m, rad];
+- the CG response, node 1, directions 1-6 (x, y, z, rx, ry, rz) [m, rad]; for several bodies every body's,
+  the first at node 1 and body number b (1-based, b >= 2) at node 4000 + b, each labelled ``BODY CG DOF``;
 - each body point p (1-based), node 3000 + p, directions 1-3 [m];
 - each mount m's force on the base, node 2000 + m (the ground grid of mountlab's Nastran decks),
   directions 1-3, global axes [N] (ordinate: reaction force).
@@ -11,7 +12,8 @@ and frequencies read back exactly; pyuff's ASCII form keeps 12 digits and 6-digi
 Node numbers are those of the decks :func:`mountlab.io.nastran.write_bdf` writes. The reference is the
 file's excitation: a unit torque about one axis is node 1, direction 4-6 (FRF, function type 4, per N m);
 a unit force along one axis is node 1 (at the CG) or 2 (at its point), direction 1-3 (per N). Any other
-excitation gives function type 0 (general) with the response itself, reference direction 0.
+excitation gives function type 0 (general) with the response itself, reference direction 0. A load on a
+body other than the first has that body's CG node as reference.
 """
 
 from __future__ import annotations
@@ -43,6 +45,12 @@ class _Response(Protocol):
     def response(self) -> NDArray[np.complex128]: ...
 
     @property
+    def body_names(self) -> tuple[str, ...]: ...
+
+    @property
+    def body_responses(self) -> NDArray[np.complex128]: ...
+
+    @property
     def mount_names(self) -> tuple[str, ...]: ...
 
     @property
@@ -55,16 +63,22 @@ class _Response(Protocol):
     def point_displacement(self) -> NDArray[np.complex128]: ...
 
 
+def cg_node(body: int) -> int:
+    """The UFF node of body number ``body`` (0-based)'s CG: 1 for the first, 4000 + (body + 1) after."""
+    return ids.CG_GRID if body == 0 else ids.BODY_CG_GRID + body + 1
+
+
 def _reference(system: System) -> tuple[int, int, int, str, tuple[int, int]]:
     """(function type, ref node, ref dir, unit label, (length exp, force exp)) of the excitation."""
     exc = system.excitation
     generalized = np.concatenate([exc.force, exc.torque])
     nonzero = np.flatnonzero(generalized)
+    cg = cg_node(system.body_index(exc.body))
     if nonzero.size == 1 and generalized[nonzero[0]] == 1.0:
         c = int(nonzero[0])
         if c >= 3:
-            return _FRF, ids.CG_GRID, c + 1, "N m", (1, 1)
-        node = ids.EXCITATION_GRID if np.any(exc.point) else ids.CG_GRID
+            return _FRF, cg, c + 1, "N m", (1, 1)
+        node = ids.EXCITATION_GRID if np.any(exc.point) else cg
         return _FRF, node, c + 1, "N", (0, 1)
     return _GENERAL_FUNCTION, ids.CG_GRID, 0, "", (0, 0)
 
@@ -130,18 +144,22 @@ def uff_records(result: _Response, system: System, *, points: bool = True) -> li
             )
         )
 
-    for d, dof in enumerate(("x", "y", "z", "rx", "ry", "rz")):
-        unit, exps = ("m", (1, 0)) if d < 3 else ("rad", (0, 0))
-        add(
-            ids.CG_GRID,
-            d + 1,
-            result.response[:, d],
-            f"CG {dof}",
-            f"CG {dof} [{unit}]",
-            _DISPLACEMENT,
-            unit,
-            exps,
-        )
+    names = result.body_names
+    responses = result.response[:, None, :] if len(names) == 1 else result.body_responses
+    for b, body in enumerate(names):
+        owner = "CG" if len(names) == 1 else f"{body} CG"
+        for d, dof in enumerate(("x", "y", "z", "rx", "ry", "rz")):
+            unit, exps = ("m", (1, 0)) if d < 3 else ("rad", (0, 0))
+            add(
+                cg_node(b),
+                d + 1,
+                responses[:, b, d],
+                f"{owner} {dof}",
+                f"{owner} {dof} [{unit}]",
+                _DISPLACEMENT,
+                unit,
+                exps,
+            )
     if points and result.point_names:
         displacement = result.point_displacement
         for p, point in enumerate(result.point_names):

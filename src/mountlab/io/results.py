@@ -303,8 +303,17 @@ def write_atomic(path: str | Path, text: str) -> None:
 def _series(
     result: FrequencyResponse | TimeResponse, forces: bool, points: bool
 ) -> list[tuple[str, str, np.ndarray]]:
-    """(name, unit, values) of the CG dofs, then the body points' x, y, z, then the mount forces'."""
-    series = [(name, unit, result.response[:, i]) for i, (name, unit) in enumerate(DOF_UNITS)]
+    """(name, unit, values) of the CG dofs (``DOF`` for one body; ``BODY.DOF`` of every body for several),
+    then the body points' x, y, z, then the mount forces'."""
+    if len(result.body_names) == 1:
+        series = [(name, unit, result.response[:, i]) for i, (name, unit) in enumerate(DOF_UNITS)]
+    else:
+        values = result.body_responses
+        series = [
+            (f"{body}.{name}", unit, values[:, b, i])
+            for b, body in enumerate(result.body_names)
+            for i, (name, unit) in enumerate(DOF_UNITS)
+        ]
     groups = []
     if points:
         groups.append((result.point_names, "m", result.point_displacement))
@@ -330,7 +339,7 @@ def frf_csv_text(result: FrequencyResponse, *, forces: bool = False, points: boo
     """CSV of a frequency response; every header names its unit.
 
     Columns: ``f [Hz]``; ``x.re [m]``, ``x.im [m]``, ``x.abs [m]`` ... ``rz.abs [rad]`` (the CG response
-    to the file's excitation); with ``points`` ``NAME.x.re [m]`` ... for every body point; with ``forces``
+    to the file's excitation; for several bodies ``BODY.x.re [m]`` ... of every body in turn); with ``points`` ``NAME.x.re [m]`` ... for every body point; with ``forces``
     ``MOUNT.x.re [N]`` ... (force each mount transmits to the base, global x, y, z).
     """
     header = ["f [Hz]"]
@@ -343,7 +352,8 @@ def frf_csv_text(result: FrequencyResponse, *, forces: bool = False, points: boo
 
 
 def time_csv_text(result: TimeResponse, *, forces: bool = False, points: bool = False) -> str:
-    """CSV of a time response: ``t [s]``, ``x [m]`` ... ``rz [rad]``; with ``points`` ``NAME.x [m]`` ...;
+    """CSV of a time response: ``t [s]``, ``x [m]`` ... ``rz [rad]`` (several bodies: ``BODY.x [m]`` ...
+    of every body); with ``points`` ``NAME.x [m]`` ...;
     with ``forces`` ``MOUNT.x [N]`` ... (force each mount transmits to the base, global x, y, z)."""
     series = _series(result, forces, points)
     header = ["t [s]", *(f"{name} [{unit}]" for name, unit, _ in series)]

@@ -7,6 +7,7 @@ EXCITATION_GRID = 2  # where the excitation force acts, when not at the CG
 BODY_GRID = 1000  # + mount number (1-based): the mount's point on the body
 GROUND_GRID = 2000  # + mount number: the mount's base (fixed); mount forces in UFF files
 POINT_GRID = 3000  # + point number: body points of a response (UFF files)
+BODY_CG_GRID = 4000  # + body number (1-based, from 2): the CG of a body after the first (UFF files)
 ELEMENT = 1000  # + mount number: CBUSH, PBUSH, PBUSHT and CORD2R
 TABLE = 10000  # + 10 * mount number + 0-2 (k of u, v, w) or 3-5 (c of u, v, w)
 RIGID = 1
