@@ -131,3 +131,15 @@ def test_single_body_uff_unchanged(tmp_path: Path) -> None:
     cg = [s for s in sets if s["rsp_node"] == 1]
     assert [s["id4"] for s in cg] == [f"CG {d}" for d in DOFS]
     assert all(int(s["rsp_node"]) < 4000 for s in sets)  # type: ignore[call-overload]
+
+
+def test_modal_frf_with_mount_forces_on_several_bodies() -> None:
+    # The modal path that computes the forces in the same pass as q (frf --forces, the report) took six
+    # outputs only; Method III must equal Method I (direct), the forces and every body, to 1e-9 (the
+    # agreement of the methods issue 12 asks for; here ~2e-13).
+    system = mountlab.load(PENDULUM)
+    f_hz = np.geomspace(1.0, 100.0, 40)
+    modal = mountlab.frf(system, f_hz, "mechanical", mount_forces=True)
+    direct = mountlab.frf(system, f_hz, "direct")
+    for a, b in ((modal.mount_force, direct.mount_force), (modal.body_responses, direct.body_responses)):
+        assert np.abs(a - b).max() <= 1e-9 * np.abs(b).max()

@@ -70,8 +70,8 @@ class ReportInputs:
         None when no element has a time-domain model.
     transient : TimeResponse or None
         The response to a load history, when one was given.
-    coupling : CouplingReport or None
-        None when the excitation has no torque.
+    coupling : CouplingReport, BodiesCoupling or None
+        None when the excitation has no torque; a BodiesCoupling for several bodies.
     fits : tuple of (str, FitResult)
         Fitted elements, labelled ``"MOUNT.AXIS"``.
     operating_points : tuple of OperatingPoint
@@ -167,7 +167,8 @@ def collect(
     if history is not None:
         transient = mountlab.transient(system, history, points=opts.points_on_body)
     try:
-        coupling = mountlab.coupling(system)
+        # Several bodies: each body on its own mounts and the system's modes seen from it.
+        coupling = mountlab.body_coupling(system) if system.n_bodies > 1 else mountlab.coupling(system)
     except InputError as exc:
         coupling = None
         notes.append(f"coupling not shown: {exc}")

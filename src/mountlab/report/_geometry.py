@@ -144,11 +144,56 @@ def _body_traces(system: Any, opacity: float) -> list[Any]:
     return traces
 
 
+def _other_bodies(system: Any) -> list[Any]:
+    """The bodies after the first: each one's inertia ellipsoid at its CG, a torque rod as a line between
+    its ends (mm, in the frame of the first body's CG)."""
+    import plotly.graph_objects as go
+
+    rods = {rod.name: rod for rod in system.torque_rods}
+    traces: list[Any] = []
+    for body in system.other_bodies:
+        if body.name in rods:
+            ends = 1e3 * np.asarray(rods[body.name].ends)
+            traces.append(
+                go.Scatter3d(
+                    x=ends[:, 0],
+                    y=ends[:, 1],
+                    z=ends[:, 2],
+                    mode="lines",
+                    name=f"torque rod {body.name}",
+                    line={"color": "#555", "width": 10},
+                )
+            )
+            continue
+        vertices, faces = _ellipsoid_mesh(body.mass, body.inertia)
+        vertices = vertices + 1e3 * np.asarray(body.cg)
+        traces.append(
+            go.Mesh3d(
+                x=vertices[:, 0],
+                y=vertices[:, 1],
+                z=vertices[:, 2],
+                i=faces[:, 0],
+                j=faces[:, 1],
+                k=faces[:, 2],
+                color="#9aa5b1",
+                opacity=0.3,
+                name=f"{body.name} inertia ellipsoid",
+                showlegend=True,
+                flatshading=True,
+                hoverinfo="name",
+            )
+        )
+    return traces
+
+
 def system_view(system: Any, coupling: Any) -> Any:
-    """The body, the mounts with local axes, the TRA and the elastic axes (plotly Figure, mm)."""
+    """The body (every body for several), the mounts with local axes, the TRA and the elastic axes of the
+    first body (plotly Figure, mm); ``coupling`` is a one-body CouplingReport or None."""
     import plotly.graph_objects as go
 
     fig = go.Figure(_body_traces(system, 0.35))
+    for trace in _other_bodies(system):
+        fig.add_trace(trace)
     length = 2.0 * _size_mm(system)
     fig.add_trace(
         go.Scatter3d(

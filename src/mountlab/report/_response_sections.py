@@ -9,6 +9,7 @@ from typing import Any
 
 import numpy as np
 
+from mountlab.report._bodies_sections import first_body_note, mode_tables_by_body
 from mountlab.report._geometry import mode_animation
 from mountlab.report._html import esc, figure, num, plain, series, table, text_cell, trace_meta
 from mountlab.report._page import Figure, Section
@@ -89,8 +90,12 @@ def modes_section(inputs: Any, file: str) -> Section:
             _mode_rows(docs[richest], key, True),
         ),
     ]
+    several = inputs.system.n_bodies > 1
+    if several:
+        parts.append(mode_tables_by_body(docs[richest], key, richest))
     heat = figure(_heat_map(docs[richest], key), "fig-ke", height_px=60 * len(docs[richest]["modes"]) + 160)
-    parts.append("<h3>Kinetic-energy fractions</h3>" + heat.html())
+    first = f" of the first body, {inputs.system.body.name}, within it" if several else ""
+    parts.append(f"<h3>Kinetic-energy fractions{esc(first)}</h3>" + heat.html())
     parts.append('<h3>Methods side by side</h3><div class="side-by-side">')
     for method, doc in docs.items():
         parts.append(
@@ -101,6 +106,20 @@ def modes_section(inputs: Any, file: str) -> Section:
             + "</div>"
         )
     parts.append("</div>")
+    if several:
+        parts.append(
+            '<h3>Mode shapes</h3><p class="note">Several bodies: the animated mode shape draws one body '
+            "on its mounts, so it is not shown; each body's share and KE fractions are in the tables above "
+            "and every body's coordinates in the <code>mode_shapes</code> of <code>mountlab.modes</code>.</p>"
+        )
+        return Section(
+            id="modes",
+            title="Modes",
+            body_html="".join(parts),
+            figures=(heat,),
+            data={f"modes.{m}": d for m, d in docs.items()},
+            sources=sources,
+        )
     fig, anim = mode_animation(inputs.system, inputs.modes[richest], "fig-mode-animation")
     view = figure(fig, "fig-mode-animation", height_px=620)
     options = "".join(f'<option value="{r}">{esc(m["label"])}</option>' for r, m in enumerate(anim["modes"]))
@@ -308,6 +327,7 @@ def frf_section(inputs: Any, file: str, point_args: tuple[str, ...] = ()) -> Sec
     body = (
         f"<p>Response of the CG to the file's excitation, {o.points} log-spaced frequencies "
         f"{o.fmin_hz:g}-{o.fmax_hz:g} Hz, by {', '.join(METHOD_NAMES[m] for m in docs)}.</p>"
+        + (first_body_note(inputs.system, "the curves are") if inputs.system.n_bodies > 1 else "")
         + figs[0].html()
         + figs[1].html()
         + f'<h3>Mount forces ({esc(METHOD_NAMES[richest])})</h3><p class="note">Force each mount transmits to the '
@@ -388,6 +408,8 @@ def time_section(
     sources: dict[str, tuple[str, ...]] = {}
     parts = []
     o = inputs.options
+    if inputs.system.n_bodies > 1:
+        parts.append(first_body_note(inputs.system, "the body curves are"))
     if inputs.impulse is not None:
         r = inputs.impulse
         sources["impulse"] = (

@@ -13,6 +13,12 @@ from typing import Any
 
 import numpy as np
 
+from mountlab.report._bodies_sections import (
+    bodies_document,
+    bodies_table,
+    coupling_bodies_section,
+    static_bodies_table,
+)
 from mountlab.report._geometry import system_view
 from mountlab.report._html import esc, figure, num, plain, table, text_cell
 from mountlab.report._page import Section
@@ -62,14 +68,17 @@ def header_section(inputs: Any, argv: tuple[str, ...] = ()) -> Section:
 
 
 def system_document(system: Any) -> dict[str, Any]:
-    """The system's inputs as shown (SI): body, and per mount position, local axes and static rates."""
-    return {
+    """The system's inputs as shown (SI): body (every body for several), and per mount position, local
+    axes, the bodies it joins and static rates."""
+    several = {"bodies": bodies_document(system)} if system.n_bodies > 1 else {}
+    return several | {
         "name": system.name,
         "mass_kg": float(system.body.mass),
         "inertia_kg_m2": np.asarray(system.body.inertia).tolist(),
         "mounts": [
             {
                 "name": m.name,
+                "connects": list(m.connects or (system.body.name, "ground")),
                 "position_m": np.asarray(m.position).tolist(),
                 "axes": np.asarray(m.rotation).T.tolist(),
                 "elements": [
@@ -90,6 +99,10 @@ def system_section(inputs: Any) -> Section:
     """Body mass and inertia, mounts table, TRA, elastic centre and principal elastic axes, 3-D view."""
     system, c = inputs.system, inputs.coupling
     doc = system_document(system)
+    several = system.n_bodies > 1
+    # For several bodies the axes shown are the first body's, on its own mounts (others held fixed).
+    first = None if c is None else (c.bodies[0].blocked if several else c)
+    root = f"bodies/{system.body.name}/" if several else ""
     parts = [
         "<h3>Body</h3>",
         table(
@@ -107,9 +120,11 @@ def system_section(inputs: Any) -> Section:
         ),
         "<h3>Mounts</h3>",
     ]
+    if several:
+        parts[:2] = ["<h3>Bodies</h3>", bodies_table(doc)]
     rows = []
     for i, m in enumerate(doc["mounts"]):
-        cells = [plain(m["name"])]
+        cells = [plain(m["name"])] + ([plain(" – ".join(m["connects"]))] if several else [])
         cells += [num(doc, "system", f"mounts/{i}/position_m/{a}", scale=1e3, fmt=".1f") for a in range(3)]
         cells += [
             plain(", ".join(f"{v:.3f}" for v in m["axes"][2]), numeric=True),  # w axis in global
@@ -120,45 +135,50 @@ def system_section(inputs: Any) -> Section:
                 num(doc, "system", f"mounts/{i}/elements/{a}/static_rate_n_per_m", scale=1e-3, fmt=".4g")
             )
         rows.append(cells)
-    headers = ["mount", "x [mm]", "y [mm]", "z [mm]", "w axis (global)"]
+    headers = ["mount", *(["connects"] if several else []), "x [mm]", "y [mm]", "z [mm]", "w axis (global)"]
     for axis in "uvw":
         headers += [f"{axis} element", f"{axis} static rate [N/mm]"]
     parts.append(table(headers, rows))
     sources: dict[str, tuple[str, ...]] = {}
     data: dict[str, Any] = {"system": doc}
     figures = []
-    if c is not None:
+    if c is not None and first is not None:
         cd = c.to_dict()
         data["coupling"] = cd
         sources["coupling"] = ("coupling", inputs.file)
         parts.append("<h3>Torque roll axis, elastic centre and principal elastic axes</h3>")
+        if several:
+            parts.append(
+                f'<p class="note">Of the first body, {esc(system.body.name)}, on its own mounts with the other '
+                "bodies held fixed; positions from its CG. The coupling section gives every body's.</p>"
+            )
         parts.append(
             table(
                 ["", "x", "y", "z", "note"],
                 [
                     [
                         plain("TRA direction"),
-                        *(num(cd, "coupling", f"tra/direction/{a}", fmt=".4f") for a in range(3)),
+                        *(num(cd, "coupling", f"{root}tra/direction/{a}", fmt=".4f") for a in range(3)),
                         plain("through the CG"),
                     ],
                     [
                         plain("elastic centre [mm]"),
                         *(
-                            num(cd, "coupling", f"elastic_centre/position_m/{a}", scale=1e3, fmt=".2f")
+                            num(cd, "coupling", f"{root}elastic_centre/position_m/{a}", scale=1e3, fmt=".2f")
                             for a in range(3)
                         ),
-                        plain("exact" if c.elastic_centre.exact else "least-squares best point"),
+                        plain("exact" if first.elastic_centre.exact else "least-squares best point"),
                     ],
                     *(
                         [
                             plain(f"elastic axis {k + 1}"),
                             *(
-                                num(cd, "coupling", f"elastic_centre/principal_axes/{k}/{a}", fmt=".4f")
+                                num(cd, "coupling", f"{root}elastic_centre/principal_axes/{k}/{a}", fmt=".4f")
                                 for a in range(3)
                             ),
                             plain("through the elastic centre"),
                         ]
-                        for k in range(len(cd["elastic_centre"]["principal_axes"]))
+                        for k in range(len(first.elastic_centre.principal_axes.T))
                     ),
                 ],
             )
@@ -168,15 +188,21 @@ def system_section(inputs: Any) -> Section:
                 ["TRA angle to x [deg]", "EC distance to TRA [mm]", "coupling at EC", "coupling at CG"],
                 [
                     [
-                        num(cd, "coupling", "tra/angle_to_x_rad", scale=float(np.degrees(1.0)), fmt=".2f"),
-                        num(cd, "coupling", "elastic_centre/distance_to_tra_m", scale=1e3, fmt=".2f"),
-                        num(cd, "coupling", "elastic_centre/coupling", fmt=".3g"),
-                        num(cd, "coupling", "elastic_centre/coupling_at_cg", fmt=".3g"),
+                        num(
+                            cd,
+                            "coupling",
+                            f"{root}tra/angle_to_x_rad",
+                            scale=float(np.degrees(1.0)),
+                            fmt=".2f",
+                        ),
+                        num(cd, "coupling", f"{root}elastic_centre/distance_to_tra_m", scale=1e3, fmt=".2f"),
+                        num(cd, "coupling", f"{root}elastic_centre/coupling", fmt=".3g"),
+                        num(cd, "coupling", f"{root}elastic_centre/coupling_at_cg", fmt=".3g"),
                     ]
                 ],
             )
         )
-    view = figure(system_view(system, c), "fig-system", height_px=640)
+    view = figure(system_view(system, first), "fig-system", height_px=640)
     figures.append(view)
     parts.append(
         '<h3>3-D view</h3><p class="note">Drag to rotate, scroll to zoom. The body is drawn as its inertia '
@@ -213,6 +239,8 @@ def static_section(inputs: Any) -> Section:
             + [num(doc, key, f"mounts/{i}/deflection/{a}", scale=1e3, fmt=".4g") for a in "uvw"]
             + [num(doc, key, f"mounts/{i}/force/{a}", fmt=".4g") for a in "uvw"]
         )
+    if "bodies" in doc:
+        body = static_bodies_table(doc, key)
     body += table(
         ["mount", "d_u [mm]", "d_v [mm]", "d_w [mm]", "F_u [N]", "F_v [N]", "F_w [N]"],
         rows,
@@ -232,6 +260,8 @@ def coupling_section(inputs: Any) -> Section:
     c = inputs.coupling
     if c is None:
         return Section(id="coupling", title="Coupling", body_html="<p>No torque: no coupling indices.</p>")
+    if inputs.system.n_bodies > 1:
+        return coupling_bodies_section(inputs)
     cd = c.to_dict()
     key = "coupling"
     parts = []
