@@ -68,3 +68,21 @@ def lookup(document: Any, path: str) -> Any:
 
 def read(path: Path) -> str:
     return path.read_text(encoding="utf-8")
+
+
+def check_cells(text: str, cli_documents: dict[str, Any]) -> int:
+    """Assert that every number cell of the page shows ``format(value * scale, fmt)`` of its source value
+    (a CLI document, or else the page's own data); return how many cells came from the CLI."""
+    data = page_data(text)["data"]
+    from_cli = 0
+    for src, scale, fmt, shown in cells(text):
+        key, path = src.split(":", 1)
+        doc = cli_documents.get(key, data.get(key))
+        from_cli += key in cli_documents
+        value = lookup(doc, path)
+        if fmt is None:
+            assert shown == value, src
+        else:
+            assert scale is not None
+            assert shown == format(float(value) * scale, fmt), src
+    return from_cli

@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-from _report_page import cells, lookup, page_data, read
+from _report_page import cells, check_cells, page_data, read
 
 pytest.importorskip("plotly")
 pytest.importorskip("jinja2")
@@ -59,19 +59,8 @@ def test_documents_and_cells_equal_the_cli(pendulum_page: Path, cli_documents: d
     for key, doc in embedded.items():
         assert doc == cli_documents[key], key  # bit for bit (JSON floats round-trip)
     found = cells(text)
-    from_cli = 0
-    for src, scale, fmt, shown in found:
-        key, path = src.split(":", 1)
-        doc = cli_documents.get(key, data.get(key))
-        from_cli += key in cli_documents
-        value = lookup(doc, path)
-        if fmt is None:
-            assert shown == value, src
-        else:
-            assert scale is not None
-            assert shown == format(float(value) * scale, fmt), src
     # Per-body mode tables (3 bodies x 17 modes x 8 numbers), the coupling of two bodies: well over 1000.
-    assert from_cli > 1000
+    assert check_cells(text, cli_documents) > 1000
     sources = {src.split(":", 1)[1].split("/")[:2][-1] for src, *_ in found if src.startswith("coupling:")}
     assert sources == {"powertrain", "subframe"}  # bodies/NAME/...: both bodies' coupling is shown
 

@@ -14,7 +14,7 @@ from typer.testing import CliRunner
 pytest.importorskip("plotly")
 pytest.importorskip("jinja2")
 
-from _report_page import cells, decode, figure_specs, lookup, page_data, read
+from _report_page import cells, check_cells, decode, figure_specs, lookup, page_data, read
 from conftest import cli_refused_check
 from mountlab.cli import app
 
@@ -94,21 +94,8 @@ def test_embedded_documents_equal_the_cli(hydraulic_page: Path, cli_documents: d
 
 def test_every_cell_shows_its_cli_number(hydraulic_page: Path, cli_documents: dict[str, Any]) -> None:
     text = read(hydraulic_page)
-    data = page_data(text)["data"]
-    found = cells(text)
-    assert len(found) > 150
-    from_cli = 0
-    for src, scale, fmt, shown in found:
-        key, path = src.split(":", 1)
-        doc = cli_documents.get(key, data.get(key))
-        from_cli += key in cli_documents
-        value = lookup(doc, path)
-        if fmt is None:
-            assert shown == value, src
-        else:
-            assert scale is not None
-            assert shown == format(float(value) * scale, fmt), src
-    assert from_cli > 120
+    assert len(cells(text)) > 150
+    assert check_cells(text, cli_documents) > 120
 
 
 def test_every_traced_series_equals_the_cli(hydraulic_page: Path, cli_documents: dict[str, Any]) -> None:

@@ -102,38 +102,44 @@ def coupling_command(
     _print_report(report, "")
 
 
-def _print_body(entry: Any) -> None:
-    """One body of several: its blocked report, then the system's modes seen from it."""
+def _ke_table(title: str, result: Any, share: str | None = None) -> Any:
+    """A rich table of modes: mode, f, kind, (the body's share), KE fractions %, TRA alignment."""
     from rich.markup import escape
     from rich.table import Table
 
     from mountlab.model.system import DOF_NAMES
 
+    table = Table(title=escape(title))
+    for header in ("mode", "f [Hz]", "kind", *(() if share is None else (share,))):
+        table.add_column(escape(header))
+    for name in DOF_NAMES:
+        table.add_column(f"KE {name} %", justify="right")
+    table.add_column("TRA align", justify="right")
+    for r, f in enumerate(result.natural_frequencies_hz):
+        cells = [f"{100 * result.body_share[r]:.1f}"] if share is not None else []
+        table.add_row(
+            str(r + 1),
+            f"{f:.3f}",
+            result.kinds[r],
+            *cells,
+            *(f"{100 * v:.1f}" for v in result.ke_fractions[r]),
+            f"{result.tra_alignment[r]:.4f}",
+        )
+    return table
+
+
+def _print_body(entry: Any) -> None:
+    """One body of several: its blocked report, then the system's modes seen from it."""
+    from rich.markup import escape
+
     console = _console()
     console.rule(escape(f"{entry.body}: on its own mounts, the other bodies held fixed"))
     _print_report(entry.blocked, "blocked ")
     for result in (entry.real, entry.modal) if entry.modal is not entry.real else (entry.real,):
-        table = Table(
-            title=escape(
-                f"system {result.method} modes seen from {entry.body}: its share and its KE fractions "
-                "(within it)"
-            )
+        title = (
+            f"system {result.method} modes seen from {entry.body}: its share and its KE fractions (within it)"
         )
-        for header in ("mode", "f [Hz]", "kind", f"{entry.body} %"):
-            table.add_column(escape(header))
-        for name in DOF_NAMES:
-            table.add_column(f"KE {name} %", justify="right")
-        table.add_column("TRA align", justify="right")
-        for r, f in enumerate(result.natural_frequencies_hz):
-            table.add_row(
-                str(r + 1),
-                f"{f:.3f}",
-                result.kinds[r],
-                f"{100 * result.body_share[r]:.1f}",
-                *(f"{100 * v:.1f}" for v in result.ke_fractions[r]),
-                f"{result.tra_alignment[r]:.4f}",
-            )
-        console.print(table)
+        console.print(_ke_table(title, result, f"{entry.body} %"))
         console.print(
             f"{entry.body} roll mode {result.roll_mode + 1} of the system ({result.method}): roll "
             f"{100 * result.roll_purity:.2f} % within {entry.body}, which has "
@@ -145,10 +151,6 @@ def _print_body(entry: Any) -> None:
 def _print_report(report: Any, prefix: str) -> None:
     """The text output of one body's coupling report (``prefix``: ``"blocked "`` for one of several)."""
     import numpy as np
-    from rich.markup import escape
-    from rich.table import Table
-
-    from mountlab.model.system import DOF_NAMES
 
     console = _console()
     tra, centre = report.tra, report.elastic_centre
@@ -164,23 +166,9 @@ def _print_report(report: Any, prefix: str) -> None:
         markup=False,
     )
     for result in (report.real, report.modal) if report.modal is not report.real else (report.real,):
-        table = Table(
-            title=escape(f"{prefix}{result.method} modes: kinetic-energy fractions and TRA alignment")
+        console.print(
+            _ke_table(f"{prefix}{result.method} modes: kinetic-energy fractions and TRA alignment", result)
         )
-        for header in ("mode", "f [Hz]", "kind"):
-            table.add_column(escape(header))
-        for name in DOF_NAMES:
-            table.add_column(f"KE {name} %", justify="right")
-        table.add_column("TRA align", justify="right")
-        for r, f in enumerate(result.natural_frequencies_hz):
-            table.add_row(
-                str(r + 1),
-                f"{f:.3f}",
-                result.kinds[r],
-                *(f"{100 * v:.1f}" for v in result.ke_fractions[r]),
-                f"{result.tra_alignment[r]:.4f}",
-            )
-        console.print(table)
         console.print(
             f"roll mode {result.roll_mode + 1}: purity {100 * result.roll_purity:.2f} % (right), "
             f"{100 * result.roll_purity_adjoint:.2f} % (adjoint)",

@@ -103,26 +103,36 @@ def _scene(title: str) -> dict[str, Any]:
     }
 
 
+def _ellipsoid_trace(body: Any, colour: str, opacity: float, name: str, at_cg: bool = False) -> Any:
+    """A body's inertia ellipsoid [mm] as a plotly mesh, about the origin (the first body's CG) or, with
+    ``at_cg``, about the body's CG in the system's frame."""
+    import plotly.graph_objects as go
+
+    vertices, faces = _ellipsoid_mesh(body.mass, body.inertia)
+    if at_cg:
+        vertices = vertices + 1e3 * np.asarray(body.cg)
+    return go.Mesh3d(
+        x=vertices[:, 0],
+        y=vertices[:, 1],
+        z=vertices[:, 2],
+        i=faces[:, 0],
+        j=faces[:, 1],
+        k=faces[:, 2],
+        color=colour,
+        opacity=opacity,
+        name=name,
+        showlegend=True,
+        flatshading=True,
+        hoverinfo="name",
+    )
+
+
 def _body_traces(system: Any, opacity: float) -> list[Any]:
     import plotly.graph_objects as go
 
-    vertices, faces = _ellipsoid_mesh(system.body.mass, system.body.inertia)
     mounts = np.array([1e3 * m.position for m in system.mounts])
     traces: list[Any] = [
-        go.Mesh3d(
-            x=vertices[:, 0],
-            y=vertices[:, 1],
-            z=vertices[:, 2],
-            i=faces[:, 0],
-            j=faces[:, 1],
-            k=faces[:, 2],
-            color=BODY_COLOUR,
-            opacity=opacity,
-            name="inertia ellipsoid",
-            showlegend=True,
-            flatshading=True,
-            hoverinfo="name",
-        ),
+        _ellipsoid_trace(system.body, BODY_COLOUR, opacity, "inertia ellipsoid"),
         go.Scatter3d(
             x=mounts[:, 0],
             y=mounts[:, 1],
@@ -142,6 +152,9 @@ def _body_traces(system: Any, opacity: float) -> list[Any]:
             )
         )
     return traces
+
+
+OTHER_BODY_COLOUR = "#9aa5b1"  # the bodies after the first, in the system view
 
 
 def _other_bodies(system: Any) -> list[Any]:
@@ -165,23 +178,8 @@ def _other_bodies(system: Any) -> list[Any]:
                 )
             )
             continue
-        vertices, faces = _ellipsoid_mesh(body.mass, body.inertia)
-        vertices = vertices + 1e3 * np.asarray(body.cg)
         traces.append(
-            go.Mesh3d(
-                x=vertices[:, 0],
-                y=vertices[:, 1],
-                z=vertices[:, 2],
-                i=faces[:, 0],
-                j=faces[:, 1],
-                k=faces[:, 2],
-                color="#9aa5b1",
-                opacity=0.3,
-                name=f"{body.name} inertia ellipsoid",
-                showlegend=True,
-                flatshading=True,
-                hoverinfo="name",
-            )
+            _ellipsoid_trace(body, OTHER_BODY_COLOUR, 0.3, f"{body.name} inertia ellipsoid", at_cg=True)
         )
     return traces
 
