@@ -103,3 +103,20 @@ def test_report_figures(pendulum_page: Path) -> None:
     ]
     names = [t.get("name") for t in specs["fig-system"]["data"]]
     assert "subframe inertia ellipsoid" in names and "torque rod lower_rod" in names
+
+
+def test_base_excited_report_notes_what_takes_loads(tmp_path: Path, examples_dir: Path) -> None:
+    # Engine shake (base excitation): static, impulse and coupling take loads, so the page says why each
+    # is missing instead of stopping; the frequency responses are shown and equal the CLI.
+    out = tmp_path / "shake.html"
+    _run("report", str(examples_dir / "engine_shake.yaml"), "-o", str(out), "--points", "40")
+    text = read(out)
+    for what in ("static response", "impulse response", "coupling"):
+        assert f"{what} not shown: " in text and "the excitation is a base motion" in text
+    documents = {}
+    for key, argv in page_data(text)["sources"].items():
+        doc = json.loads(_run(*argv, "--json").stdout)
+        doc.pop("warnings", None)
+        documents[key] = doc
+    assert {"frf.direct", "modes.real"} <= set(documents)
+    check_cells(text, documents)

@@ -155,7 +155,7 @@ def collect(
             notes.append(f"frequency response by method {method} not shown: {exc}")
     try:
         static = mountlab.static(system)
-    except InputError as exc:
+    except (InputError, MethodError) as exc:  # MethodError: a base excitation, which is no load
         static = None
         notes.append(f"static response not shown: {exc}")
     try:
@@ -169,7 +169,7 @@ def collect(
     try:
         # Several bodies: each body on its own mounts and the system's modes seen from it.
         coupling = mountlab.body_coupling(system) if system.n_bodies > 1 else mountlab.coupling(system)
-    except InputError as exc:
+    except (InputError, MethodError) as exc:
         coupling = None
         notes.append(f"coupling not shown: {exc}")
     points = []
