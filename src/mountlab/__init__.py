@@ -97,6 +97,8 @@ _EXPORTS: dict[str, str] = {
     "Excitation": "mountlab.model.system",
     "System": "mountlab.model.system",
     "TorqueRod": "mountlab.model.torque_rod",
+    "ModalReceiver": "mountlab.model.receiver",
+    "Target": "mountlab.model.receiver",
     "BaseMotion": "mountlab.model.base_motion",
     "DOF_NAMES": "mountlab.model.system",
     "KelvinVoigt": "mountlab.model.elements",
@@ -191,6 +193,7 @@ if TYPE_CHECKING:
     from mountlab.model.curves import Stop, StopCurve, TableCurve
     from mountlab.model.elements import Hydraulic, Hysteretic, KelvinVoigt, Maxwell, Table, TransferFunction
     from mountlab.model.load_cases import LoadCase
+    from mountlab.model.receiver import ModalReceiver, Target
     from mountlab.model.study_spec import StudySpec
     from mountlab.model.system import DOF_NAMES, Excitation, Mount, System
     from mountlab.model.torque_rod import TorqueRod

@@ -47,6 +47,7 @@ DIMENSIONS: dict[str, tuple[str, str]] = {
     "acceleration": ("[length] / [time] ** 2", "9.80665 m/s^2"),
     "angular_acceleration": ("1 / [time] ** 2", "10 rad/s^2"),
     "dimensionless": ("", "0.1"),
+    "mode shape": ("[mass] ** -0.5", "0.012 kg^-0.5"),
 }
 # The SI unit of each kind, as written in a fix.
 SI_UNITS: dict[str, str] = {
@@ -63,6 +64,7 @@ SI_UNITS: dict[str, str] = {
     "acceleration": "m/s^2",
     "angular_acceleration": "rad/s^2",
     "dimensionless": "",
+    "mode shape": "kg^-0.5",
 }
 # Most digits in one number of an input file: more is a typo or an attack (pint would evaluate it).
 MAX_DIGITS = 100

@@ -20,6 +20,7 @@ _EXPORTS: dict[str, str] = {
     "body_blocks": "mountlab.assembly._bodies",
     "dof_labels": "mountlab.assembly._bodies",
     "load_vector": "mountlab.assembly._bodies",
+    "target_map": "mountlab.assembly._bodies",
     "EXTENDED_METHODS": "mountlab.assembly._extended",
     "METHOD_ALIASES": "mountlab.assembly._extended",
     "ExtendedMethod": "mountlab.assembly._extended",
@@ -59,7 +60,7 @@ def __getattr__(name: str) -> Any:
 
 
 if TYPE_CHECKING:
-    from mountlab.assembly._bodies import Assembly, assemble, body_blocks, dof_labels, load_vector
+    from mountlab.assembly._bodies import Assembly, assemble, body_blocks, dof_labels, load_vector, target_map
     from mountlab.assembly._extended import (
         EXTENDED_METHODS,
         METHOD_ALIASES,

@@ -30,7 +30,7 @@ def free_motions(system: System, ratio: float = UNRESTRAINED_EIGENVALUE_RATIO) -
     if top <= 0:
         return ["every direction (the mounts carry no stiffness)"]
     free = np.flatnonzero(values < ratio * top)
-    labels = DOF_NAMES if system.n_bodies == 1 else dof_labels(system)
+    labels = DOF_NAMES if system.n_coordinates == 6 else dof_labels(system)
     return [describe_motion(vectors[:, i], np.diag(m), labels=labels) for i in free]
 
 

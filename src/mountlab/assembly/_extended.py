@@ -29,6 +29,7 @@ from typing import Literal
 import numpy as np
 from numpy.typing import NDArray
 
+from mountlab.assembly._bodies import assemble
 from mountlab.assembly._matrices import axis_matrix, mass_matrix
 from mountlab.errors import MethodError
 from mountlab.model.elements import Element
@@ -70,7 +71,8 @@ class ExtendedSystem:
         Physical value = scale × scaled coordinate ([m] for x_M, [N] for forces, [-] for w).
     n_first_order : int
     body_basis : ndarray, shape (n_q, n_body)
-        Selection of the kept body dofs: q = body_basis @ p[body_rows]; n_q = 6 per body.
+        Selection of the kept body dofs: q = body_basis @ p[body_rows]; n_q = 6 per body, then every
+        receiver coordinate (all kept: a receiver's modal coordinates count as body dofs here).
     """
 
     method: str
@@ -270,6 +272,14 @@ def _reduced(system: System) -> tuple[FloatArray, FloatArray, FloatArray]:
     return basis, basis.T @ mass_matrix(system) @ basis, axis_matrix(system).vectors @ basis
 
 
+def _structural(system: System) -> tuple[FloatArray, FloatArray]:
+    """The receivers' Sᵀ C_r S and Sᵀ K_r S (modal viscous damping, ω_r²): constant second-order terms of
+    the body block (zero without receivers)."""
+    basis = system.body_basis
+    parts = assemble(system)
+    return basis.T @ parts.structural_damping @ basis, basis.T @ parts.structural_stiffness @ basis
+
+
 def _mechanical(system: System) -> ExtendedSystem:
     """Method III: symmetric extended matrices (Eqs. 27-28)."""
     emap = axis_matrix(system)
@@ -280,6 +290,7 @@ def _mechanical(system: System) -> ExtendedSystem:
     n = nb + n_int
     mats = [np.zeros((n, n)) for _ in range(3)]
     mats[0][:nb, :nb] = mass
+    mats[1][:nb, :nb], mats[2][:nb, :nb] = _structural(system)
     labels: list[str] = []
     offset = nb
     for j, model in enumerate(models):
@@ -382,8 +393,7 @@ def _remainder(system: System) -> ExtendedSystem:
     basis, mass, vectors = _reduced(system)
     nb = basis.shape[1]
     m0 = mass.copy()
-    c0 = np.zeros((nb, nb))
-    k0 = np.zeros((nb, nb))
+    c0, k0 = _structural(system)
     second: list[tuple[FloatArray, FloatArray, FloatArray, float, str]] = []
     first: list[tuple[FloatArray, FloatArray, FloatArray, float, str]] = []
     for j, (_, _, element) in enumerate(system.elements()):
@@ -450,8 +460,7 @@ def _paper(system: System) -> ExtendedSystem:
     emap = axis_matrix(system)
     basis, mass, vectors = _reduced(system)
     nb = basis.shape[1]
-    c0 = np.zeros((nb, nb))
-    k0 = np.zeros((nb, nb))
+    c0, k0 = _structural(system)
     m_extra = np.zeros((nb, nb))
     coords: list[tuple[FloatArray, FloatArray, FloatArray, float, str]] = []
     for j, (_, _, element) in enumerate(system.elements()):

@@ -89,7 +89,7 @@ class ElementMap:
 
 
 def axis_matrix(system: System) -> ElementMap:
-    """Stack every element's axis vector (3 per mount), shape (n_elements, 6 n_bodies)."""
+    """Stack every element's axis vector (3 per mount), shape (n_elements, n_q)."""
     vectors = assemble(system).vectors
     directions = np.vstack([m.rotation.T for m in system.mounts])
     index = np.repeat(np.arange(len(system.mounts)), 3)
@@ -98,7 +98,7 @@ def axis_matrix(system: System) -> ElementMap:
 
 
 def mass_matrix(system: System) -> FloatArray:
-    """M, shape (6 n_bodies, 6 n_bodies), block-diagonal."""
+    """M, shape (n_q, n_q), block-diagonal (6 per body, then each receiver's diag(M_rb, I))."""
     return assemble(system).mass
 
 
@@ -112,17 +112,21 @@ def element_stiffnesses(system: System, omega: FloatArray) -> ComplexArray:
 def dynamic_stiffness_matrix(
     system: System, omega: FloatArray, *, element_k: ComplexArray | None = None
 ) -> ComplexArray:
-    """K(ω) + jω C(ω), shape (n_omega, 6, 6): Σ_j K_j(jω) t_j t_jᵀ (Eq. 1)."""
+    """K(ω) + jω C(ω), shape (n_omega, n_q, n_q): Σ_j K_j(jω) t_j t_jᵀ (Eq. 1), plus the receivers'
+    K_r + jω C_r."""
     t = axis_matrix(system).vectors
     kj = element_stiffnesses(system, omega) if element_k is None else element_k
-    return np.einsum("ja,fj,jb->fab", t, kj, t, optimize=True)
+    w = np.atleast_1d(np.asarray(omega, dtype=float))
+    parts = assemble(system)
+    structural = parts.structural_stiffness[None] + 1j * w[:, None, None] * parts.structural_damping[None]
+    return np.asarray(np.einsum("ja,fj,jb->fab", t, kj, t, optimize=True) + structural, dtype=complex)
 
 
 def _real_sum(system: System, kj: FloatArray) -> FloatArray:
-    """Σ_j k_j t_j t_jᵀ for real element stiffnesses, symmetrised."""
+    """Σ_j k_j t_j t_jᵀ for real element stiffnesses, symmetrised, plus the receivers' K_r."""
     t = axis_matrix(system).vectors
     k = np.einsum("ja,j,jb->ab", t, kj, t)
-    return np.asarray(0.5 * (k + k.T), dtype=float)
+    return np.asarray(0.5 * (k + k.T) + assemble(system).structural_stiffness, dtype=float)
 
 
 def stiffness_matrix(system: System, omega_ref: float = 0.0) -> FloatArray:
@@ -182,8 +186,9 @@ class StiffnessSplit:
         [k, c, m] of each polynomial element [N/m, N s/m, kg].
     general : ndarray of int, shape (n_general,)
         The other elements.
-    stiffness, damping, mass : ndarray, shape (6, 6)
-        Σ k t tᵀ, Σ c t tᵀ, Σ m t tᵀ over the polynomial elements.
+    stiffness, damping, mass : ndarray, shape (n_q, n_q)
+        Σ k t tᵀ, Σ c t tᵀ, Σ m t tᵀ over the polynomial elements; stiffness and damping also hold the
+        receivers' constant K_r and C_r (modal viscous damping).
     """
 
     polynomial: NDArray[np.int_]
@@ -213,12 +218,13 @@ def stiffness_split(system: System) -> StiffnessSplit:
     coef = np.array(coefficients, dtype=float).reshape(-1, 3)
     tp = t[index]
     mats = [np.asarray(0.5 * (x + x.T)) for x in (tp.T @ (coef[:, i : i + 1] * tp) for i in range(3))]
+    parts = assemble(system)
     return StiffnessSplit(
         polynomial=index,
         coefficients=coef,
         general=np.array(general, dtype=int),
-        stiffness=mats[0],
-        damping=mats[1],
+        stiffness=mats[0] + parts.structural_stiffness,
+        damping=mats[1] + parts.structural_damping,
         mass=mats[2],
     )
 

@@ -15,7 +15,7 @@ import numpy as np
 
 from mountlab._units import short_repr
 from mountlab.errors import InputError
-from mountlab.io._schema import BodySpec, ExcitationSpec, SystemSpec
+from mountlab.io._schema import BodySpec, ExcitationSpec, NamedBodySpec, SystemSpec
 from mountlab.model.base_motion import BaseMotion
 from mountlab.model.body import Body
 from mountlab.model.system import GROUND
@@ -49,6 +49,12 @@ def system_bodies(builder: _Builder, spec: SystemSpec) -> tuple[list[Body], np.n
     if spec.bodies is None:
         assert spec.body is not None  # the schema requires one of the two
         return [builder.body(spec.body)], _cg(spec.body)
+    if not isinstance(spec.bodies[0], NamedBodySpec):
+        raise builder.error(
+            "the first entry of 'bodies' must be a rigid body (mass, inertia, cg); move the receiver after it",
+            "bodies",
+            0,
+        )
     origin = _cg(spec.bodies[0])
     bodies: list[Body] = []
     seen: dict[str, int] = {}
@@ -67,21 +73,25 @@ def system_bodies(builder: _Builder, spec: SystemSpec) -> tuple[list[Body], np.n
                 "name",
             )
         seen[name] = i
+        if not isinstance(item, NamedBodySpec):
+            continue  # a flexible receiver: io/_receiver_file.py
         body = builder.body(item, "bodies", i)
         bodies.append(dataclasses.replace(body, name=name, cg=_cg(item) - origin))
     return bodies, origin
 
 
-def check_connections(builder: _Builder, spec: SystemSpec, bodies: list[Body]) -> None:
-    """Every ``connects`` names two different bodies (the second may be the ground); the excitation's
-    ``body`` names a body."""
+def check_connections(
+    builder: _Builder, spec: SystemSpec, bodies: list[Body], nodes: Sequence[str] = ()
+) -> None:
+    """Every ``connects`` names two different bodies or receiver ``nodes`` (``"RECEIVER.NODE"``; the
+    second may be the ground); the excitation's ``body`` names a body."""
     names = [b.name for b in bodies]
     for i, mount in enumerate(spec.mounts):
         if mount.connects is None:
             continue
         a, b = mount.connects
         for j, name in enumerate((a, b)):
-            allowed = names + ([GROUND] if j == 1 else [])
+            allowed = names + list(nodes) + ([GROUND] if j == 1 else [])
             if name not in allowed:
                 raise builder.error(
                     f"no body {short_repr(name)}; connects names [A, B] among: {', '.join(allowed)}"

@@ -184,6 +184,45 @@ class NamedBodySpec(BodySpec):
     name: str
 
 
+# Nodes of one modal receiver, and targets in one file.
+MAX_RECEIVER_NODES = 1000
+MAX_TARGETS = 1000
+
+
+class ModalSpec(_Frozen):
+    """A flexible receiver from modal data: a CSV of modes and the nodes its columns name."""
+
+    file: str = Field(
+        description="CSV, one row per mode: 'frequency [Hz],damping [1],NODE.x [kg^-0.5],NODE.y [kg^-0.5],...' "
+        "(mass-normalised translations in global axes)"
+    )
+    nodes: Annotated[dict[str, Vector3Length], Field(min_length=1, max_length=MAX_RECEIVER_NODES)] = Field(
+        description="node positions in the frame of the mount positions, e.g. {fl: [310 mm, -420 mm, 80 mm]}"
+    )
+    rigid_body: BodySpec | None = Field(
+        default=None, description="mass, inertia and cg of the receiver: adds its six rigid-body modes"
+    )
+
+
+class ReceiverBodySpec(_Frozen):
+    """A flexible receiver among ``bodies:`` (mounts attach at its nodes: ``connects: [A, NAME.NODE]``)."""
+
+    name: str
+    modal: ModalSpec
+
+
+def _body_tag(value: Any) -> str:
+    if isinstance(value, dict):
+        return "modal-receiver" if "modal" in value else "rigid-body"
+    return "modal-receiver" if isinstance(value, ReceiverBodySpec) else "rigid-body"
+
+
+BodyEntry = Annotated[
+    Annotated[NamedBodySpec, Tag("rigid-body")] | Annotated[ReceiverBodySpec, Tag("modal-receiver")],
+    Discriminator(_body_tag),
+]
+
+
 class BaseSpec(_Frozen):
     """A harmonic rigid motion of the ground, per unit amplitude: accelerations about a point."""
 
@@ -416,14 +455,20 @@ class SystemSpec(_Frozen):
         "held; with several bodies a mapping per body, e.g. {powertrain: [y, z, rx], subframe: [z]}",
     )
     body: BodySpec | None = None
-    bodies: Annotated[list[NamedBodySpec], Field(min_length=1, max_length=MAX_BODIES)] | None = Field(
-        default=None, description="several rigid bodies, each with a name (instead of 'body')"
+    bodies: Annotated[list[BodyEntry], Field(min_length=1, max_length=MAX_BODIES)] | None = Field(
+        default=None,
+        description="several rigid bodies, each with a name (instead of 'body'); an entry with 'modal' is a "
+        "flexible receiver",
     )
     excitation: ExcitationSpec | None = None
     gravity: Vector3Acceleration | None = Field(default=None, description="gravity vector in global axes")
     load_cases: Annotated[list[LoadCaseSpec], Field(max_length=MAX_LOAD_CASES)] | None = None
     mounts: list[MountSpec]
     torque_rods: Annotated[list[TorqueRodSpec], Field(max_length=MAX_BODIES)] | None = None
+    targets: Annotated[dict[str, str], Field(max_length=MAX_TARGETS)] | None = Field(
+        default=None,
+        description="named receiver responses, e.g. {seat_z: vehicle.seat.z} (RECEIVER.NODE.AXIS)",
+    )
 
     @model_validator(mode="after")
     def _one_body_key(self) -> SystemSpec:

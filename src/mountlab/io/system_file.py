@@ -21,6 +21,7 @@ from mountlab.io._files import DATA_FILE_LIMIT, SYSTEM_FILE_LIMIT, check_input_f
 from mountlab.io._fits import _FIT_CACHE, fit_results, fitted_element  # noqa: F401 (re-exported)
 from mountlab.io._locate import Locator
 from mountlab.io._operating_file import axis_curves, load_cases
+from mountlab.io._receiver_file import receiver_nodes, receiver_parts
 from mountlab.io._rods_file import torque_rods
 from mountlab.io._schema import (
     AxesSpec,
@@ -36,6 +37,8 @@ from mountlab.io._schema import (
     MaxwellData,
     MaxwellSpec,
     MountSpec,
+    NamedBodySpec,
+    ReceiverBodySpec,
     SystemSpec,
     TableData,
     TableSpec,
@@ -74,6 +77,8 @@ _TAGS: dict[str, type] = {
     "hydraulic": HydraulicSpec,
     "maxwell": MaxwellSpec,
     "fit": FitSpec,
+    "rigid-body": NamedBodySpec,
+    "modal-receiver": ReceiverBodySpec,
 }
 _SKIP = frozenset(_TAGS)
 # Relative tolerance of the orthonormality check of explicit axes and of the inertia triangle inequality.
@@ -540,7 +545,8 @@ def _build(
 ) -> System:
     builder = _Builder(locator, base_dir, file, si=spec.units == "SI", allow_outside=allow_outside)
     bodies, cg = system_bodies(builder, spec)
-    check_connections(builder, spec, bodies)
+    receivers, targets = receiver_parts(builder, spec, cg)
+    check_connections(builder, spec, bodies, receiver_nodes(receivers))
     mounts = builder.mounts(spec.mounts, cg)
     rods = torque_rods(builder, spec, bodies, cg)
     bodies += [rod.body() for rod in rods]
@@ -571,6 +577,8 @@ def _build(
         gravity=gravity,
         load_cases=cases,
         torque_rods=tuple(rods),
+        receivers=tuple(receivers),
+        targets=tuple(targets),
     )
     from mountlab.assembly._checks import free_motions
 

@@ -195,6 +195,11 @@ def dump_system(system: System) -> str:
     from ruamel.yaml import YAML
     from ruamel.yaml.comments import CommentedMap
 
+    if system.receivers:
+        raise InputError(
+            f"the system has the flexible receiver(s) {', '.join(system.receiver_names)}, whose modes live in a "
+            "CSV file; writing receivers is not supported yet: keep the original system file and its mode file"
+        )
     doc = CommentedMap()
     if system.name:
         doc["name"] = system.name

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Literal
 
 import numpy as np
 from numpy.typing import NDArray
@@ -13,9 +14,10 @@ from mountlab.model.body import Body, skew_L
 from mountlab.model.curves import Curve
 from mountlab.model.elements import Element
 from mountlab.model.load_cases import LoadCase
+from mountlab.model.receiver import NODE_POSITION_TOLERANCE, ModalReceiver, Target
 from mountlab.model.torque_rod import TorqueRod
 
-__all__ = ["AXES", "DOF_NAMES", "GROUND", "Excitation", "Mount", "System", "rod_mounts"]
+__all__ = ["AXES", "DOF_NAMES", "GROUND", "Excitation", "Mount", "Side", "System", "rod_mounts"]
 
 FloatArray = NDArray[np.float64]
 
@@ -23,6 +25,16 @@ DOF_NAMES: tuple[str, ...] = ("x", "y", "z", "rx", "ry", "rz")
 AXES: tuple[str, ...] = ("u", "v", "w")
 # The name of the ground (the base) as the second side of a mount; no body may be called so.
 GROUND = "ground"
+
+
+@dataclass(frozen=True)
+class Side:
+    """One side of a mount: a rigid body (``index`` into :attr:`System.bodies`), a receiver's node
+    (``index`` into :attr:`System.receivers`, ``node`` into its nodes) or the ground."""
+
+    kind: Literal["body", "receiver", "ground"]
+    index: int = -1
+    node: int = -1
 
 
 @dataclass(frozen=True, eq=False)
@@ -46,6 +58,8 @@ class Mount:
     connects : tuple of 2 str, or None
         The bodies the mount joins, ``(A, B)``: it acts on δ = Eᵀ(u_A − u_B) at its position, −E K δ on A
         and +E K δ on B; B may be :data:`GROUND`. None (default): the system's first body to ground.
+        Either side may be a receiver's node, ``"RECEIVER.NODE"``: that side moves with the node's
+        translation (the mount must then sit at the node).
     """
 
     name: str
@@ -161,6 +175,11 @@ class System:
     torque_rods : tuple of TorqueRod
         The torque rods, each also present as a body of ``other_bodies`` (:meth:`TorqueRod.body`) and
         two bushings in ``mounts`` (:func:`rod_mounts`); kept to name and write them.
+    receivers : tuple of ModalReceiver
+        Flexible receivers from modal data; their coordinates follow the bodies' in q (see
+        :attr:`n_coordinates`), and mounts attach at their nodes (``connects: [BODY, RECEIVER.NODE]``).
+    targets : tuple of Target
+        Named receiver responses (a node's translation along a global axis), reported by the responses.
     """
 
     body: Body
@@ -176,9 +195,13 @@ class System:
     geometric_stiffness: FloatArray | None = None
     other_bodies: tuple[Body, ...] = ()
     torque_rods: tuple[TorqueRod, ...] = ()
+    receivers: tuple[ModalReceiver, ...] = ()
+    targets: tuple[Target, ...] = ()
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "mounts", tuple(self.mounts))
+        object.__setattr__(self, "receivers", tuple(self.receivers))
+        object.__setattr__(self, "targets", tuple(self.targets))
         object.__setattr__(self, "other_bodies", tuple(self.other_bodies))
         object.__setattr__(self, "torque_rods", tuple(self.torque_rods))
         _check_bodies(self)
@@ -222,11 +245,60 @@ class System:
         return names.index(name)
 
     def mount_bodies(self, mount: Mount) -> tuple[int, int | None]:
-        """Indices (A, B) of the bodies a mount joins; B is None for the ground."""
+        """Indices (A, B) of the bodies a mount joins; B is None for the ground (ValueError for a mount
+        at a receiver node: see :meth:`mount_sides`)."""
         if mount.connects is None:
             return 0, None
         a, b = mount.connects
         return self.body_index(a), None if b == GROUND else self.body_index(b)
+
+    @property
+    def receiver_names(self) -> tuple[str, ...]:
+        return tuple(r.name for r in self.receivers)
+
+    def receiver_index(self, name: str) -> int:
+        """Position of the receiver called ``name`` in :attr:`receivers`."""
+        names = self.receiver_names
+        if name not in names:
+            raise ValueError(f"no receiver {name!r}; the receivers are: {', '.join(names) or 'none'}")
+        return names.index(name)
+
+    def side(self, name: str) -> Side:
+        """What a ``connects`` entry names: a body, ``"RECEIVER.NODE"`` or the ground."""
+        if name == GROUND:
+            return Side("ground")
+        if name in self.body_names:
+            return Side("body", self.body_names.index(name))
+        if not self.receivers:
+            return Side("body", self.body_index(name))  # raises, listing the bodies
+        receiver, dot, node = name.partition(".")
+        if dot and receiver in self.receiver_names:
+            r = self.receiver_index(receiver)
+            return Side("receiver", r, self.receivers[r].node_index(node))
+        nodes = [f"{r.name}.{n}" for r in self.receivers for n in r.node_names]
+        raise ValueError(
+            f"no body or receiver node {name!r}; they are: {', '.join([*self.body_names, *nodes])}"
+        )
+
+    def mount_sides(self, mount: Mount) -> tuple[Side, Side]:
+        """The sides (A, B) of a mount (default: the first body and the ground)."""
+        if mount.connects is None:
+            return Side("body", 0), Side("ground")
+        return self.side(mount.connects[0]), self.side(mount.connects[1])
+
+    @property
+    def receiver_offsets(self) -> tuple[int, ...]:
+        """Index in q of each receiver's first coordinate (after the bodies' 6 each)."""
+        out, start = [], 6 * self.n_bodies
+        for receiver in self.receivers:
+            out.append(start)
+            start += receiver.n_coordinates
+        return tuple(out)
+
+    @property
+    def n_coordinates(self) -> int:
+        """Length of q: 6 per body, then every receiver's coordinates."""
+        return 6 * self.n_bodies + sum(r.n_coordinates for r in self.receivers)
 
     @property
     def dof_indices(self) -> NDArray[np.int_]:
@@ -235,12 +307,13 @@ class System:
         kept = [DOF_NAMES.index(d) for d in self.dofs]
         for i, body in enumerate(self.other_bodies, start=1):
             kept += [6 * i + DOF_NAMES.index(d) for d in body.dofs]
+        kept += list(range(6 * self.n_bodies, self.n_coordinates))  # every receiver coordinate
         return np.array(kept, dtype=int)
 
     @property
     def body_basis(self) -> FloatArray:
-        """S, shape (6 n_bodies, n_kept): q = S q_kept (a selection of the identity's columns)."""
-        return np.asarray(np.eye(6 * self.n_bodies)[:, self.dof_indices], dtype=float)
+        """S, shape (n_coordinates, n_kept): q = S q_kept (a selection of the identity's columns)."""
+        return np.asarray(np.eye(self.n_coordinates)[:, self.dof_indices], dtype=float)
 
     def elements(self) -> list[tuple[Mount, str, Element]]:
         """Every (mount, axis name, element), in mount order then u, v, w."""
@@ -264,8 +337,12 @@ class System:
 
     @property
     def n_dof(self) -> int:
-        """Number of kept body dofs (over all bodies)."""
-        return len(self.dofs) + sum(len(b.dofs) for b in self.other_bodies)
+        """Number of kept coordinates (over all bodies and receivers)."""
+        return (
+            len(self.dofs)
+            + sum(len(b.dofs) for b in self.other_bodies)
+            + sum(r.n_coordinates for r in self.receivers)
+        )
 
 
 def rod_mounts(rod: TorqueRod) -> tuple[Mount, Mount]:
@@ -285,6 +362,25 @@ def _check_bodies(system: System) -> None:
     names = system.body_names
     if len(set(names)) != len(names) or GROUND in names:
         raise ValueError(f"body names must be unique and not {GROUND!r}, got {list(names)}")
+    receivers = system.receiver_names
+    if len(set(receivers)) != len(receivers) or set(receivers) & {GROUND, *names}:
+        raise ValueError(
+            f"receiver names must be unique and name no body nor the ground, got {list(receivers)}"
+        )
     for mount in system.mounts:
-        system.mount_bodies(mount)
+        for side in system.mount_sides(mount):
+            if side.kind != "receiver":
+                continue
+            node = system.receivers[side.index].node_positions[side.node]
+            if np.linalg.norm(mount.position - node) > NODE_POSITION_TOLERANCE:
+                raise ValueError(
+                    f"mount {mount.name!r} at {np.round(mount.position * 1e3, 3).tolist()} mm is not at its receiver "
+                    f"node ({np.round(node * 1e3, 3).tolist()} mm): a node carries translations only, so a mount "
+                    "there must sit at the node (an offset would be a lever on the node's rotation)"
+                )
     system.body_index(system.excitation.body)
+    targets = [t.name for t in system.targets]
+    if len(set(targets)) != len(targets):
+        raise ValueError(f"target names must be unique, got {targets}")
+    for target in system.targets:
+        system.receivers[system.receiver_index(target.receiver)].node_index(target.node)
