@@ -19,7 +19,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from mountlab.assembly import assemble, mass_matrix
-from mountlab.errors import InputError
+from mountlab.errors import InputError, MethodError
 from mountlab.model.system import System
 
 __all__ = ["base_follow", "base_load"]
@@ -29,15 +29,27 @@ ComplexArray = NDArray[np.complex128]
 
 
 def base_load(system: System) -> FloatArray:
-    """−M R a_g, shape (6 n_bodies,): the load of the relative formulation per unit base amplitude."""
+    """−M R a_g, shape (n_q,): the load of the relative formulation per unit base amplitude.
+
+    A receiver with a rigid body follows the ground rigidly like a body (its elastic modes, orthogonal to
+    rigid motion, stay at rest); one without is refused: its modes are those of a structure held at
+    supports it does not name, so its rigid follow-up of the ground is not known.
+    """
     base = system.excitation.base
     assert base is not None
+    held = [r.name for r in system.receivers if r.rigid_body is None]
+    if held:
+        raise MethodError(
+            f"base excitation needs each receiver's rigid body; {', '.join(held)} has none (its modes are of a "
+            "structure held at unknown supports): add 'rigid_body: {mass, inertia, cg}' to its modal data, or "
+            "excite by loads"
+        )
     follow = assemble(system).rigid_follow
     return np.asarray(-(mass_matrix(system) @ (follow @ base.generalized)), dtype=float)
 
 
 def base_follow(system: System, f_hz: FloatArray) -> ComplexArray:
-    """R q_g(ω), shape (n, 6 n_bodies): each body's motion if it followed the ground rigidly [m, rad];
+    """R q_g(ω), shape (n, n_q): each body's motion if it followed the ground rigidly [m, rad];
     q_g = −a_g/ω² (harmonic, per unit acceleration amplitude)."""
     base = system.excitation.base
     assert base is not None

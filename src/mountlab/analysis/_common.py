@@ -90,15 +90,21 @@ def refuse_bodies(system: System, what: str) -> None:
             f"{what} works on a single body so far; the system has {system.n_bodies} bodies "
             f"({', '.join(system.body_names)}); its assembled matrices are in mountlab.assembly"
         )
+    if system.receivers:
+        raise MethodError(
+            f"{what} works on a single rigid body so far; the system has the flexible receiver(s) "
+            f"{', '.join(system.receiver_names)} (modes, frf, impulse, transient and static handle them)"
+        )
 
 
 def split_fractions(fractions: FloatArray, n_bodies: int) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """Kinetic-energy fractions over every body's dofs, shape (n_modes, 6 n_bodies) summing to 1 per mode,
-    as (the first body's, normalised within it (n_modes, 6); every body's (n_modes, n_bodies, 6), as they
-    are; each body's share (n_modes, n_bodies)). A mode without first-body energy has zeros there."""
-    per_body = fractions.reshape(fractions.shape[0], n_bodies, 6)
+    """Kinetic-energy fractions over every coordinate of q, shape (n_modes, n_q) summing to 1 per mode (6 per
+    body, then the receivers' coordinates), as (the first body's, normalised within it (n_modes, 6); every
+    body's (n_modes, n_bodies, 6), as they are; each body's share (n_modes, n_bodies)). A mode without
+    first-body energy has zeros there."""
+    per_body = fractions[:, : 6 * n_bodies].reshape(fractions.shape[0], n_bodies, 6)
     share = per_body.sum(axis=2)
-    if n_bodies == 1:  # already normalised within the one body
+    if fractions.shape[1] == 6:  # already normalised within the one body
         return np.asarray(fractions, dtype=float), np.asarray(per_body, dtype=float), np.ones_like(share)
     first_share = share[:, :1]
     first = np.divide(per_body[:, 0], first_share, out=np.zeros_like(per_body[:, 0]), where=first_share > 0)
@@ -110,13 +116,32 @@ def bodies_dict(values: FloatArray, names: tuple[str, ...]) -> dict[str, dict[st
     return {name: dof_dict(row) for name, row in zip(names, values, strict=True)}
 
 
-def dominant_labels(fractions: FloatArray, names: tuple[str, ...]) -> tuple[str, ...]:
+def dominant_labels(
+    fractions: FloatArray, names: tuple[str, ...], receiver_labels: tuple[str, ...] = ()
+) -> tuple[str, ...]:
     """The coordinate with the largest fraction in each mode: a dof name for one body, ``"BODY.DOF"`` for
-    several (fractions of shape (n_modes, 6 n_bodies))."""
+    several or with receivers, whose coordinates ``receiver_labels`` follow (fractions of shape
+    (n_modes, 6 n_bodies + n_receiver_coordinates))."""
     index = np.argmax(fractions, axis=1)
-    if len(names) == 1:
+    if len(names) == 1 and not receiver_labels:
         return tuple(DOF_NAMES[int(i)] for i in index)
-    return tuple(f"{names[int(i) // 6]}.{DOF_NAMES[int(i) % 6]}" for i in index)
+    labels = tuple(f"{name}.{dof}" for name in names for dof in DOF_NAMES) + receiver_labels
+    return tuple(labels[int(i)] for i in index)
+
+
+def receiver_shares(fractions: FloatArray, system: System) -> FloatArray:
+    """Each receiver's share of the modes' kinetic energy (its rigid and modal coordinates), shape
+    (n_modes, n_receivers), from fractions over every coordinate of q (n_modes, n_q)."""
+    blocks = [
+        fractions[:, start : start + r.n_coordinates].sum(axis=1)
+        for r, start in zip(system.receivers, system.receiver_offsets, strict=True)
+    ]
+    return np.asarray(np.stack(blocks, axis=1) if blocks else np.zeros((fractions.shape[0], 0)), dtype=float)
+
+
+def receiver_labels(system: System) -> tuple[str, ...]:
+    """The labels of every receiver coordinate (``"vehicle.m1"``, …), in q's order."""
+    return tuple(label for r in system.receivers for label in r.coordinate_labels)
 
 
 def refuse_base(system: System, what: str) -> None:

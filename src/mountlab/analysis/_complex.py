@@ -7,13 +7,21 @@ where LAPACK's vectors are not biorthogonal.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-from mountlab.analysis._common import bodies_dict, dof_dict, dominant_labels, split_fractions, warn_if_active
+from mountlab.analysis._common import (
+    bodies_dict,
+    dof_dict,
+    dominant_labels,
+    receiver_labels,
+    receiver_shares,
+    split_fractions,
+    warn_if_active,
+)
 from mountlab.analysis._finite import MAGNITUDE_HINT, checked
 from mountlab.analysis._modal_frf import modal_response as modal_response  # moved: modal FRF kernel
 from mountlab.assembly import ExtendedSystem, extended_system, mass_matrix
@@ -179,13 +187,13 @@ class ComplexModes:
         |λ_r| / 2π (paper notes item 6).
     damping_ratios : ndarray, shape (n,)
         −Re λ_r / |λ_r|.
-    mode_shapes : ndarray, shape (6 n_bodies, n) complex
+    mode_shapes : ndarray, shape (n_q, n) complex
         Body part u of the right eigenvector U = [λu; u] (every body's coordinates), scaled so its largest
         component is 1.
     internal_shapes : ndarray, shape (n_internal, n) complex
         Internal coordinates on the same scale, physical units ([m] for x_M, [N] for forces).
     internal_labels : tuple of str
-    adjoint_shapes : ndarray, shape (6 n_bodies, n) complex
+    adjoint_shapes : ndarray, shape (n_q, n) complex
         Body part v of the adjoint eigenvector, largest component 1.
     ke_fractions, ke_fractions_adjoint : ndarray, shape (n, 6)
         ξ_ri = M_ii |u_i|² / Σ_k M_kk |u_k|² over the first body's dofs (paper notes item 7), from u and
@@ -206,6 +214,10 @@ class ComplexModes:
     body_names : tuple of str
     ke_fractions_bodies : ndarray, shape (n, n_bodies, 6)
         ξ over every body's dofs as fractions of the mode's total body kinetic energy (sum 1 per mode).
+    receiver_names : tuple of str
+    receiver_share : ndarray, shape (n, n_receivers)
+        Each flexible receiver's share of the mode's kinetic energy (its rigid and modal coordinates:
+        the modal kinetic energy η̇ᵀη̇/2 of mass-normalised modes); with ``body_share`` it sums to 1.
     body_share : ndarray, shape (n, n_bodies)
         Each body's share of that energy.
     """
@@ -231,9 +243,11 @@ class ComplexModes:
     body_names: tuple[str, ...]
     ke_fractions_bodies: FloatArray
     body_share: FloatArray
+    receiver_names: tuple[str, ...] = ()
+    receiver_share: FloatArray = field(default_factory=lambda: np.zeros((0, 0)))
 
     def to_dict(self) -> dict[str, Any]:
-        several = len(self.body_names) > 1
+        several = len(self.body_names) > 1 or bool(self.receiver_names)
         return {
             "method": self.method,
             "modes": [
@@ -255,6 +269,9 @@ class ComplexModes:
                     {
                         "ke_fraction_bodies": bodies_dict(self.ke_fractions_bodies[r], self.body_names),
                         "body_share": dict(zip(self.body_names, self.body_share[r].tolist(), strict=True)),
+                        "receiver_share": dict(
+                            zip(self.receiver_names, self.receiver_share[r].tolist(), strict=True)
+                        ),
                     }
                     if several
                     else {}
@@ -349,7 +366,7 @@ def complex_modes(system: System, method: str = "mechanical") -> ComplexModes:
         adjoint_shapes=adjoint,
         ke_fractions=fractions,
         ke_fractions_adjoint=fractions_adj,
-        dominant=dominant_labels(all_fractions, system.body_names),
+        dominant=dominant_labels(all_fractions, system.body_names, receiver_labels(system)),
         body_participation=participation,
         kinds=kinds,
         unstable=np.asarray(damping < -UNSTABLE_DAMPING_TOLERANCE, dtype=bool),
@@ -360,6 +377,8 @@ def complex_modes(system: System, method: str = "mechanical") -> ComplexModes:
         body_names=system.body_names,
         ke_fractions_bodies=per_body,
         body_share=share,
+        receiver_names=system.receiver_names,
+        receiver_share=receiver_shares(all_fractions, system),
     )
 
 

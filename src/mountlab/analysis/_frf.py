@@ -24,11 +24,13 @@ from mountlab.assembly import (
     ForceKernel,
     axis_matrix,
     block_matmul,
+    body_blocks,
     general_stiffnesses,
     load_vector,
     mass_matrix,
     point_displacements,
     stiffness_split,
+    target_map,
 )
 from mountlab.errors import InputError, MethodError, NumericalError
 from mountlab.model.system import DOF_NAMES, System
@@ -111,6 +113,9 @@ class FrequencyResponse:
     mount_force : ndarray, shape (n, n_mounts, 3) complex [N]
         Force each mount transmits to the base (to its second body), global x, y, z: K_j(jω) times each
         element's deflection t_j q(ω), in every method (exact in steady state).
+    target_names : tuple of str
+    target_responses : ndarray, shape (n, n_targets) complex [m per unit excitation]
+        Each target's displacement (a receiver node's translation along its global axis).
     """
 
     method: str
@@ -130,7 +135,7 @@ class FrequencyResponse:
         base = self._outputs.base
         if base is not None and not self.relative:
             q = q + base
-        return _read_only(np.array(q.reshape(q.shape[0], -1, 6), dtype=complex))
+        return _read_only(np.array(body_blocks(q, len(self.body_names)), dtype=complex))
 
     @cached_property
     def base_responses(self) -> ComplexArray:
@@ -138,7 +143,20 @@ class FrequencyResponse:
         (n, n_bodies, 6) complex (zeros otherwise); transmissibility is ``body_responses`` over it."""
         src = self._outputs
         base = np.zeros_like(src.q) if src.base is None else src.base
-        return _read_only(np.array(base.reshape(base.shape[0], -1, 6), dtype=complex))
+        return _read_only(np.array(body_blocks(base, len(self.body_names)), dtype=complex))
+
+    @property
+    def target_names(self) -> tuple[str, ...]:
+        """The system's targets (receiver node translations along a global axis)."""
+        return tuple(t.name for t in self._outputs.system.targets)
+
+    @cached_property
+    def target_responses(self) -> ComplexArray:
+        """Each target's displacement per unit excitation, shape (n, n_targets) complex [m]: absolute, or
+        relative to the base with ``relative`` (computed on first access)."""
+        src = self._outputs
+        q = src.q if src.base is None or self.relative else src.q + src.base
+        return _read_only(np.asarray(q @ target_map(src.system).T.astype(complex), dtype=complex))
 
     @property
     def omega(self) -> FloatArray:
@@ -204,6 +222,14 @@ class FrequencyResponse:
         }
         return {"relative": self.relative, "base": base}
 
+    def targets_to_dict(self) -> dict[str, dict[str, list[float]]]:
+        """``{TARGET: {re, im}}`` of every target's displacement (``frf --json``'s ``targets``)."""
+        values = self.target_responses
+        return {
+            name: {"re": values[:, k].real.tolist(), "im": values[:, k].imag.tolist()}
+            for k, name in enumerate(self.target_names)
+        }
+
     def to_dict(self) -> dict[str, Any]:
         def cplx(values: ComplexArray) -> dict[str, list[float]]:
             return {"re": values.real.tolist(), "im": values.imag.tolist()}
@@ -217,6 +243,10 @@ class FrequencyResponse:
             out["bodies"] = self.bodies_to_dict()
         if self._outputs.base is not None:
             out |= self.base_to_dict()
+        if self.target_names:
+            out["targets"] = {
+                name: cplx(self.target_responses[:, k]) for k, name in enumerate(self.target_names)
+            }
         if self.point_names:
             out["points"] = {
                 name: {ax: cplx(self.point_displacement[:, p, a]) for a, ax in enumerate("xyz")}
@@ -307,7 +337,7 @@ def direct_response(
     maps_flat = maps.reshape(2 * n_gen + 3, 2 * nk * nk)
     kg_flat = kg.view(float)
     rhs = force[keep].astype(complex)
-    n_q = 6 * system.n_bodies
+    n_q = system.n_coordinates
     q = np.zeros((omega.size, n_q), dtype=complex)
     size = min(block, omega.size)
     dyn = np.empty((size, nk, nk), dtype=complex)
@@ -429,7 +459,7 @@ def frf(
     return FrequencyResponse(
         method=name,
         f_hz=_read_only(f),
-        response=_read_only(shown[:, :6] if system.n_bodies > 1 else shown),
+        response=_read_only(shown[:, :6] if system.n_coordinates > 6 else shown),
         body_names=system.body_names,
         relative=relative,
         point_names=tuple(positions),

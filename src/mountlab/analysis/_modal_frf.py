@@ -302,15 +302,16 @@ def response_and_forces(
 
     Returns
     -------
-    q : ndarray, shape (n_omega, 6) complex [m, rad per unit load]
+    q : ndarray, shape (n_omega, n_q) complex [m, rad per unit load]
     forces : ndarray, shape (n_omega, n_mounts, 3) complex [N]
         Both are views of (outputs, n_omega) arrays: each output's series is contiguous.
     q_finite, forces_finite : bool
     """
     form = pole_residue(sol, force, sol.extended.body_output)
-    (coef_q,) = form.column_groups((6,))
+    n_q = sol.extended.n_coordinates  # 6 per body, then the receivers' coordinates
+    (coef_q,) = form.column_groups((n_q,))
     w_all = np.asarray(omega, dtype=float)
-    q_t = np.empty((6, w_all.size), dtype=complex)
+    q_t = np.empty((n_q, w_all.size), dtype=complex)
     forces_t = np.empty((3 * forces.n_mounts, w_all.size), dtype=complex)
     q_flat, f_flat = q_t.view(float), forces_t.view(float)
     ones = np.ones(2 * min(block, max(w_all.size, 1)))

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -13,6 +13,8 @@ from mountlab.analysis._common import (
     dof_dict,
     dominant_labels,
     mass_weighted_cosine,
+    receiver_labels,
+    receiver_shares,
     refuse_geometric,
     split_fractions,
     tra_direction,
@@ -38,7 +40,7 @@ class RealModes:
         Frequency at which the mount stiffness was taken [Hz].
     natural_frequencies_hz : ndarray, shape (n,) [Hz]
         Ascending; n = number of kept dofs (6 unless the file restricts ``dofs``).
-    mode_shapes : ndarray, shape (6 n_bodies, n)
+    mode_shapes : ndarray, shape (n_q, n)
         Column r is mode r over every body's coordinates, mass-normalised (φᵀMφ = 1), largest component
         positive.
     ke_fractions : ndarray, shape (n, 6)
@@ -55,6 +57,10 @@ class RealModes:
     body_names : tuple of str
     ke_fractions_bodies : ndarray, shape (n, n_bodies, 6)
         The fractions over every body's dofs, as fractions of the mode's total kinetic energy (sum 1).
+    receiver_names : tuple of str
+    receiver_share : ndarray, shape (n, n_receivers)
+        Each flexible receiver's share of the mode's kinetic energy (its rigid and modal coordinates:
+        the modal kinetic energy η̇ᵀη̇/2 of mass-normalised modes); with ``body_share`` it sums to 1.
     body_share : ndarray, shape (n, n_bodies)
         Each body's share of the mode's kinetic energy.
     """
@@ -70,6 +76,8 @@ class RealModes:
     body_names: tuple[str, ...]
     ke_fractions_bodies: FloatArray
     body_share: FloatArray
+    receiver_names: tuple[str, ...] = ()
+    receiver_share: FloatArray = field(default_factory=lambda: np.zeros((0, 0)))
     method: str = "real"
 
     @property
@@ -78,7 +86,7 @@ class RealModes:
         return np.zeros_like(self.natural_frequencies_hz)
 
     def to_dict(self) -> dict[str, Any]:
-        several = len(self.body_names) > 1
+        several = len(self.body_names) > 1 or bool(self.receiver_names)
         return {
             "method": self.method,
             "reference_frequency_hz": self.reference_frequency_hz,
@@ -99,7 +107,12 @@ class RealModes:
                     {
                         "ke_fraction_bodies": bodies_dict(self.ke_fractions_bodies[r], self.body_names),
                         "body_share": dict(zip(self.body_names, self.body_share[r].tolist(), strict=True)),
-                        "shape_bodies": bodies_dict(self.mode_shapes[:, r].reshape(-1, 6), self.body_names),
+                        "receiver_share": dict(
+                            zip(self.receiver_names, self.receiver_share[r].tolist(), strict=True)
+                        ),
+                        "shape_bodies": bodies_dict(
+                            self.mode_shapes[: 6 * len(self.body_names), r].reshape(-1, 6), self.body_names
+                        ),
                     }
                     if several
                     else {}
@@ -133,7 +146,7 @@ def real_modes(system: System, reference_frequency_hz: float = 0.0) -> RealModes
     k = stiffness_matrix(system, 2.0 * np.pi * reference_frequency_hz)
     keep = system.dof_indices
     values, reduced = _generalized_eigh(k[np.ix_(keep, keep)], m[np.ix_(keep, keep)])
-    vectors = system.body_basis @ reduced  # (6 n_bodies, n_kept): dropped dofs are zero
+    vectors = system.body_basis @ reduced  # (n_q, n_kept): dropped dofs are zero
     values = np.clip(values, 0.0, None)
     order = np.argsort(values)
     values, vectors = values[order], vectors[:, order]
@@ -147,7 +160,7 @@ def real_modes(system: System, reference_frequency_hz: float = 0.0) -> RealModes
     )
     all_fractions = ke_fraction_matrix(m, vectors)
     fractions, per_body, share = split_fractions(all_fractions, system.n_bodies)
-    dominant = dominant_labels(all_fractions, system.body_names)
+    dominant = dominant_labels(all_fractions, system.body_names, receiver_labels(system))
     # The torque roll axis is the first body's own (its inertia, the excitation's torque).
     m1 = m[:6, :6]
     tra = tra_direction(m1, system.excitation.torque)
@@ -167,4 +180,6 @@ def real_modes(system: System, reference_frequency_hz: float = 0.0) -> RealModes
         body_names=system.body_names,
         ke_fractions_bodies=per_body,
         body_share=share,
+        receiver_names=system.receiver_names,
+        receiver_share=receiver_shares(all_fractions, system),
     )

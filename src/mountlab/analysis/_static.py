@@ -10,7 +10,14 @@ from numpy.typing import NDArray
 
 from mountlab.analysis._common import bodies_dict, dof_dict, refuse_base, refuse_geometric, warn_if_active
 from mountlab.analysis._finite import checked
-from mountlab.assembly import axis_matrix, element_stiffnesses, load_vector, mount_forces, stiffness_matrix
+from mountlab.assembly import (
+    axis_matrix,
+    element_stiffnesses,
+    load_vector,
+    mount_forces,
+    stiffness_matrix,
+    target_map,
+)
 from mountlab.errors import InputError
 from mountlab.model.system import AXES, System
 
@@ -41,6 +48,10 @@ class StaticResponse:
     body_names : tuple of str
     body_displacements : ndarray, shape (n_bodies, 6) [m, rad]
         Every body's displacement (row 0 is ``displacement``).
+    target_names : tuple of str
+    target_displacements : ndarray, shape (n_targets,) [m]
+        Each target's static displacement (a receiver's modal stiffness carries it: the static
+        flexibility of the modes given, without the residual of the modes left out).
     """
 
     load: FloatArray
@@ -52,6 +63,8 @@ class StaticResponse:
     residual: float
     body_names: tuple[str, ...] = ("body",)
     body_displacements: FloatArray = field(default_factory=lambda: np.zeros((1, 6)))
+    target_names: tuple[str, ...] = ()
+    target_displacements: FloatArray = field(default_factory=lambda: np.zeros(0))
 
     def to_dict(self) -> dict[str, Any]:
         several = (
@@ -59,6 +72,8 @@ class StaticResponse:
             if len(self.body_names) > 1
             else {}
         )
+        if self.target_names:
+            several["targets"] = dict(zip(self.target_names, self.target_displacements.tolist(), strict=True))
         return several | {
             "load": dof_dict(self.load),
             "displacement": dof_dict(self.displacement),
@@ -101,10 +116,12 @@ def static(system: System) -> StaticResponse:
         load=f[:6],
         displacement=q[:6],
         body_names=system.body_names,
-        body_displacements=q.reshape(-1, 6),
+        body_displacements=q[: 6 * system.n_bodies].reshape(-1, 6),
         mount_names=tuple(m.name for m in system.mounts),
         deflection=deflection.reshape(n, 3),
         force=force.reshape(n, 3),
         force_global=force_global,
         residual=residual,
+        target_names=tuple(t.name for t in system.targets),
+        target_displacements=np.asarray(target_map(system) @ q, dtype=float),
     )

@@ -19,7 +19,7 @@ with an s² term (p₂) adds p₂ times the input part of the acceleration.
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -31,11 +31,13 @@ from mountlab.analysis._finite import checked
 from mountlab.assembly import (
     METHOD_ALIASES,
     axis_matrix,
+    body_blocks,
     extended_system,
     load_vector,
     methods_supported,
     mount_forces,
     point_displacements,
+    target_map,
 )
 from mountlab.errors import InputError, MethodError
 from mountlab.model.system import DOF_NAMES, System
@@ -86,6 +88,10 @@ class TimeResponse:
     body_names : tuple of str
     body_responses : ndarray, shape (n, n_bodies, 6) [m, rad]
         Every body's CG displacement (``body_responses[:, 0]`` is ``response``).
+    target_names : tuple of str
+        The system's targets (receiver node translations along a global axis).
+    target_responses : ndarray, shape (n, n_targets) [m]
+        Each target's displacement.
     """
 
     method: str
@@ -99,6 +105,8 @@ class TimeResponse:
     mount_force: FloatArray
     body_names: tuple[str, ...]
     body_responses: FloatArray
+    target_names: tuple[str, ...] = ()
+    target_responses: FloatArray = field(default_factory=lambda: np.zeros((0, 0)))
 
     def dof(self, name: str) -> FloatArray:
         return np.asarray(self.response[:, DOF_NAMES.index(name)], dtype=float)
@@ -119,6 +127,10 @@ class TimeResponse:
         }
         if len(self.body_names) > 1:
             out["bodies"] = self.bodies_to_dict()
+        if self.target_names:
+            out["targets"] = {
+                name: self.target_responses[:, k].tolist() for k, name in enumerate(self.target_names)
+            }
         if self.point_names:
             out["points"] = {
                 name: {ax: self.point_displacement[:, p, a].tolist() for a, ax in enumerate("xyz")}
@@ -245,22 +257,24 @@ def _response(
         name,
         kind,
         t,
-        np.ascontiguousarray(q[:, :6]) if system.n_bodies > 1 else q,
+        np.ascontiguousarray(q[:, :6]) if system.n_coordinates > 6 else q,
         load,
         names,
         point_disp,
         tuple(m.name for m in system.mounts),
         mount_force,
         body_names=system.body_names,
-        body_responses=q.reshape(q.shape[0], -1, 6),
+        body_responses=np.asarray(body_blocks(q, system.n_bodies), dtype=float),
+        target_names=tuple(t.name for t in system.targets),
+        target_responses=np.asarray(q @ target_map(system).T, dtype=float),
     )
 
 
 def _on_body(system: System, load: FloatArray) -> FloatArray:
-    """A (n, 6) load history at the loaded body's CG as (n, 6 n_bodies) over every body's coordinates."""
-    if system.n_bodies == 1:
+    """A (n, 6) load history at the loaded body's CG as (n, n_q) over every coordinate of q."""
+    if system.n_coordinates == 6:
         return load
-    out = np.zeros((load.shape[0], 6 * system.n_bodies))
+    out = np.zeros((load.shape[0], system.n_coordinates))
     i = system.body_index(system.excitation.body)
     out[:, 6 * i : 6 * i + 6] = load
     return out

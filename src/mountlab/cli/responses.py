@@ -136,6 +136,8 @@ def frf(
             data["bodies"] = result.bodies_to_dict()
         if system.excitation.base is not None:
             data |= result.base_to_dict()
+        if result.target_names:
+            data["targets"] = result.targets_to_dict()
         _export_json(result, data, forces, body_points is not None, complex_values=True)
         return
     import numpy as np
@@ -159,6 +161,13 @@ def frf(
             for c, i in enumerate(moved)
         ]
         console.print("peak transmissibility |q/q_base|: " + ", ".join(parts), markup=False)
+    if result.target_names:
+        size = np.abs(result.target_responses)
+        parts = [
+            f"{name}: {size[:, k].max():.4g} m at {result.f_hz[int(np.argmax(size[:, k]))]:.2f} Hz"
+            for k, name in enumerate(result.target_names)
+        ]
+        console.print("peak |target|: " + ", ".join(parts), markup=False)
     _wrote(csv, plot, uff)
 
 

@@ -55,6 +55,8 @@ def validate(
     console = _console()
     cases = f", {len(system.load_cases)} load cases in equilibrium" if system.load_cases else ""
     bodies = f"{system.n_bodies} bodies ({', '.join(system.body_names)}), " if system.n_bodies > 1 else ""
+    for receiver in system.receivers:
+        bodies += f"receiver {receiver.name} ({receiver.n_modes} modes{', rigid body' if receiver.rigid_body else ''}, {receiver.n_nodes} nodes), "
     console.print(f"{file}: valid, {bodies}{len(system.mounts)} mounts{cases}", markup=False)
     for mount, axis, element in system.elements():
         curve = mount.curves["uvw".index(axis)]
@@ -137,25 +139,30 @@ def modes(
         )
     from rich.markup import escape
 
-    several = len(result.body_names) > 1
+    several = len(result.body_names) > 1 or bool(result.receiver_names)
     shares: list[list[str]] = [[] for _ in kinds]
     if several:
         if adjoint:
             raise InputError("--adjoint shows one body's fractions; for several bodies use --json")
-        # Each row: the KE of the body with the largest share, normalised within it, and every share.
+        # Each row: the KE of the body with the largest share, normalised within it, and every share
+        # (the bodies', then each receiver's: its modal kinetic energy).
         import numpy as np
 
         top = np.argmax(result.body_share, axis=1)
         rows = np.arange(top.size)
-        fractions = result.ke_fractions_bodies[rows, top] / result.body_share[rows, top][:, None]
-        shares = [[f"{100 * v:.1f}" for v in row] for row in result.body_share]
+        within = result.body_share[rows, top][:, None]
+        picked = result.ke_fractions_bodies[rows, top]
+        fractions = np.divide(picked, within, out=np.zeros_like(picked), where=within > 0)
+        shares = [
+            [f"{100 * v:.1f}" for v in row] for row in np.hstack([result.body_share, result.receiver_share])
+        ]
         title += "; KE of the body with the largest share, within it"
     table = Table(title=escape(title))
     for header in ("mode", "f [Hz]", "zeta [%]", "kind", "dominant"):
         table.add_column(escape(header), justify="left" if header in ("kind", "dominant") else "right")
     for name in DOF_NAMES:
         table.add_column(f"KE {name} %", justify="right")
-    for name in result.body_names if several else ():
+    for name in (*result.body_names, *result.receiver_names) if several else ():
         table.add_column(escape(f"{name} %"), justify="right")
     for r, f in enumerate(result.natural_frequencies_hz):
         table.add_row(
@@ -232,7 +239,7 @@ def static(
 
         static_cases(system, case, all_cases, gravity, json_out)
         return
-    if gravity and system.n_bodies > 1:
+    if gravity and system.n_coordinates > 6:
         from mountlab.errors import InputError
 
         raise InputError(
@@ -271,3 +278,10 @@ def static(
             name, *(f"{1e3 * v:.4g}" for v in result.deflection[i]), *(f"{v:.4g}" for v in result.force[i])
         )
     console.print(mounts)
+    if result.target_names:
+        targets = Table(title="target displacement")
+        targets.add_column("target")
+        targets.add_column("[mm]", justify="right")
+        for name, value in zip(result.target_names, result.target_displacements, strict=True):
+            targets.add_row(escape(name), f"{1e3 * value:.4g}")
+        console.print(targets)
