@@ -97,6 +97,12 @@ def _same_system(a: mountlab.System, b: mountlab.System) -> None:
 @pytest.mark.parametrize("path", SYSTEM_FILES, ids=lambda p: p.name)
 def test_dump_system_round_trips_every_example(path: Path) -> None:
     system = mountlab.load(path)
+    if (
+        system.receivers
+    ):  # a receiver's modes live in a CSV file, which dump_system does not write: it refuses
+        with pytest.raises(mountlab.InputError, match=r"receiver\(s\) vehicle.*not supported yet"):
+            dump_system(system)
+        return
     text = dump_system(system)
     again = mountlab.loads(text)
     _same_system(system, again)

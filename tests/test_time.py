@@ -62,7 +62,8 @@ def test_impulse_matches_matrix_exponential(path: Path, method: str) -> None:
     response = result.body_responses.reshape(result.time_s.size, -1)  # every body's 6 coordinates
     reference = np.empty_like(response)
     for k in range(result.time_s.size):
-        reference[k] = ext.body_output @ p  # q = body_basis @ p[body_rows]
+        # q = body_basis @ p[body_rows]; its bodies' part (a receiver's coordinates follow the bodies')
+        reference[k] = (ext.body_output @ p)[: response.shape[1]]
         p = step @ p
     peak = np.max(np.abs(reference))
     # Issue 4: agree to a relative 1e-7 of the peak.

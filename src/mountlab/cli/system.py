@@ -281,7 +281,7 @@ def static(
     if result.target_names:
         targets = Table(title="target displacement")
         targets.add_column("target")
-        targets.add_column("[mm]", justify="right")
+        targets.add_column(escape("displacement [mm]"), justify="right")
         for name, value in zip(result.target_names, result.target_displacements, strict=True):
             targets.add_row(escape(name), f"{1e3 * value:.4g}")
         console.print(targets)

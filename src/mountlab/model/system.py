@@ -208,6 +208,8 @@ class System:
         object.__setattr__(self, "load_cases", tuple(self.load_cases))
         if self.gravity is not None:
             object.__setattr__(self, "gravity", np.array(self.gravity, dtype=float).reshape(3))
+        if self.geometric_stiffness is not None and self.receivers:
+            raise ValueError("a geometric (preload) stiffness is not supported with flexible receivers yet")
         if self.geometric_stiffness is not None:
             n = 6 * self.n_bodies
             object.__setattr__(

@@ -255,6 +255,11 @@ def dump_bdf(
             f"the Nastran writer handles one body; the system has {system.n_bodies} "
             f"({', '.join(system.body_names)}): export a single-body system"
         )
+    if system.receivers:
+        raise InputError(
+            f"the Nastran writer handles one rigid body; the system has the flexible receiver(s) "
+            f"{', '.join(system.receiver_names)}: export a system without receivers"
+        )
     if sol not in (103, 111):
         raise InputError(f"--sol {sol}: give 103 (modes) or 111 (modal frequency response)")
     if sol == 111 and f_hz is None:
