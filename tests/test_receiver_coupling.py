@@ -356,3 +356,24 @@ def test_base_excitation_needs_the_receivers_rigid_body() -> None:
     np.testing.assert_allclose(np.abs(result.response[:, 2] / result.base_responses[:, 0, 2]), 1.0, rtol=1e-3)
     follow = -1.0 / (2 * np.pi * np.array([0.01, 0.02])) ** 2
     np.testing.assert_allclose(result.target_responses[:, 0].real, follow, rtol=1e-3)
+
+
+@pytest.mark.parametrize("method", ["direct", "mechanical", "tf"])
+def test_mount_forces_asked_for_in_the_call_equal_the_lazy_ones(method: str) -> None:
+    """The modal kernel's one-pass forces (mount_forces=True) run over every coordinate of q, receivers too."""
+    sys_ = system(hydraulic=True)
+    eager = mountlab.frf(sys_, F_HZ, method, mount_forces=True)
+    lazy = mountlab.frf(sys_, F_HZ, method)
+    assert _rel(eager.mount_force, lazy.mount_force) < 1e-12  # the same maps, a different evaluation order
+
+
+def test_one_pass_mount_forces_work_for_several_bodies() -> None:
+    """Regression: the one-pass kernel assumed 6 coordinates, so frf(..., mount_forces=True) by a modal
+    method failed on several bodies ("output groups (6,) do not add up to 18 outputs")."""
+    from pathlib import Path
+
+    sys_ = mountlab.load(Path(__file__).resolve().parents[1] / "examples" / "transverse_pendulum.yaml")
+    f = np.linspace(1.0, 50.0, 7)
+    eager = mountlab.frf(sys_, f, "tf", mount_forces=True)
+    lazy = mountlab.frf(sys_, f, "tf")
+    assert _rel(eager.mount_force, lazy.mount_force) < 1e-12
