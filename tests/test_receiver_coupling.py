@@ -377,3 +377,23 @@ def test_one_pass_mount_forces_work_for_several_bodies() -> None:
     eager = mountlab.frf(sys_, f, "tf", mount_forces=True)
     lazy = mountlab.frf(sys_, f, "tf")
     assert _rel(eager.mount_force, lazy.mount_force) < 1e-12
+
+
+def test_target_is_the_receivers_receptance_times_the_mount_forces() -> None:
+    """What transfer path analysis builds on: the receiver moves only under the mount forces, so each
+    target is Σ_mounts H_target,node(ω) F_mount(ω) with the free receiver's receptance and the force each
+    mount applies to its second side (the receiver node)."""
+    sys_ = system(hydraulic=True)
+    result = mountlab.frf(sys_, F_HZ)
+    receiver = sys_.receivers[0]
+    omega = 2 * np.pi * F_HZ
+    total = np.zeros((F_HZ.size, len(TARGETS)), dtype=complex)
+    for m, mount in enumerate(sys_.mounts):
+        if mount.connects is None or not mount.connects[1].startswith("vehicle."):
+            continue
+        node = mount.connects[1].split(".")[1]
+        h = receiver.receptance(
+            omega, [f"{t.node}.{t.axis}" for t in TARGETS], [f"{node}.{a}" for a in "xyz"]
+        )
+        total += np.einsum("fij,fj->fi", h, result.mount_force[:, m])
+    assert _rel(total, result.target_responses) < TOL

@@ -67,6 +67,19 @@ def read_text(path: Path, name: str) -> str:
     return read_input_text(path, DATA_FILE_LIMIT, name, what="CSV file")
 
 
+def data_rows(path: Path, name: str) -> tuple[list[tuple[int, list[str]]], bool]:
+    """The non-empty, non-comment rows of a CSV file with their 1-based line numbers, and whether a comment
+    line opts in to SI (``# units: SI``)."""
+    text_lines = read_text(path, name).splitlines()
+    si = any(opts_in_si(line) for line in text_lines if line.lstrip().startswith("#"))
+    rows = [
+        (i + 1, row)
+        for i, row in enumerate(csv.reader(text_lines))
+        if any(c.strip() for c in row) and not row[0].lstrip().startswith("#")
+    ]
+    return rows, si
+
+
 def _float(text: str) -> float | None:
     try:
         return float(text)
@@ -85,14 +98,8 @@ def read_columns(
 ) -> Columns:
     """Read the columns of ``spec`` (those in ``required`` must be present) from a CSV file."""
     name = shown or str(path)
-    text = read_text(path, name)
-    text_lines = text.splitlines()
-    si = si or any(opts_in_si(line) for line in text_lines if line.lstrip().startswith("#"))
-    rows = [
-        (i + 1, row)
-        for i, row in enumerate(csv.reader(text_lines))
-        if any(c.strip() for c in row) and not row[0].lstrip().startswith("#")
-    ]
+    rows, si_comment = data_rows(path, name)
+    si = si or si_comment
     if not rows:
         raise InputError(
             f"the file is empty; write a header such as {example!r} and data rows", SourceLocation(name)

@@ -12,7 +12,6 @@ file, the line and the field.
 
 from __future__ import annotations
 
-import csv
 import math
 from pathlib import Path
 from typing import Protocol
@@ -21,7 +20,7 @@ import numpy as np
 
 from mountlab._units import QuantityError, parse_unit, short_repr
 from mountlab.errors import InputError, SourceLocation
-from mountlab.io._csv import _NAME_UNIT, missing_unit, opts_in_si, read_text
+from mountlab.io._csv import _NAME_UNIT, _float, data_rows, missing_unit
 from mountlab.io._schema import BodySpec, ReceiverBodySpec, SystemSpec
 from mountlab.model.body import Body
 from mountlab.model.receiver import NODE_POSITION_TOLERANCE, TARGET_AXES, ModalReceiver, Target
@@ -137,14 +136,8 @@ def modes_csv(
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Read a mode file: natural frequencies [rad/s] (n,), damping ratios (n,), shapes (n, n_nodes, 3)
     [kg^-0.5]. Every column is checked (name, unit, each value and its bound)."""
-    text = read_text(path, shown)
-    lines = text.splitlines()
-    si = si or any(opts_in_si(line) for line in lines if line.lstrip().startswith("#"))
-    rows = [
-        (k + 1, row)
-        for k, row in enumerate(csv.reader(lines))
-        if any(c.strip() for c in row) and not row[0].lstrip().startswith("#")
-    ]
+    rows, si_comment = data_rows(path, shown)
+    si = si or si_comment
     if not rows:
         raise InputError(
             f"the mode file is empty; write a header such as {_EXAMPLE!r}", SourceLocation(shown)
@@ -221,13 +214,6 @@ def modes_csv(
         [[values[:, columns[f"{n}.{a}"]] for a in TARGET_AXES] for n in nodes], dtype=float
     ).transpose(2, 0, 1)
     return 2.0 * np.pi * f_hz, zeta, shapes
-
-
-def _float(text: str) -> float | None:
-    try:
-        return float(text)
-    except ValueError:
-        return None
 
 
 def _factors(
