@@ -302,13 +302,13 @@ def response_and_forces(
 
     Returns
     -------
-    q : ndarray, shape (n_omega, 6 n_bodies) complex [m, rad per unit load]
+    q : ndarray, shape (n_omega, n_q) complex [m, rad per unit load]
     forces : ndarray, shape (n_omega, n_mounts, 3) complex [N]
         Both are views of (outputs, n_omega) arrays: each output's series is contiguous.
     q_finite, forces_finite : bool
     """
     form = pole_residue(sol, force, sol.extended.body_output)
-    n_q = sol.extended.body_output.shape[0]  # 6 per body
+    n_q = sol.extended.n_coordinates  # 6 per body, then the receivers' coordinates
     (coef_q,) = form.column_groups((n_q,))
     w_all = np.asarray(omega, dtype=float)
     q_t = np.empty((n_q, w_all.size), dtype=complex)

@@ -23,7 +23,7 @@ response adds R q_g(t), the ground's displacement integrated exactly for that in
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -36,11 +36,13 @@ from mountlab.analysis._finite import checked
 from mountlab.assembly import (
     METHOD_ALIASES,
     axis_matrix,
+    body_blocks,
     extended_system,
     load_vector,
     methods_supported,
     mount_forces,
     point_displacements,
+    target_map,
 )
 from mountlab.errors import InputError, MethodError
 from mountlab.model.base_motion import BaseHistory
@@ -103,6 +105,10 @@ class TimeResponse:
     base_responses : ndarray, shape (n, n_bodies, 6) [m, rad]
         Under a base history, each body's motion if it followed the ground rigidly (R q_g(t)); absolute =
         relative + ``base_responses``. Zeros for a load-excited response.
+    target_names : tuple of str
+        The system's targets (receiver node translations along a global axis).
+    target_responses : ndarray, shape (n, n_targets) [m]
+        Each target's displacement.
     """
 
     method: str
@@ -119,6 +125,8 @@ class TimeResponse:
     relative: bool = False
     base_acceleration: FloatArray | None = None
     base_responses: FloatArray = None  # type: ignore[assignment]  # zeros unless given (__post_init__)
+    target_names: tuple[str, ...] = ()
+    target_responses: FloatArray = field(default_factory=lambda: np.zeros((0, 0)))
 
     def __post_init__(self) -> None:
         if self.base_responses is None:
@@ -156,6 +164,10 @@ class TimeResponse:
             out["bodies"] = self.bodies_to_dict()
         if self.base_acceleration is not None:
             out |= self.base_to_dict()
+        if self.target_names:
+            out["targets"] = {
+                name: self.target_responses[:, k].tolist() for k, name in enumerate(self.target_names)
+            }
         if self.point_names:
             out["points"] = {
                 name: {ax: self.point_displacement[:, p, a].tolist() for a, ax in enumerate("xyz")}
@@ -291,29 +303,31 @@ def _response(
         extra = {
             "relative": relative,
             "base_acceleration": accel,
-            "base_responses": follow.reshape(follow.shape[0], -1, 6),
+            "base_responses": np.asarray(body_blocks(follow, system.n_bodies), dtype=float),
         }
     return TimeResponse(
         name,
         kind,
         t,
-        np.ascontiguousarray(q[:, :6]) if system.n_bodies > 1 else q,
+        np.ascontiguousarray(q[:, :6]) if system.n_coordinates > 6 else q,
         load,
         names,
         point_disp,
         tuple(m.name for m in system.mounts),
         mount_force,
         body_names=system.body_names,
-        body_responses=q.reshape(q.shape[0], -1, 6),
+        body_responses=np.asarray(body_blocks(q, system.n_bodies), dtype=float),
+        target_names=tuple(t.name for t in system.targets),
+        target_responses=np.asarray(q @ target_map(system).T, dtype=float),
         **extra,
     )
 
 
 def _on_body(system: System, load: FloatArray) -> FloatArray:
-    """A (n, 6) load history at the loaded body's CG as (n, 6 n_bodies) over every body's coordinates."""
-    if system.n_bodies == 1:
+    """A (n, 6) load history at the loaded body's CG as (n, n_q) over every coordinate of q."""
+    if system.n_coordinates == 6:
         return load
-    out = np.zeros((load.shape[0], 6 * system.n_bodies))
+    out = np.zeros((load.shape[0], system.n_coordinates))
     i = system.body_index(system.excitation.body)
     out[:, 6 * i : 6 * i + 6] = load
     return out
