@@ -123,6 +123,6 @@ def test_unported_library_analyses_refuse_receivers() -> None:
         lambda: mountlab.torque_roll_axis(system),
     ):
         with pytest.raises(
-            MethodError, match=r"single rigid body so far; the system has the flexible receiver\(s\) vehicle"
+            MethodError, match=r"rigid bodies? so far; the system has the flexible receiver\(s\) vehicle"
         ):
             call()

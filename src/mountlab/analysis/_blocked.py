@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from mountlab.analysis._common import refuse_receivers
 from mountlab.errors import InputError, SourceLocation
 from mountlab.model.body import Body
 from mountlab.model.system import Excitation, Mount, System
@@ -31,7 +32,9 @@ def analysed_bodies(system: System) -> tuple[str, ...]:
 
 
 def _index(system: System, body: str | None) -> int:
-    """The index of ``body`` (None: the first body); an :class:`InputError` for an unknown name or a rod."""
+    """The index of ``body`` (None: the first body); an :class:`InputError` for an unknown name or a rod,
+    a :class:`~mountlab.errors.MethodError` for a system with a flexible receiver."""
+    refuse_receivers(system, "the torque roll axis, elastic centre and coupling of a body")
     if body is None:
         return 0
     names = system.body_names

@@ -82,6 +82,16 @@ def mass_weighted_cosine(mass: FloatArray, a: FloatArray, b: FloatArray) -> floa
     return float(num / den) if den > 0 else 0.0
 
 
+def refuse_receivers(system: System, what: str) -> None:
+    """Raise :class:`~mountlab.errors.MethodError` if ``system`` has a flexible receiver and ``what``
+    handles rigid bodies only (the per-body analyses, operating points, the report)."""
+    if system.receivers:
+        raise MethodError(
+            f"{what} works on rigid bodies so far; the system has the flexible receiver(s) "
+            f"{', '.join(system.receiver_names)} (modes, frf, impulse, transient, static and paths handle them)"
+        )
+
+
 def refuse_bodies(system: System, what: str) -> None:
     """Raise :class:`~mountlab.errors.MethodError` if ``system`` has more than one body and ``what``
     does not handle several bodies yet (it would silently analyse the first body alone)."""

@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from mountlab.analysis._common import bodies_dict, dof_dict
+from mountlab.analysis._common import bodies_dict, dof_dict, refuse_receivers
 from mountlab.analysis._equilibrium import AxisModel, Equilibrium, solve_equilibrium
 from mountlab.analysis._finite import checked
 from mountlab.errors import InputError
@@ -237,6 +237,7 @@ def operating_point(
         not got, or no equilibrium (a curve that saturates below the load, a body left free), naming
         the case and the mount axis that ran away.
     """
+    refuse_receivers(system, "the operating point")
     if system.geometric_stiffness is not None:
         raise InputError(
             "the system is already at an operating point with a geometric stiffness; start from the "

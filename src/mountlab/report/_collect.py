@@ -135,9 +135,12 @@ def collect(
         The ``--out`` folder of a finished ``mountlab study`` (read with
         :func:`mountlab.io.study_folder.read_study_folder`), or its results already read.
     """
+    from mountlab.analysis._common import refuse_receivers
     from mountlab.errors import InputError, MethodError, NumericalError
     from mountlab.io.study_folder import StudyFolder, read_study_folder
 
+    # Its system, mode and coupling sections describe rigid bodies; a receiver would go unshown.
+    refuse_receivers(system, "the report")
     opts = options or ReportOptions()
     notes: list[str] = []
     modes: dict[str, Any] = {}
