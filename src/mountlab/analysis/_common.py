@@ -87,7 +87,7 @@ def refuse_receivers(system: System, what: str) -> None:
     handles rigid bodies only (the per-body analyses, operating points, the report)."""
     if system.receivers:
         raise MethodError(
-            f"{what} works on rigid bodies so far; the system has the flexible receiver(s) "
+            f"{what}: only rigid bodies so far; the system has the flexible receiver(s) "
             f"{', '.join(system.receiver_names)} (modes, frf, impulse, transient, static and paths handle them)"
         )
 
