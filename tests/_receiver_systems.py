@@ -103,7 +103,9 @@ def mounts(receiver: str = "vehicle") -> tuple[Mount, ...]:
     )
 
 
-EXCITATION = Excitation(torque=np.array([1.0, 0.3, 0.0]), force=np.array([0.0, 0.0, 0.5]), point=np.array([0.1, 0, 0]))
+EXCITATION = Excitation(
+    torque=np.array([1.0, 0.3, 0.0]), force=np.array([0.0, 0.0, 0.5]), point=np.array([0.1, 0, 0])
+)
 
 
 def targets(receiver: str = "vehicle") -> tuple[Target, ...]:
@@ -141,6 +143,8 @@ def synthesised_pairs() -> tuple[list[str], list[str]]:
             cols.append(j)
     for _, node, axis in TARGETS:
         for j in ATTACHMENT_DOFS:
+            if f"{node}.{axis}" in ATTACHMENT_DOFS:
+                continue  # a target at an attachment: its pairs are in the block already
             rows.append(f"{node}.{axis}")
             cols.append(j)
     return rows, cols
@@ -154,7 +158,9 @@ def measured_receiver(
     modal = modal_receiver(fe)
     rows, cols = synthesised_pairs()
     omega = 2 * np.pi * f_hz
-    clean = np.stack([modal.receptance(omega, [r], [c])[:, 0, 0] for r, c in zip(rows, cols, strict=True)], axis=1)
+    clean = np.stack(
+        [modal.receptance(omega, [r], [c])[:, 0, 0] for r, c in zip(rows, cols, strict=True)], axis=1
+    )
     data = clean if noise is None else clean * (1.0 + noise)
     return (
         MeasuredReceiver(
@@ -180,7 +186,9 @@ def measured_system(receiver: MeasuredReceiver) -> System:
     )
 
 
-def direct_coupled(fe: FeVehicle, f_hz: np.ndarray, element_scale: dict[tuple[int, int], float] | None = None):
+def direct_coupled(
+    fe: FeVehicle, f_hz: np.ndarray, element_scale: dict[tuple[int, int], float] | None = None
+):
     """The coupled response assembled directly: u = [q (6); x (12 FE dofs)], Z = −ω² M + jω C + K +
     Σ K_j t_j t_jᵀ with t_j = [e_jᵀ [I, L(p)] ; −e_jᵀ at the node]. Returns (q, x, element forces on
     the receiver along their axes (n_f, 9))."""

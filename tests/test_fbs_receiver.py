@@ -106,6 +106,10 @@ def test_noisy_frfs_stay_within_the_first_order_perturbation_bound(fe: rs.FeVehi
         else:
             h_tn[:, targets.index(r), index[c]] = clean[:, p]
             d_tn[:, targets.index(r), index[c]] = clean[:, p] * eps[:, p]
+    for t, dof in enumerate(targets):
+        if dof in index:  # a target at an attachment: its row of the attachment block
+            h_tn[:, t] = h_nn[:, index[dof]]
+            d_tn[:, t] = d_nn[:, index[dof]]
     a = y_s + h_nn
     lam = np.linalg.solve(a, x0[..., None])[..., 0]
     # The derivation's λ is the coupled interface force; check that against the FBS first.
@@ -145,7 +149,9 @@ def test_a_what_if_equals_a_full_recomputation(fe: rs.FeVehicle) -> None:
     mounts[0] = dataclasses.replace(mounts[0], elements=(u, v, KelvinVoigt(8.0e5, 520.0)))
     again = paths(dataclasses.replace(system, mounts=tuple(mounts)), F_HZ)
     # Tolerance 1e-12: the same solve of the same matrices (scaled element equal to the one written).
-    assert np.max(np.abs(doubled.contributions - again.contributions)) <= 1e-12 * np.max(np.abs(again.contributions))
+    assert np.max(np.abs(doubled.contributions - again.contributions)) <= 1e-12 * np.max(
+        np.abs(again.contributions)
+    )
     assert doubled.scale == (("front_left.w", 2.0),)
     # And against the direct assembly with that element doubled.
     _, x_ref, _ = rs.direct_coupled(fe, F_HZ, element_scale={(0, 2): 2.0})
@@ -179,7 +185,7 @@ def test_missing_pairs_and_non_reciprocal_data_are_refused(fe: rs.FeVehicle) -> 
         (*receiver.references, "fl.x"),
         np.column_stack([clean, 1.1 * clean[:, k]]),
     )
-    with pytest.raises(InputError, match=r"not reciprocal within 5 %.*fl\.y/fl\.x 9\.1 %"):
+    with pytest.raises(InputError, match=r"not reciprocal within 5 %.*fl\.x/fl\.y 9\.1 %"):
         paths(rs.measured_system(skewed), F_HZ)
 
 
@@ -198,7 +204,9 @@ def test_a_node_without_stiffness_in_a_direction_is_refused(fe: rs.FeVehicle) ->
     mounts = list(system.mounts)
     u, _, w = mounts[2].elements
     mounts[2] = dataclasses.replace(mounts[2], elements=(u, KelvinVoigt(0.0, 0.0), w))
-    with pytest.raises(InputError, match=r"vehicle\.rear \(rear\) leave a direction.*rear\.v have zero stiffness"):
+    with pytest.raises(
+        InputError, match=r"vehicle\.rear \(rear\) leave a direction.*rear\.v have zero stiffness"
+    ):
         paths(dataclasses.replace(system, mounts=tuple(mounts)), F_HZ)
 
 

@@ -22,6 +22,9 @@ _EXPORTS: dict[str, str] = {
     "schema": "mountlab.io.system_file",
     "modes": "mountlab.analysis._modes",
     "frf": "mountlab.analysis._frf",
+    "paths": "mountlab.analysis._tpa",
+    "PathContributions": "mountlab.analysis._tpa",
+    "MeasuredReceiver": "mountlab.model.measured_receiver",
     "static": "mountlab.analysis._static",
     "real_modes": "mountlab.analysis._real",
     "complex_modes": "mountlab.analysis._complex",
@@ -149,6 +152,7 @@ if TYPE_CHECKING:
     from mountlab.analysis._real import RealModes, real_modes
     from mountlab.analysis._static import StaticResponse, static
     from mountlab.analysis._time import TimeResponse, impulse, transient
+    from mountlab.analysis._tpa import PathContributions, paths
     from mountlab.assembly import ExtendedSystem, extended_system
     from mountlab.design._coupling import (
         CouplingReport,
@@ -193,6 +197,7 @@ if TYPE_CHECKING:
     from mountlab.model.curves import Stop, StopCurve, TableCurve
     from mountlab.model.elements import Hydraulic, Hysteretic, KelvinVoigt, Maxwell, Table, TransferFunction
     from mountlab.model.load_cases import LoadCase
+    from mountlab.model.measured_receiver import MeasuredReceiver
     from mountlab.model.receiver import ModalReceiver, Target
     from mountlab.model.study_spec import StudySpec
     from mountlab.model.system import DOF_NAMES, Excitation, Mount, System

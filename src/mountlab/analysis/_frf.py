@@ -392,6 +392,10 @@ def frf(
             f"unknown frequency-response method {method!r}; use one of {', '.join(FRF_METHODS)}"
         )
     f = np.array(check_frequency_grid(f_hz), dtype=float)  # a copy: the result's grid is read-only
+    if system.measured_receivers:  # FRFs, no coordinates: Method I by FBS
+        from mountlab.analysis._receiver_fbs import fbs_frequency_response
+
+        return fbs_frequency_response(system, f, name, points, relative)
     base = system.excitation.base
     force = load_vector(system) if base is None else base_load(system)
     if not np.any(force):

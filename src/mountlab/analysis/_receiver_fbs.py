@@ -15,7 +15,7 @@ them), the target responses y_t = H_t,· g, and the target rows of H for path an
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -25,7 +25,7 @@ from numpy.typing import ArrayLike, NDArray
 from mountlab.analysis._fbs import lm_fbs
 from mountlab.assembly import element_stiffnesses, load_vector
 from mountlab.assembly._source import SourceAssembly, source_assembly
-from mountlab.errors import InputError, NumericalError, SourceLocation
+from mountlab.errors import InputError, MethodError, NumericalError, SourceLocation
 from mountlab.model.system import GROUND, System
 
 __all__ = ["CoupledByFbs", "couple_by_fbs"]
@@ -95,7 +95,7 @@ def _receiver_block(
         receiver = source.receivers[nodes[0]]
         dofs = [f"{source.nodes[n][1]}.{a}" for n in nodes for a in _NODE_AXES]
         cols = np.array([3 * n + a for n in nodes for a in range(3)])
-        rows_t = [k for k, t in enumerate(targets) if t.receiver == name]
+        rows_t = np.array([k for k, t in enumerate(targets) if t.receiver == name], dtype=int)
         tdofs = [f"{targets[k].node}.{targets[k].axis}" for k in rows_t]
         check = getattr(receiver, "check", None)
         if check is not None:  # measured data: missing pairs and reciprocity, with the file named
@@ -105,7 +105,7 @@ def _receiver_block(
                 raise InputError(str(exc), SourceLocation(getattr(receiver, "source", None))) from None
         h = _receptance(receiver, omega, [*dofs, *tdofs], dofs)
         h_nn[np.ix_(np.arange(omega.size), cols, cols)] = h[:, : len(dofs)]
-        if rows_t:
+        if rows_t.size:
             h_tn[np.ix_(np.arange(omega.size), rows_t, cols)] = h[:, len(dofs) :]
     return h_nn, h_tn
 
@@ -176,12 +176,21 @@ def couple_by_fbs(system: System, f_hz: ArrayLike, force: ArrayLike | None = Non
     y_f[:, :n_k] = y_s[:, :, :1]
     coupled = lm_fbs(y_b, y_f, b, f_hz=f)
     u = coupled.response[:, :, 0]
+    lam = coupled.interface_forces[:, :, 0]
+    # The source under the load and the interface forces, solved once more from Z_s (rather than as
+    # Y_s f − Y_s,n λ): its node equilibrium then holds to rounding of Z_s u_s, so the element forces
+    # sum to λ at each node, and the paths to the target response, to ~1e-15 instead of cond(Z_s) · 1e-16.
+    loaded = np.zeros((f.size, n_k), dtype=complex)
+    loaded[:, : n_k - n_nodes3] = rhs[: n_k - n_nodes3, 0]
+    loaded[:, n_k - n_nodes3 :] = -lam
     u_s = np.zeros((f.size, src.n_coordinates), dtype=complex)
-    u_s[:, src.kept] = u[:, :n_k]
+    u_s[:, src.kept] = np.linalg.solve(z, loaded[..., None])[..., 0]
     element = kj * (u_s @ src.vectors.T)  # K_j δ_j: the element force on the mount's second side
     on_receiver = element * src.receiver_sign[None, :]
     n_m = len(system.mounts)
-    mount_force = np.einsum("fmk,mkc->fmc", element.reshape(f.size, n_m, 3), src.directions.reshape(n_m, 3, 3))
+    mount_force = np.einsum(
+        "fmk,mkc->fmc", element.reshape(f.size, n_m, 3), src.directions.reshape(n_m, 3, 3)
+    )
     return CoupledByFbs(
         f_hz=f,
         q=u_s[:, :nb],
@@ -193,4 +202,42 @@ def couple_by_fbs(system: System, f_hz: ArrayLike, force: ArrayLike | None = Non
         targets=u[:, n_k + n_nodes3 :],
         h_target_nodes=h_tn,
         source=src,
+    )
+
+
+def fbs_frequency_response(
+    system: System, f_hz: FloatArray, method: str, points: Mapping[str, ArrayLike] | None, relative: bool
+) -> Any:
+    """:func:`mountlab.frf` of a system with measured receivers: Method I by LM-FBS (the only method)."""
+    from mountlab.analysis._frf import FrequencyResponse, _Outputs, _read_only
+    from mountlab.assembly._bodies import MEASURED_ONLY
+
+    if method != "direct":
+        raise MethodError(MEASURED_ONLY)
+    if system.excitation.base is not None or relative:
+        raise InputError(
+            "a system with a measured receiver takes a load excitation (torque/force), not a base motion"
+        )
+    if not np.any(system.excitation.generalized):
+        raise InputError(
+            "the system has no excitation; add 'excitation: {torque: [1 N*m, 0 N*m, 0 N*m]}' (or a force)"
+        )
+    coupled = couple_by_fbs(system, f_hz)
+    positions = {str(key): np.array(value, dtype=float).reshape(3) for key, value in (points or {}).items()}
+    q = np.ascontiguousarray(coupled.q)
+    return FrequencyResponse(
+        method="direct",
+        f_hz=_read_only(np.array(f_hz, dtype=float)),
+        response=_read_only(np.array(q[:, :6])),
+        body_names=system.body_names,
+        relative=False,
+        point_names=tuple(positions),
+        mount_names=tuple(m.name for m in system.mounts),
+        _outputs=_Outputs(
+            system=system,
+            f_hz=np.array(f_hz, dtype=float),
+            q=q,
+            points=positions,
+            mount_force=_read_only(np.ascontiguousarray(coupled.mount_force)),
+        ),
     )

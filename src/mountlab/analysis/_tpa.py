@@ -193,7 +193,9 @@ def paths(
     factors = dict(scale or {})
     solved = scaled_system(system, factors) if factors else system
     if solved.excitation.base is not None:
-        raise InputError("path analysis takes a load excitation (torque/force); base excitation is not supported")
+        raise InputError(
+            "path analysis takes a load excitation (torque/force); base excitation is not supported"
+        )
     if not np.any(solved.excitation.generalized):
         raise InputError("the system has no excitation; add 'excitation: {torque: [1 N*m, 0 N*m, 0 N*m]}'")
     if via not in ("auto", "fbs", "modal"):

@@ -19,12 +19,20 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from mountlab.errors import MethodError
 from mountlab.model.body import skew_L
 from mountlab.model.system import DOF_NAMES, Mount, Side, System
 
 __all__ = ["Assembly", "assemble", "body_blocks", "dof_labels", "load_vector", "target_map"]
 
 FloatArray = NDArray[np.float64]
+
+# What every analysis but Method I and paths says of a system with a measured receiver.
+MEASURED_ONLY = (
+    "a receiver given by measured FRFs couples by frequency-based substructuring, in Method I only: use "
+    "frf with --method direct, or paths; modes, static and time responses and the modal methods need a "
+    "modal receiver (bodies entry with 'modal:')"
+)
 
 
 @dataclass(frozen=True, eq=False)
@@ -72,7 +80,16 @@ _CACHE: weakref.WeakKeyDictionary[System, Assembly] = weakref.WeakKeyDictionary(
 
 
 def assemble(system: System) -> Assembly:
-    """The system's :class:`Assembly`, built on first use and reused."""
+    """The system's :class:`Assembly`, built on first use and reused.
+
+    Raises
+    ------
+    MethodError
+        The system has a measured receiver (FRFs, no coordinates): it couples by FBS only
+        (:mod:`mountlab.assembly._source`), in Method I and path analysis.
+    """
+    if system.measured_receivers:
+        raise MethodError(MEASURED_ONLY)
     found = _CACHE.get(system)
     if found is None:
         found = _build(system)

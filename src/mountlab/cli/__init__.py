@@ -14,7 +14,7 @@ from mountlab.cli._util import EXIT_INPUT
 
 # The command modules register their commands on ``app`` when imported, in this order (the order of
 # ``mountlab --help``). Each imports only typer at the top; heavy imports happen inside the commands.
-for _module in ("system", "responses", "design", "fit", "study", "nastran", "report"):
+for _module in ("system", "responses", "paths", "design", "fit", "study", "nastran", "report"):
     import_module(f"mountlab.cli.{_module}")
 
 __all__ = ["EXIT_INPUT", "app", "main"]

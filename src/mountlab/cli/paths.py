@@ -7,7 +7,17 @@ from typing import Annotated, Any
 
 import typer
 
-from mountlab.cli._app import AllowOutsideOpt, CsvOpt, FileArg, ForceOpt, JsonOpt, PlotOpt, Spacing, _emit_json, app
+from mountlab.cli._app import (
+    AllowOutsideOpt,
+    CsvOpt,
+    FileArg,
+    ForceOpt,
+    JsonOpt,
+    PlotOpt,
+    Spacing,
+    _emit_json,
+    app,
+)
 from mountlab.cli._util import MAX_FREQUENCIES, check_frequency_count, commit_outputs, note_inputs
 from mountlab.cli._util import console as _console
 from mountlab.cli._util import guard as _guard
@@ -95,7 +105,8 @@ def _grid(system: Any, fmin: float | None, fmax: float | None, points: int | Non
 def paths(
     file: FileArg,
     target: Annotated[
-        list[str] | None, typer.Option("--target", help="A target of the file's targets: (repeatable; default all).")
+        list[str] | None,
+        typer.Option("--target", help="A target of the file's targets: (repeatable; default all)."),
     ] = None,
     fmin: Annotated[float | None, typer.Option("--fmin", help="Lowest frequency [Hz].")] = None,
     fmax: Annotated[float | None, typer.Option("--fmax", help="Highest frequency [Hz].")] = None,
@@ -110,16 +121,22 @@ def paths(
     spacing: Annotated[Spacing, typer.Option("--spacing", help="lin or log spacing.")] = Spacing.lin,
     scale: Annotated[
         list[str] | None,
-        typer.Option("--scale", help="What-if: MOUNT.AXIS=FACTOR scales that element, solved again (repeatable)."),
+        typer.Option(
+            "--scale", help="What-if: MOUNT.AXIS=FACTOR scales that element, solved again (repeatable)."
+        ),
     ] = None,
     band: Annotated[
         list[str] | None,
-        typer.Option("--band", help="A band LOW-HIGH [Hz] of the ranking (repeatable; default octave bands)."),
+        typer.Option(
+            "--band", help="A band LOW-HIGH [Hz] of the ranking (repeatable; default octave bands)."
+        ),
     ] = None,
     top: Annotated[int, typer.Option("--top", help="Paths shown per band (1-100).")] = 5,
     via: Annotated[
         ViaChoice,
-        typer.Option(help="Coupled solution: fbs (LM-FBS), modal (Method I with the modal coordinates), auto."),
+        typer.Option(
+            help="Coupled solution: fbs (LM-FBS), modal (Method I with the modal coordinates), auto."
+        ),
     ] = ViaChoice.auto,
     csv: CsvOpt = None,
     plot: PlotOpt = None,
@@ -177,10 +194,16 @@ def _print_rankings(result: Any, rankings: dict[str, Any], top: int, title: str)
         f"{result.f_hz[-1]:g} Hz, coupled by {result.via}; elements {what}",
         markup=False,
     )
-    gap = np.abs(result.path_sum() - result.total).max(axis=0) / np.maximum(np.abs(result.total).max(axis=0), 1e-300)
+    gap = np.abs(result.path_sum() - result.total).max(axis=0) / np.maximum(
+        np.abs(result.total).max(axis=0), 1e-300
+    )
     for t, name in enumerate(result.target_names):
         ranking = rankings[name]
-        table = Table(title=escape(f"{name}: paths ranked by RMS in each band (share: in-phase part of the total's energy)"))
+        table = Table(
+            title=escape(
+                f"{name}: paths ranked by RMS in each band (share: in-phase part of the total's energy)"
+            )
+        )
         for header in ("band [Hz]", "total RMS [m]", "rank", "path", "RMS [m]", "share [%]"):
             table.add_column(escape(header), justify="left" if header in ("path", "band [Hz]") else "right")
         for b, (lo, hi) in enumerate(ranking.bands_hz):

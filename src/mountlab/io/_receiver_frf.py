@@ -32,7 +32,14 @@ from mountlab.errors import InputError, SourceLocation
 from mountlab.io._csv import _NAME_UNIT, opts_in_si, read_text
 from mountlab.model.measured_receiver import RECIPROCITY_TOLERANCE, MeasuredReceiver
 
-__all__ = ["MAX_FRF_FREQUENCY_HZ", "MAX_FRF_POINTS", "MAX_RECEPTANCE", "frf_csv", "frf_uff", "measured_receiver"]
+__all__ = [
+    "MAX_FRF_FREQUENCY_HZ",
+    "MAX_FRF_POINTS",
+    "MAX_RECEPTANCE",
+    "frf_csv",
+    "frf_uff",
+    "measured_receiver",
+]
 
 FloatArray = NDArray[np.float64]
 ComplexArray = NDArray[np.complex128]
@@ -117,7 +124,8 @@ def frf_csv(
         names.append(_pair_column(label, by_lower, where))
     if None not in names:
         raise InputError(
-            f"the header has no 'frequency [Hz]' column (e.g. {_EXAMPLE!r})", SourceLocation(shown, header_line)
+            f"the header has no 'frequency [Hz]' column (e.g. {_EXAMPLE!r})",
+            SourceLocation(shown, header_line),
         )
     data = rows[1:]
     if data and all(_float(c) is None for c in data[0][1]):  # a row of units
@@ -134,7 +142,8 @@ def frf_csv(
     for r, (line, row) in enumerate(data):
         if len(row) != len(header):
             raise InputError(
-                f"the row has {len(row)} values but the header {len(header)} columns", SourceLocation(shown, line)
+                f"the row has {len(row)} values but the header {len(header)} columns",
+                SourceLocation(shown, line),
             )
         for index, cell in enumerate(row):
             number = _float(cell.strip())
@@ -146,7 +155,9 @@ def frf_csv(
                 )
             values[r, index] = number
     f_col = names.index(None)
-    f_factor = _frequency_factor(units.get(f_col), si, SourceLocation(shown, header_line, header[f_col].strip()))
+    f_factor = _frequency_factor(
+        units.get(f_col), si, SourceLocation(shown, header_line, header[f_col].strip())
+    )
     f_hz = values[:, f_col] * f_factor
     _check_grid(f_hz, shown, [line for line, _ in data], header[f_col].strip())
     return (f_hz, *_pairs(names, units, values, f_hz, si, shown, header_line, header))
@@ -157,7 +168,8 @@ def _pair_column(label: str, by_lower: dict[str, str], where: SourceLocation) ->
     response, slash, reference = stem.partition("/")
     if not dot or not slash or part.lower() not in ("re", "im"):
         raise InputError(
-            f"column {short_repr(label)} is not RESPONSE/REFERENCE.re or .im (e.g. 'seat.z/fl.x.re [m/N]')", where
+            f"column {short_repr(label)} is not RESPONSE/REFERENCE.re or .im (e.g. 'seat.z/fl.x.re [m/N]')",
+            where,
         )
     out = []
     for dof in (response, reference):
@@ -237,7 +249,8 @@ def _pairs(
             kind, factor = "receptance", 1.0
         else:
             kind, factor = _unit_kind(unit_re, where)
-        h = _to_receptance((values[:, parts["re"]] + 1j * values[:, parts["im"]]) * factor, kind, f_hz)
+        pair = np.asarray((values[:, parts["re"]] + 1j * values[:, parts["im"]]) * factor, dtype=complex)
+        h = _to_receptance(pair, kind, f_hz)
         big = np.flatnonzero(np.abs(h) > MAX_RECEPTANCE)
         if big.size:
             raise InputError(
@@ -249,7 +262,9 @@ def _pairs(
         references.append(reference)
         columns.append(h)
     if not columns:
-        raise InputError(f"the FRF file has no FRF columns (e.g. {_EXAMPLE!r})", SourceLocation(shown, header_line))
+        raise InputError(
+            f"the FRF file has no FRF columns (e.g. {_EXAMPLE!r})", SourceLocation(shown, header_line)
+        )
     return tuple(responses), tuple(references), np.stack(columns, axis=1)
 
 
@@ -268,7 +283,8 @@ def frf_uff(
         import pyuff
     except ImportError:
         raise InputError(
-            "reading UFF files needs pyuff; install it with: pip install 'mountlab[io]'", SourceLocation(shown)
+            "reading UFF files needs pyuff; install it with: pip install 'mountlab[io]'",
+            SourceLocation(shown),
         ) from None
     try:
         sets = pyuff.UFF(str(path)).read_sets()
@@ -296,7 +312,9 @@ def frf_uff(
             _check_grid(x, shown, [0] * x.size, f"dataset 58 #{k}")
             f_hz = x
         elif x.shape != f_hz.shape or not np.allclose(x, f_hz, rtol=1e-9, atol=0.0):
-            raise InputError("the dataset's abscissa differs from the first one's; give all FRFs on one grid", where)
+            raise InputError(
+                "the dataset's abscissa differs from the first one's; give all FRFs on one grid", where
+            )
         numer = int(s.get("ordinate_spec_data_type", 0))
         denom = int(s.get("orddenom_spec_data_type", 0))
         if numer not in _UFF_KIND or denom not in _UFF_FORCES:
@@ -309,7 +327,9 @@ def frf_uff(
             raise InputError(f"FRF {response}/{reference} appears twice", where)
         h = sign * _to_receptance(y, _UFF_KIND[numer], f_hz)
         if np.any(np.abs(h) > MAX_RECEPTANCE):
-            raise InputError(f"|H| is more than {MAX_RECEPTANCE:g} m/N as a receptance; check the data", where)
+            raise InputError(
+                f"|H| is more than {MAX_RECEPTANCE:g} m/N as a receptance; check the data", where
+            )
         found[(response, reference)] = h
     if f_hz is None or not found:
         raise InputError(
@@ -348,7 +368,9 @@ def _uff_values(s: dict[str, Any], where: SourceLocation) -> tuple[FloatArray, C
     if not np.iscomplexobj(y):
         raise InputError("the ordinate is real; an FRF needs complex data (ord_data_type 5 or 6)", where)
     if x.shape != y.shape or x.size < 2:
-        raise InputError(f"abscissa and ordinate differ in length or are shorter than 2 ({x.size}, {y.size})", where)
+        raise InputError(
+            f"abscissa and ordinate differ in length or are shorter than 2 ({x.size}, {y.size})", where
+        )
     if not np.all(np.isfinite(x)) or not np.all(np.isfinite(y)):
         raise InputError("the dataset holds a value that is not finite", where)
     if x.size > MAX_FRF_POINTS:
@@ -363,7 +385,10 @@ def measured_receiver(builder: _Builder, entry: Any, i: int, origin: FloatArray)
     spec = entry.frf
     if "." in entry.name:
         raise builder.error(
-            f"the receiver name {short_repr(entry.name)} holds a '.'; give a name such as 'vehicle'", "bodies", i, "name"
+            f"the receiver name {short_repr(entry.name)} holds a '.'; give a name such as 'vehicle'",
+            "bodies",
+            i,
+            "name",
         )
     names = list(spec.nodes)
     for name in names:
@@ -377,7 +402,9 @@ def measured_receiver(builder: _Builder, entry: Any, i: int, origin: FloatArray)
             )
         builder.lengths(spec.nodes[name], *at, "nodes", name)
     if len({n.lower() for n in names}) != len(names):
-        raise builder.error("two node names differ only in case; the CSV header names nodes case-blind", *at, "nodes")
+        raise builder.error(
+            "two node names differ only in case; the CSV header names nodes case-blind", *at, "nodes"
+        )
     path = builder.data_file(spec.file, "FRF file", *at, "file")
     if path.suffix.lower() in (".uff", ".unv"):
         if not spec.uff_nodes:
@@ -391,7 +418,9 @@ def measured_receiver(builder: _Builder, entry: Any, i: int, origin: FloatArray)
         f_hz, responses, references, data = frf_uff(path, spec.file, dict(spec.uff_nodes))
     else:
         if spec.uff_nodes:
-            raise builder.error("uff_nodes is for a UFF file (.uff, .unv); a CSV names its nodes", *at, "uff_nodes")
+            raise builder.error(
+                "uff_nodes is for a UFF file (.uff, .unv); a CSV names its nodes", *at, "uff_nodes"
+            )
         f_hz, responses, references, data = frf_csv(path, spec.file, names, si=builder.si)
     tolerance = RECIPROCITY_TOLERANCE if spec.reciprocity is None else float(spec.reciprocity)
     try:

@@ -141,12 +141,13 @@ class MeasuredReceiver:
     def missing(self, rows: Sequence[str], cols: Sequence[str]) -> tuple[str, ...]:
         """The pairs ``"ROW/COL"`` needed for H[rows, cols] of which neither direction was measured."""
         have = self._columns()
-        return tuple(
-            pair_label(r, c)
-            for r in rows
-            for c in cols
-            if pair_label(r, c) not in have and pair_label(c, r) not in have
-        )
+        out: list[str] = []
+        for r in rows:
+            for c in cols:
+                if pair_label(r, c) in have or pair_label(c, r) in have or pair_label(c, r) in out:
+                    continue
+                out.append(pair_label(r, c))  # once per unordered pair
+        return tuple(dict.fromkeys(out))
 
     def reciprocity_errors(self, dofs: Sequence[str]) -> dict[str, float]:
         """``{"I/J": error}`` for the pairs among ``dofs`` measured both ways (I before J in ``dofs``):

@@ -14,6 +14,7 @@ from mountlab.model.body import Body, skew_L
 from mountlab.model.curves import Curve
 from mountlab.model.elements import Element
 from mountlab.model.load_cases import LoadCase
+from mountlab.model.measured_receiver import MeasuredReceiver
 from mountlab.model.receiver import NODE_POSITION_TOLERANCE, ModalReceiver, Target
 from mountlab.model.torque_rod import TorqueRod
 
@@ -32,7 +33,7 @@ class Side:
     """One side of a mount: a rigid body (``index`` into :attr:`System.bodies`), a receiver's node
     (``index`` into :attr:`System.receivers`, ``node`` into its nodes) or the ground."""
 
-    kind: Literal["body", "receiver", "ground"]
+    kind: Literal["body", "receiver", "measured", "ground"]
     index: int = -1
     node: int = -1
 
@@ -180,6 +181,10 @@ class System:
         :attr:`n_coordinates`), and mounts attach at their nodes (``connects: [BODY, RECEIVER.NODE]``).
     targets : tuple of Target
         Named receiver responses (a node's translation along a global axis), reported by the responses.
+    measured_receivers : tuple of MeasuredReceiver
+        Receivers given by measured FRFs: no coordinates in q; coupled by FBS in Method I only
+        (:mod:`mountlab.analysis._receiver_fbs`), mounts attach at their nodes as at a modal receiver's
+        (side kind ``"measured"``).
     """
 
     body: Body
@@ -197,8 +202,10 @@ class System:
     torque_rods: tuple[TorqueRod, ...] = ()
     receivers: tuple[ModalReceiver, ...] = ()
     targets: tuple[Target, ...] = ()
+    measured_receivers: tuple[MeasuredReceiver, ...] = ()
 
     def __post_init__(self) -> None:
+        object.__setattr__(self, "measured_receivers", tuple(self.measured_receivers))
         object.__setattr__(self, "mounts", tuple(self.mounts))
         object.__setattr__(self, "receivers", tuple(self.receivers))
         object.__setattr__(self, "targets", tuple(self.targets))
@@ -269,13 +276,18 @@ class System:
             return Side("ground")
         if name in self.body_names:
             return Side("body", self.body_names.index(name))
-        if not self.receivers:
+        if not self.receivers and not self.measured_receivers:
             return Side("body", self.body_index(name))  # raises, listing the bodies
         receiver, dot, node = name.partition(".")
         if dot and receiver in self.receiver_names:
             r = self.receiver_index(receiver)
             return Side("receiver", r, self.receivers[r].node_index(node))
+        measured = [m.name for m in self.measured_receivers]
+        if dot and receiver in measured:
+            r = measured.index(receiver)
+            return Side("measured", r, self.measured_receivers[r].node_index(node))
         nodes = [f"{r.name}.{n}" for r in self.receivers for n in r.node_names]
+        nodes += [f"{r.name}.{n}" for r in self.measured_receivers for n in r.node_names]
         raise ValueError(
             f"no body or receiver node {name!r}; they are: {', '.join([*self.body_names, *nodes])}"
         )
@@ -362,16 +374,17 @@ def _check_bodies(system: System) -> None:
     names = system.body_names
     if len(set(names)) != len(names) or GROUND in names:
         raise ValueError(f"body names must be unique and not {GROUND!r}, got {list(names)}")
-    receivers = system.receiver_names
+    receivers = (*system.receiver_names, *(m.name for m in system.measured_receivers))
     if len(set(receivers)) != len(receivers) or set(receivers) & {GROUND, *names}:
         raise ValueError(
             f"receiver names must be unique and name no body nor the ground, got {list(receivers)}"
         )
     for mount in system.mounts:
         for side in system.mount_sides(mount):
-            if side.kind != "receiver":
+            if side.kind not in ("receiver", "measured"):
                 continue
-            node = system.receivers[side.index].node_positions[side.node]
+            owner = system.receivers if side.kind == "receiver" else system.measured_receivers
+            node = owner[side.index].node_positions[side.node]
             if np.linalg.norm(mount.position - node) > NODE_POSITION_TOLERANCE:
                 raise ValueError(
                     f"mount {mount.name!r} at {np.round(mount.position * 1e3, 3).tolist()} mm is not at its receiver "
@@ -382,5 +395,9 @@ def _check_bodies(system: System) -> None:
     targets = [t.name for t in system.targets]
     if len(set(targets)) != len(targets):
         raise ValueError(f"target names must be unique, got {targets}")
+    measured = {m.name: m for m in system.measured_receivers}
     for target in system.targets:
+        if target.receiver in measured:
+            measured[target.receiver].node_index(target.node)
+            continue
         system.receivers[system.receiver_index(target.receiver)].node_index(target.node)
