@@ -48,6 +48,9 @@ DIMENSIONS: dict[str, tuple[str, str]] = {
     "angular_acceleration": ("1 / [time] ** 2", "10 rad/s^2"),
     "dimensionless": ("", "0.1"),
     "mode shape": ("[mass] ** -0.5", "0.012 kg^-0.5"),
+    "receptance": ("[time] ** 2 / [mass]", "2e-6 m/N"),
+    "mobility": ("[time] / [mass]", "1e-4 m/s/N"),
+    "accelerance": ("1 / [mass]", "0.02 m/s^2/N"),
 }
 # The SI unit of each kind, as written in a fix.
 SI_UNITS: dict[str, str] = {
@@ -65,6 +68,9 @@ SI_UNITS: dict[str, str] = {
     "angular_acceleration": "rad/s^2",
     "dimensionless": "",
     "mode shape": "kg^-0.5",
+    "receptance": "m/N",
+    "mobility": "m/s/N",
+    "accelerance": "m/s^2/N",
 }
 # Most digits in one number of an input file: more is a typo or an attack (pint would evaluate it).
 MAX_DIGITS = 100

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import csv
 import math
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Protocol
 
@@ -24,6 +25,7 @@ from mountlab.errors import InputError, SourceLocation
 from mountlab.io._csv import _NAME_UNIT, missing_unit, opts_in_si, read_text
 from mountlab.io._schema import BodySpec, ReceiverBodySpec, SystemSpec
 from mountlab.model.body import Body
+from mountlab.model.measured_receiver import MeasuredReceiver
 from mountlab.model.receiver import NODE_POSITION_TOLERANCE, TARGET_AXES, ModalReceiver, Target
 
 __all__ = [
@@ -60,19 +62,20 @@ class _Builder(Protocol):
 
 
 def receiver_parts(
-    builder: _Builder, spec: SystemSpec, origin: np.ndarray
+    builder: _Builder, spec: SystemSpec, origin: np.ndarray, measured: Sequence[MeasuredReceiver] = ()
 ) -> tuple[list[ModalReceiver], list[Target]]:
     """The receivers (node positions and CGs moved into the model's frame, origin at the first body's CG)
-    and the targets; checks that mounts at a receiver node sit at the node."""
+    and the targets; checks that mounts at a receiver node sit at the node (``measured``: the receivers
+    from FRFs, io/_receiver_frf.py, whose nodes mounts and targets may name too)."""
     receivers: list[ModalReceiver] = []
     for i, entry in enumerate(spec.bodies or ()):
         if isinstance(entry, ReceiverBodySpec):
             receivers.append(_receiver(builder, entry, i, origin))
-    _check_mounts(builder, spec, receivers, origin)
-    return receivers, _targets(builder, spec, receivers)
+    _check_mounts(builder, spec, [*receivers, *measured], origin)
+    return receivers, _targets(builder, spec, [*receivers, *measured])
 
 
-def receiver_nodes(receivers: list[ModalReceiver]) -> list[str]:
+def receiver_nodes(receivers: Sequence[ModalReceiver | MeasuredReceiver]) -> list[str]:
     """``"RECEIVER.NODE"`` for every node: the names a mount's ``connects`` may give."""
     return [f"{r.name}.{n}" for r in receivers for n in r.node_names]
 
@@ -271,7 +274,10 @@ def _check_bound(key: str, value: float, where: SourceLocation) -> None:
 
 
 def _check_mounts(
-    builder: _Builder, spec: SystemSpec, receivers: list[ModalReceiver], origin: np.ndarray
+    builder: _Builder,
+    spec: SystemSpec,
+    receivers: Sequence[ModalReceiver | MeasuredReceiver],
+    origin: np.ndarray,
 ) -> None:
     """A mount at a receiver node must sit at the node (a node carries translations only)."""
     nodes = {
@@ -294,7 +300,9 @@ def _check_mounts(
                 )
 
 
-def _targets(builder: _Builder, spec: SystemSpec, receivers: list[ModalReceiver]) -> list[Target]:
+def _targets(
+    builder: _Builder, spec: SystemSpec, receivers: Sequence[ModalReceiver | MeasuredReceiver]
+) -> list[Target]:
     out: list[Target] = []
     by_name = {r.name: r for r in receivers}
     for name, text in (spec.targets or {}).items():

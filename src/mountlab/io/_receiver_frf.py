@@ -20,6 +20,7 @@ abscissa.
 from __future__ import annotations
 
 import csv
+import dataclasses
 import math
 from pathlib import Path
 from typing import Any, Protocol
@@ -31,6 +32,7 @@ from mountlab._units import QuantityError, parse_unit, short_repr
 from mountlab.errors import InputError, SourceLocation
 from mountlab.io._csv import _NAME_UNIT, opts_in_si, read_text
 from mountlab.model.measured_receiver import RECIPROCITY_TOLERANCE, MeasuredReceiver
+from mountlab.model.system import GROUND, System
 
 __all__ = [
     "MAX_FRF_FREQUENCY_HZ",
@@ -437,3 +439,38 @@ def measured_receiver(builder: _Builder, entry: Any, i: int, origin: FloatArray)
         )
     except ValueError as exc:
         raise builder.error(str(exc), *at) from None
+
+
+def measured_receivers(builder: _Builder, spec: Any, origin: FloatArray) -> list[MeasuredReceiver]:
+    """The measured receivers of the ``bodies:`` entries with ``frf:``."""
+    from mountlab.io._schema import MeasuredBodySpec
+
+    return [
+        measured_receiver(builder, entry, i, origin)
+        for i, entry in enumerate(spec.bodies or ())
+        if isinstance(entry, MeasuredBodySpec)
+    ]
+
+
+def grounded_at_measured(system: System) -> System:
+    """The system with every mount end at a measured receiver's node held by the ground instead (and no
+    measured receivers): what the free-motion check at load examines, since the measured receiver has no
+    coordinates. The system itself unchanged when it has no measured receiver."""
+    if not system.measured_receivers:
+        return system
+    names = {r.name for r in system.measured_receivers}
+    mounts = []
+    for mount in system.mounts:
+        ends = mount.connects
+        if ends is not None and ends[1].partition(".")[0] in names:
+            mount = dataclasses.replace(mount, connects=(ends[0], GROUND))
+        elif ends is not None and ends[0].partition(".")[0] in names:
+            mount = dataclasses.replace(mount, connects=(ends[1], GROUND))  # the sign does not matter to K
+        mounts.append(mount)
+    kept = {r.name for r in system.receivers}
+    return dataclasses.replace(
+        system,
+        mounts=tuple(mounts),
+        measured_receivers=(),
+        targets=tuple(t for t in system.targets if t.receiver in kept),
+    )

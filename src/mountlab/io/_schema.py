@@ -211,14 +211,46 @@ class ReceiverBodySpec(_Frozen):
     modal: ModalSpec
 
 
+class FrfSpec(_Frozen):
+    """A receiver from measured FRFs (receptances, mobilities or accelerances) between its node dofs."""
+
+    file: str = Field(
+        description="CSV 'frequency [Hz],RESPONSE/REFERENCE.re [m/N],RESPONSE/REFERENCE.im [m/N],...' (NODE.AXIS "
+        "dofs, global axes; m/N, m/s/N or m/s^2/N) or UFF 58 (.uff, .unv)"
+    )
+    nodes: Annotated[dict[str, Vector3Length], Field(min_length=1, max_length=MAX_RECEIVER_NODES)] = Field(
+        description="node positions in the frame of the mount positions, e.g. {fl: [310 mm, -420 mm, 80 mm]}"
+    )
+    uff_nodes: (
+        Annotated[dict[str, Annotated[int, Field(ge=1, le=99_999_999)]], Field(max_length=MAX_RECEIVER_NODES)]
+        | None
+    ) = Field(default=None, description="a UFF file's node number of each node, e.g. {fl: 101}")
+    reciprocity: Ratio | None = Field(
+        default=None, description="tolerance of |H_ij - H_ji| / max |H| over the grid (default 5 %)"
+    )
+
+
+class MeasuredBodySpec(_Frozen):
+    """A receiver from measured FRFs among ``bodies:`` (coupled by FBS, Method I only)."""
+
+    name: str
+    frf: FrfSpec
+
+
 def _body_tag(value: Any) -> str:
     if isinstance(value, dict):
-        return "modal-receiver" if "modal" in value else "rigid-body"
+        return (
+            "modal-receiver" if "modal" in value else "measured-receiver" if "frf" in value else "rigid-body"
+        )
+    if isinstance(value, MeasuredBodySpec):
+        return "measured-receiver"
     return "modal-receiver" if isinstance(value, ReceiverBodySpec) else "rigid-body"
 
 
 BodyEntry = Annotated[
-    Annotated[NamedBodySpec, Tag("rigid-body")] | Annotated[ReceiverBodySpec, Tag("modal-receiver")],
+    Annotated[NamedBodySpec, Tag("rigid-body")]
+    | Annotated[ReceiverBodySpec, Tag("modal-receiver")]
+    | Annotated[MeasuredBodySpec, Tag("measured-receiver")],
     Discriminator(_body_tag),
 ]
 

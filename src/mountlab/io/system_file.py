@@ -22,6 +22,7 @@ from mountlab.io._fits import _FIT_CACHE, fit_results, fitted_element  # noqa: F
 from mountlab.io._locate import Locator
 from mountlab.io._operating_file import axis_curves, load_cases
 from mountlab.io._receiver_file import receiver_nodes, receiver_parts
+from mountlab.io._receiver_frf import grounded_at_measured, measured_receivers
 from mountlab.io._rods_file import torque_rods
 from mountlab.io._schema import (
     AxesSpec,
@@ -36,6 +37,7 @@ from mountlab.io._schema import (
     KelvinVoigtSpec,
     MaxwellData,
     MaxwellSpec,
+    MeasuredBodySpec,
     MountSpec,
     NamedBodySpec,
     ReceiverBodySpec,
@@ -79,6 +81,7 @@ _TAGS: dict[str, type] = {
     "fit": FitSpec,
     "rigid-body": NamedBodySpec,
     "modal-receiver": ReceiverBodySpec,
+    "measured-receiver": MeasuredBodySpec,
 }
 _SKIP = frozenset(_TAGS)
 # Relative tolerance of the orthonormality check of explicit axes and of the inertia triangle inequality.
@@ -545,8 +548,9 @@ def _build(
 ) -> System:
     builder = _Builder(locator, base_dir, file, si=spec.units == "SI", allow_outside=allow_outside)
     bodies, cg = system_bodies(builder, spec)
-    receivers, targets = receiver_parts(builder, spec, cg)
-    check_connections(builder, spec, bodies, receiver_nodes(receivers))
+    measured = measured_receivers(builder, spec, cg)
+    receivers, targets = receiver_parts(builder, spec, cg, measured)
+    check_connections(builder, spec, bodies, receiver_nodes([*receivers, *measured]))
     mounts = builder.mounts(spec.mounts, cg)
     rods = torque_rods(builder, spec, bodies, cg)
     bodies += [rod.body() for rod in rods]
@@ -579,10 +583,11 @@ def _build(
         torque_rods=tuple(rods),
         receivers=tuple(receivers),
         targets=tuple(targets),
+        measured_receivers=tuple(measured),
     )
     from mountlab.assembly._checks import free_motions
 
-    free = free_motions(system)
+    free = free_motions(grounded_at_measured(system))
     if free:
         where = locator.locate(("mounts",), skip=_SKIP)
         raise UnrestrainedError(
