@@ -107,6 +107,10 @@ def test_frf_of_a_measured_receiver_is_method_one_by_fbs(tmp_path: Path) -> None
     result = mountlab.frf(system, [5.0, 7.5, 40.0])
     assert result.method == "direct"
     assert result.mount_force.shape == (3, 3, 3)  # 3 frequencies, 3 mounts (one to the ground)
+    # frf's targets are the coupled FBS solution's, the paths' total (same computation, to rounding).
+    total = mountlab.paths(system, [5.0, 7.5, 40.0]).total
+    np.testing.assert_allclose(result.target_responses, total, rtol=1e-15, atol=0)
+    assert result.target_names == ("sz",)
     with pytest.raises(MethodError, match="measured FRFs couples by frequency-based substructuring"):
         mountlab.frf(system, [5.0], "mechanical")
     with pytest.raises(MethodError, match="Method I only"):

@@ -67,6 +67,7 @@ class _Outputs:
     points: dict[str, FloatArray]
     mount_force: ComplexArray | None = None  # computed in the call (frf(..., mount_forces=True))
     base: ComplexArray | None = None  # R q_g(ω) under base excitation (q is then the relative response)
+    targets: ComplexArray | None = None  # computed in the call (a measured receiver's, by FBS)
 
 
 def _forces_undefined(f_hz: float) -> NumericalError:
@@ -155,6 +156,8 @@ class FrequencyResponse:
         """Each target's displacement per unit excitation, shape (n, n_targets) complex [m]: absolute, or
         relative to the base with ``relative`` (computed on first access)."""
         src = self._outputs
+        if src.targets is not None:
+            return src.targets
         q = src.q if src.base is None or self.relative else src.q + src.base
         return _read_only(np.asarray(q @ target_map(src.system).T.astype(complex), dtype=complex))
 

@@ -239,5 +239,6 @@ def fbs_frequency_response(
             q=q,
             points=positions,
             mount_force=_read_only(np.ascontiguousarray(coupled.mount_force)),
+            targets=_read_only(np.ascontiguousarray(coupled.targets)),
         ),
     )
