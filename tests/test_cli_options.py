@@ -33,6 +33,7 @@ BASE: dict[str, list[str]] = {
     "impulse": [str(RUBBER), "--duration", "0.01"],
     "transient": [str(RUBBER), "--generator", "step", "--duration", "0.01", "--dt", "1e-3"],
     "coupling": [str(RUBBER)],
+    "paths": [str(EXAMPLES / "measured" / "vehicle_frf.yaml"), "--fmin", "10", "--fmax", "12"],
     "focalize": ["--r-y", "198 mm", "--phi", "30 deg"],
     "decouple": [str(HYDRAULIC), "--vary", "1.orientation.x=-45 deg,45 deg"],
     "optimize": [

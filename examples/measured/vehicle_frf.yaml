@@ -16,7 +16,6 @@ bodies:
         rear: [-350 mm, 20 mm, -150 mm]
         seat: [-1200 mm, 400 mm, 200 mm]
         wheel: [-700 mm, 380 mm, 450 mm]
-      reciprocity: 5 %
 excitation:
   torque: [1 N*m, 0 N*m, 0 N*m]
 mounts:

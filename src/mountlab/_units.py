@@ -27,6 +27,7 @@ __all__ = [
     "MAX_QUANTITY_LENGTH",
     "QuantityError",
     "check_number_text",
+    "known_kind",
     "parse_quantity",
     "parse_unit",
     "short_repr",
@@ -115,6 +116,9 @@ _KNOWN_UNITS: dict[str, tuple[str, float]] = {
     **{u: ("frequency", f) for u, f in (("Hz", 1.0), ("kHz", 1e3), ("1/s", 1.0))},
     **{u: ("time", f) for u, f in (("s", 1.0), ("ms", 1e-3), ("us", 1e-6), ("min", 60.0))},
     **{u: ("acceleration", f) for u, f in (("m/s^2", 1.0), ("mm/s^2", 1e-3))},
+    **{u: ("receptance", f) for u, f in (("m/N", 1.0), ("mm/N", 1e-3))},
+    **{u: ("mobility", f) for u, f in (("m/s/N", 1.0), ("mm/s/N", 1e-3))},
+    **{u: ("accelerance", f) for u, f in (("m/s^2/N", 1.0), ("mm/s^2/N", 1e-3))},
 }
 _UNIT_SPACING = re.compile(r"\s*(\*\*|[*/^])\s*")
 
@@ -226,6 +230,12 @@ def parse_quantity(value: object, kind: str, *, si: bool = False, hint: str = ""
     if not math.isfinite(result):
         raise QuantityError(f"expected a finite {kind} such as '{example}', got {_short(value)}")
     return result
+
+
+def known_kind(unit: str) -> str | None:
+    """The kind of ``unit`` when it is one of the common units read without pint, else None."""
+    known = _KNOWN_UNITS.get(_unit_key(unit))
+    return None if known is None else known[0]
 
 
 def parse_unit(unit: str, kind: str) -> float:

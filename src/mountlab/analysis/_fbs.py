@@ -107,8 +107,8 @@ def lm_fbs(
         )
     _check_finite(yb, "uncoupled receptance", f)
     _check_finite(yf, "uncoupled response", f)
-    interface = np.einsum("cn,fnd->fcd", bm, yb)  # B Y Bᵀ, (n_f, n_c, n_c)
-    gap = np.einsum("cn,fnk->fck", bm, yf)  # B Y f: the uncoupled incompatibility
+    interface = bm @ yb  # B Y Bᵀ, (n_f, n_c, n_c): one broadcast product (B is real)
+    gap = bm @ yf  # B Y f: the uncoupled incompatibility
     try:
         lam = np.linalg.solve(interface, gap)
     except np.linalg.LinAlgError:
@@ -140,5 +140,5 @@ def coupled_receptance(y: ArrayLike, b: ArrayLike, *, f_hz: ArrayLike | None = N
 
 def interface_conditioning(y_interface: ArrayLike, b: ArrayLike) -> FloatArray:
     """cond₂(B Y Bᵀ) per frequency, shape (n_f,): the digits the coupling loses are about its log10."""
-    interface = np.einsum("cn,fnd->fcd", np.asarray(b, dtype=float), np.asarray(y_interface, dtype=complex))
+    interface = np.asarray(b, dtype=float) @ np.asarray(y_interface, dtype=complex)
     return np.asarray(np.linalg.cond(interface), dtype=float)

@@ -28,7 +28,7 @@ from typing import Any, Protocol
 import numpy as np
 from numpy.typing import NDArray
 
-from mountlab._units import QuantityError, parse_unit, short_repr
+from mountlab._units import QuantityError, known_kind, parse_unit, short_repr
 from mountlab.errors import InputError, SourceLocation
 from mountlab.io._csv import _NAME_UNIT, opts_in_si, read_text
 from mountlab.model.measured_receiver import RECIPROCITY_TOLERANCE, MeasuredReceiver
@@ -82,8 +82,9 @@ def _to_receptance(values: ComplexArray, kind: str, f_hz: FloatArray) -> Complex
 
 
 def _unit_kind(unit: str, where: SourceLocation) -> tuple[str, float]:
-    """(kind, SI factor) of a receptance, mobility or accelerance unit."""
-    for kind in _KINDS:
+    """(kind, SI factor) of a receptance, mobility or accelerance unit (a common one without pint)."""
+    first = known_kind(unit)
+    for kind in sorted(_KINDS, key=lambda k: k != first):
         try:
             return kind, parse_unit(unit, kind)
         except QuantityError:
