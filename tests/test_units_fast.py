@@ -30,6 +30,9 @@ KIND_UNIT = {
     "frequency": "Hz",
     "time": "s",
     "acceleration": "m/s^2",
+    "receptance": "m/N",
+    "mobility": "m/s/N",
+    "accelerance": "m/s^2/N",
 }
 
 
