@@ -22,7 +22,7 @@ from mountlab._units import SI_UNITS, QuantityError, parse_unit, short_repr
 from mountlab.errors import InputError, SourceLocation
 from mountlab.io._files import DATA_FILE_LIMIT, read_input_text
 
-__all__ = ["ColumnSpec", "Columns", "read_columns", "read_text"]
+__all__ = ["ColumnSpec", "Columns", "csv_rows", "read_columns", "read_text"]
 
 FloatArray = NDArray[np.float64]
 _NAME_UNIT = re.compile(r"^\s*([^\[\(]+?)\s*(?:[\[\(]\s*(.*?)\s*[\]\)])?\s*$")
@@ -65,6 +65,19 @@ class Columns:
 def read_text(path: Path, name: str) -> str:
     """The text of a UTF-8 (optionally BOM-marked) data file, or an InputError naming the file and line."""
     return read_input_text(path, DATA_FILE_LIMIT, name, what="CSV file")
+
+
+def csv_rows(path: Path, shown: str, si: bool = False) -> tuple[list[tuple[int, list[str]]], bool]:
+    """The non-empty, non-comment rows of a CSV data file with their 1-based line numbers, and whether it
+    reads bare numbers as SI (``si``, or a comment line ``# units: SI``)."""
+    lines = read_text(path, shown).splitlines()
+    si = si or any(opts_in_si(line) for line in lines if line.lstrip().startswith("#"))
+    rows = [
+        (k + 1, row)
+        for k, row in enumerate(csv.reader(lines))
+        if any(c.strip() for c in row) and not row[0].lstrip().startswith("#")
+    ]
+    return rows, si
 
 
 def _float(text: str) -> float | None:

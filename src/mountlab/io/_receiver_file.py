@@ -12,7 +12,6 @@ file, the line and the field.
 
 from __future__ import annotations
 
-import csv
 import math
 from collections.abc import Sequence
 from pathlib import Path
@@ -22,7 +21,7 @@ import numpy as np
 
 from mountlab._units import QuantityError, parse_unit, short_repr
 from mountlab.errors import InputError, SourceLocation
-from mountlab.io._csv import _NAME_UNIT, missing_unit, opts_in_si, read_text
+from mountlab.io._csv import _NAME_UNIT, csv_rows, missing_unit
 from mountlab.io._schema import BodySpec, ReceiverBodySpec, SystemSpec
 from mountlab.model.body import Body
 from mountlab.model.measured_receiver import MeasuredReceiver
@@ -140,14 +139,7 @@ def modes_csv(
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Read a mode file: natural frequencies [rad/s] (n,), damping ratios (n,), shapes (n, n_nodes, 3)
     [kg^-0.5]. Every column is checked (name, unit, each value and its bound)."""
-    text = read_text(path, shown)
-    lines = text.splitlines()
-    si = si or any(opts_in_si(line) for line in lines if line.lstrip().startswith("#"))
-    rows = [
-        (k + 1, row)
-        for k, row in enumerate(csv.reader(lines))
-        if any(c.strip() for c in row) and not row[0].lstrip().startswith("#")
-    ]
+    rows, si = csv_rows(path, shown, si)
     if not rows:
         raise InputError(
             f"the mode file is empty; write a header such as {_EXAMPLE!r}", SourceLocation(shown)

@@ -19,7 +19,6 @@ abscissa.
 
 from __future__ import annotations
 
-import csv
 import dataclasses
 import math
 from pathlib import Path
@@ -30,7 +29,8 @@ from numpy.typing import NDArray
 
 from mountlab._units import QuantityError, known_kind, parse_unit, short_repr
 from mountlab.errors import InputError, SourceLocation
-from mountlab.io._csv import _NAME_UNIT, opts_in_si, read_text
+from mountlab.io._csv import _NAME_UNIT, csv_rows
+from mountlab.io._uff import complex_function, read_uff_sets
 from mountlab.model.measured_receiver import RECIPROCITY_TOLERANCE, MeasuredReceiver
 from mountlab.model.system import GROUND, System
 
@@ -99,14 +99,7 @@ def frf_csv(
 ) -> tuple[FloatArray, tuple[str, ...], tuple[str, ...], ComplexArray]:
     """Read an FRF CSV: frequencies [Hz] (n_f,), response and reference dofs (n_pairs,), receptances
     (n_f, n_pairs) [m/N]. Every column is checked (name, unit, each value and its bound)."""
-    text = read_text(path, shown)
-    lines = text.splitlines()
-    si = si or any(opts_in_si(line) for line in lines if line.lstrip().startswith("#"))
-    rows = [
-        (k + 1, row)
-        for k, row in enumerate(csv.reader(lines))
-        if any(c.strip() for c in row) and not row[0].lstrip().startswith("#")
-    ]
+    rows, si = csv_rows(path, shown, si)
     if not rows:
         raise InputError(f"the FRF file is empty; write a header such as {_EXAMPLE!r}", SourceLocation(shown))
     header_line, header = rows[0]
@@ -282,25 +275,7 @@ def frf_uff(
     path: Path, shown: str, node_ids: dict[str, int]
 ) -> tuple[FloatArray, tuple[str, ...], tuple[str, ...], ComplexArray]:
     """Read FRFs from UFF 58 datasets (see the module notes); same outputs as :func:`frf_csv`."""
-    try:
-        import pyuff
-    except ImportError:
-        raise InputError(
-            "reading UFF files needs pyuff; install it with: pip install 'mountlab[io]'",
-            SourceLocation(shown),
-        ) from None
-    try:
-        sets = pyuff.UFF(str(path)).read_sets()
-    except Exception as exc:  # pyuff raises bare Exceptions and others on malformed files
-        raise InputError(f"cannot read the file as UFF: {exc}", SourceLocation(shown)) from None
-    sets = [sets] if isinstance(sets, dict) else list(sets)
-    for s in sets:
-        if s.get("type") == 164 and int(s.get("units_code", 1)) != 1:
-            raise InputError(
-                f"the file declares unit system {s.get('units_code')}; mountlab reads UFF data in SI only "
-                "(units code 1): export in SI",
-                SourceLocation(shown, None, "dataset 164"),
-            )
+    sets = read_uff_sets(path, shown)
     names = {int(v): k for k, v in node_ids.items()}
     f_hz: FloatArray | None = None
     found: dict[tuple[str, str], ComplexArray] = {}
@@ -361,15 +336,7 @@ def _uff_pair(s: dict[str, Any], names: dict[int, str]) -> tuple[tuple[str, str]
 
 
 def _uff_values(s: dict[str, Any], where: SourceLocation) -> tuple[FloatArray, ComplexArray]:
-    try:
-        x = np.asarray(s.get("x"), dtype=float)
-        y = np.asarray(s.get("data"))
-        if y.dtype == object:
-            y = y.astype(complex)
-    except (TypeError, ValueError) as exc:
-        raise InputError(f"the dataset's abscissa or data cannot be read as numbers ({exc})", where) from None
-    if not np.iscomplexobj(y):
-        raise InputError("the ordinate is real; an FRF needs complex data (ord_data_type 5 or 6)", where)
+    x, y = complex_function(s, where, "an FRF")
     if x.shape != y.shape or x.size < 2:
         raise InputError(
             f"abscissa and ordinate differ in length or are shorter than 2 ({x.size}, {y.size})", where

@@ -8,13 +8,14 @@ over force) is inverted. :func:`mountlab.io.measured.read_measured` checks the f
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from mountlab.errors import InputError, SourceLocation
 
-__all__ = ["read_uff_stiffness"]
+__all__ = ["complex_function", "read_uff_sets", "read_uff_stiffness"]
 
 FloatArray = NDArray[np.float64]
 ComplexArray = NDArray[np.complex128]
@@ -28,10 +29,8 @@ _UFF_FREQUENCY = 18
 _UFF_GENERAL = (0, 1)  # unknown, general: taken as dynamic stiffness
 
 
-def read_uff_stiffness(
-    path: Path, dataset: int | None
-) -> tuple[FloatArray, ComplexArray, str, tuple[str, ...]]:
-    name = str(path)
+def read_uff_sets(path: Path, name: str) -> list[dict[str, Any]]:
+    """Every dataset of a UFF file (pyuff), refusing a dataset 164 with another unit system than SI."""
     try:
         import pyuff
     except ImportError:
@@ -51,6 +50,28 @@ def read_uff_stiffness(
                 "mountlab reads UFF data in SI only (units code 1): export in SI",
                 SourceLocation(name, None, "dataset 164"),
             )
+    return list(sets)
+
+
+def complex_function(s: dict[str, Any], where: SourceLocation, what: str) -> tuple[FloatArray, ComplexArray]:
+    """The abscissa and the complex ordinate of a dataset 58 (``what`` names the data in the message)."""
+    try:
+        x = np.asarray(s.get("x"), dtype=float)
+        y = np.asarray(s.get("data"))
+        if y.dtype == object:
+            y = y.astype(complex)
+    except (TypeError, ValueError) as exc:
+        raise InputError(f"the dataset's abscissa or data cannot be read as numbers ({exc})", where) from None
+    if not np.iscomplexobj(y):
+        raise InputError(f"the ordinate is real; {what} needs complex data (ord_data_type 5 or 6)", where)
+    return x, y.astype(complex)
+
+
+def read_uff_stiffness(
+    path: Path, dataset: int | None
+) -> tuple[FloatArray, ComplexArray, str, tuple[str, ...]]:
+    name = str(path)
+    sets = read_uff_sets(path, name)
     found = [s for s in sets if s.get("type") == 58]
     if not found:
         raise InputError("the file has no dataset 58 (function at nodal DOF)", SourceLocation(name))
@@ -74,18 +95,7 @@ def read_uff_stiffness(
             "give a frequency-domain function",
             where,
         )
-    try:
-        x = np.asarray(s.get("x"), dtype=float)
-        y = np.asarray(s.get("data"))
-        if y.dtype == object:
-            y = y.astype(complex)
-    except (TypeError, ValueError) as exc:
-        raise InputError(f"the dataset's abscissa or data cannot be read as numbers ({exc})", where) from None
-    if not np.iscomplexobj(y):
-        raise InputError(
-            "the ordinate is real; dynamic stiffness needs complex data (ord_data_type 5 or 6)", where
-        )
-    y = y.astype(complex)
+    x, y = complex_function(s, where, "dynamic stiffness")
     if x.shape != y.shape or x.size == 0:
         raise InputError(f"abscissa and ordinate differ in length ({x.size}, {y.size})", where)
     bad = np.flatnonzero(~(np.isfinite(x) & np.isfinite(y)))
