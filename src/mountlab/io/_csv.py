@@ -22,7 +22,7 @@ from mountlab._units import SI_UNITS, QuantityError, parse_unit, short_repr
 from mountlab.errors import InputError, SourceLocation
 from mountlab.io._files import DATA_FILE_LIMIT, read_input_text
 
-__all__ = ["ColumnSpec", "Columns", "csv_rows", "read_columns", "read_text"]
+__all__ = ["ColumnSpec", "Columns", "read_columns", "read_text"]
 
 FloatArray = NDArray[np.float64]
 _NAME_UNIT = re.compile(r"^\s*([^\[\(]+?)\s*(?:[\[\(]\s*(.*?)\s*[\]\)])?\s*$")
@@ -67,14 +67,14 @@ def read_text(path: Path, name: str) -> str:
     return read_input_text(path, DATA_FILE_LIMIT, name, what="CSV file")
 
 
-def csv_rows(path: Path, shown: str, si: bool = False) -> tuple[list[tuple[int, list[str]]], bool]:
-    """The non-empty, non-comment rows of a CSV data file with their 1-based line numbers, and whether it
-    reads bare numbers as SI (``si``, or a comment line ``# units: SI``)."""
-    lines = read_text(path, shown).splitlines()
-    si = si or any(opts_in_si(line) for line in lines if line.lstrip().startswith("#"))
+def data_rows(path: Path, name: str) -> tuple[list[tuple[int, list[str]]], bool]:
+    """The non-empty, non-comment rows of a CSV file with their 1-based line numbers, and whether a comment
+    line opts in to SI (``# units: SI``)."""
+    text_lines = read_text(path, name).splitlines()
+    si = any(opts_in_si(line) for line in text_lines if line.lstrip().startswith("#"))
     rows = [
-        (k + 1, row)
-        for k, row in enumerate(csv.reader(lines))
+        (i + 1, row)
+        for i, row in enumerate(csv.reader(text_lines))
         if any(c.strip() for c in row) and not row[0].lstrip().startswith("#")
     ]
     return rows, si
@@ -98,14 +98,8 @@ def read_columns(
 ) -> Columns:
     """Read the columns of ``spec`` (those in ``required`` must be present) from a CSV file."""
     name = shown or str(path)
-    text = read_text(path, name)
-    text_lines = text.splitlines()
-    si = si or any(opts_in_si(line) for line in text_lines if line.lstrip().startswith("#"))
-    rows = [
-        (i + 1, row)
-        for i, row in enumerate(csv.reader(text_lines))
-        if any(c.strip() for c in row) and not row[0].lstrip().startswith("#")
-    ]
+    rows, si_comment = data_rows(path, name)
+    si = si or si_comment
     if not rows:
         raise InputError(
             f"the file is empty; write a header such as {example!r} and data rows", SourceLocation(name)

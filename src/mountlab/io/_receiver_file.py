@@ -21,7 +21,7 @@ import numpy as np
 
 from mountlab._units import QuantityError, parse_unit, short_repr
 from mountlab.errors import InputError, SourceLocation
-from mountlab.io._csv import _NAME_UNIT, csv_rows, missing_unit
+from mountlab.io._csv import _NAME_UNIT, _float, data_rows, missing_unit
 from mountlab.io._schema import BodySpec, ReceiverBodySpec, SystemSpec
 from mountlab.model.body import Body
 from mountlab.model.measured_receiver import MeasuredReceiver
@@ -139,7 +139,8 @@ def modes_csv(
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Read a mode file: natural frequencies [rad/s] (n,), damping ratios (n,), shapes (n, n_nodes, 3)
     [kg^-0.5]. Every column is checked (name, unit, each value and its bound)."""
-    rows, si = csv_rows(path, shown, si)
+    rows, si_comment = data_rows(path, shown)
+    si = si or si_comment
     if not rows:
         raise InputError(
             f"the mode file is empty; write a header such as {_EXAMPLE!r}", SourceLocation(shown)
@@ -216,13 +217,6 @@ def modes_csv(
         [[values[:, columns[f"{n}.{a}"]] for a in TARGET_AXES] for n in nodes], dtype=float
     ).transpose(2, 0, 1)
     return 2.0 * np.pi * f_hz, zeta, shapes
-
-
-def _float(text: str) -> float | None:
-    try:
-        return float(text)
-    except ValueError:
-        return None
 
 
 def _factors(

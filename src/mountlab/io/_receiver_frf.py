@@ -29,7 +29,7 @@ from numpy.typing import NDArray
 
 from mountlab._units import QuantityError, known_kind, parse_unit, short_repr
 from mountlab.errors import InputError, SourceLocation
-from mountlab.io._csv import _NAME_UNIT, csv_rows
+from mountlab.io._csv import _NAME_UNIT, _float, data_rows
 from mountlab.io._uff import complex_function, read_uff_sets
 from mountlab.model.measured_receiver import RECIPROCITY_TOLERANCE, MeasuredReceiver
 from mountlab.model.system import GROUND, System
@@ -99,7 +99,8 @@ def frf_csv(
 ) -> tuple[FloatArray, tuple[str, ...], tuple[str, ...], ComplexArray]:
     """Read an FRF CSV: frequencies [Hz] (n_f,), response and reference dofs (n_pairs,), receptances
     (n_f, n_pairs) [m/N]. Every column is checked (name, unit, each value and its bound)."""
-    rows, si = csv_rows(path, shown, si)
+    rows, si_comment = data_rows(path, shown)
+    si = si or si_comment
     if not rows:
         raise InputError(f"the FRF file is empty; write a header such as {_EXAMPLE!r}", SourceLocation(shown))
     header_line, header = rows[0]
@@ -262,13 +263,6 @@ def _pairs(
             f"the FRF file has no FRF columns (e.g. {_EXAMPLE!r})", SourceLocation(shown, header_line)
         )
     return tuple(responses), tuple(references), np.stack(columns, axis=1)
-
-
-def _float(text: str) -> float | None:
-    try:
-        return float(text)
-    except ValueError:
-        return None
 
 
 def frf_uff(
