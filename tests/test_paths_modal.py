@@ -3,6 +3,9 @@ receptance; both against the FE masses and springs assembled directly (tests/_re
 
 from __future__ import annotations
 
+import dataclasses
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -54,3 +57,23 @@ def test_a_what_if_by_either_route_matches_the_direct_assembly(fe: rs.FeVehicle)
     for via in ("modal", "fbs"):
         result = paths(system, F_HZ, scale={"rear.u": 2.0}, via=via)
         assert _rel(result.total, rs.target_values(x_ref)) < 1e-9
+
+
+EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "vehicle_receiver.yaml"
+
+
+def test_the_modal_example_by_both_routes_and_a_what_if() -> None:
+    system = mountlab.load(EXAMPLE)
+    f = np.linspace(0.5, 100.0, 400)
+    modal, fbs = paths(system, f), paths(system, f, via="fbs")
+    # Tolerance 1e-9: two solutions of the same coupled problem (Method I with the modal coordinates;
+    # LM-FBS with the synthesised receptance, cond(B Y Bᵀ) < 1e5 here).
+    assert _rel(fbs.total, modal.total) < 1e-9
+    doubled = paths(system, f, scale={"1.w": 2.0})
+    mounts = list(system.mounts)
+    u, v, w = mounts[0].elements
+    mounts[0] = dataclasses.replace(mounts[0], elements=(u, v, w.scaled(2.0)))
+    again = paths(dataclasses.replace(system, mounts=tuple(mounts)), f)
+    # Tolerance 1e-12: the what-if is the full recomputation (the same solve of the same matrices).
+    assert np.max(np.abs(doubled.total - again.total)) <= 1e-12 * np.max(np.abs(again.total))
+    assert _rel(doubled.total, modal.total) > 1e-3

@@ -48,6 +48,7 @@ def plot_path_ranking(
     ax.plot(x, ranking.total_rms, "k_", markersize=28, markeredgewidth=2, label="total")
     ax.set_yscale("log")
     ax.set_xticks(x, [f"{lo:.3g}-{hi:.3g}" for lo, hi in ranking.bands_hz])
+    ax.tick_params(axis="x", labelrotation=25)
     ax.set_xlabel("band [Hz]")
     ax.set_ylabel(f"{target}: RMS contribution [m]")
     ax.grid(True, axis="y", which="both", alpha=0.3)
