@@ -106,7 +106,7 @@ def paths(
     file: FileArg,
     target: Annotated[
         list[str] | None,
-        typer.Option("--target", help="A target of the file's targets: (repeatable; default all)."),
+        typer.Option("--target", help="A target of the file (repeatable; default all)."),
     ] = None,
     fmin: Annotated[float | None, typer.Option("--fmin", help="Lowest frequency [Hz].")] = None,
     fmax: Annotated[float | None, typer.Option("--fmax", help="Highest frequency [Hz].")] = None,
