@@ -27,6 +27,7 @@ __all__ = [
     "MAX_QUANTITY_LENGTH",
     "QuantityError",
     "check_number_text",
+    "known_kind",
     "parse_quantity",
     "parse_unit",
     "short_repr",
@@ -48,6 +49,9 @@ DIMENSIONS: dict[str, tuple[str, str]] = {
     "angular_acceleration": ("1 / [time] ** 2", "10 rad/s^2"),
     "dimensionless": ("", "0.1"),
     "mode shape": ("[mass] ** -0.5", "0.012 kg^-0.5"),
+    "receptance": ("[time] ** 2 / [mass]", "2e-6 m/N"),
+    "mobility": ("[time] / [mass]", "1e-4 m/s/N"),
+    "accelerance": ("1 / [mass]", "0.02 m/s^2/N"),
 }
 # The SI unit of each kind, as written in a fix.
 SI_UNITS: dict[str, str] = {
@@ -65,6 +69,9 @@ SI_UNITS: dict[str, str] = {
     "angular_acceleration": "rad/s^2",
     "dimensionless": "",
     "mode shape": "kg^-0.5",
+    "receptance": "m/N",
+    "mobility": "m/s/N",
+    "accelerance": "m/s^2/N",
 }
 # Most digits in one number of an input file: more is a typo or an attack (pint would evaluate it).
 MAX_DIGITS = 100
@@ -109,6 +116,9 @@ _KNOWN_UNITS: dict[str, tuple[str, float]] = {
     **{u: ("frequency", f) for u, f in (("Hz", 1.0), ("kHz", 1e3), ("1/s", 1.0))},
     **{u: ("time", f) for u, f in (("s", 1.0), ("ms", 1e-3), ("us", 1e-6), ("min", 60.0))},
     **{u: ("acceleration", f) for u, f in (("m/s^2", 1.0), ("mm/s^2", 1e-3))},
+    **{u: ("receptance", f) for u, f in (("m/N", 1.0), ("mm/N", 1e-3))},
+    **{u: ("mobility", f) for u, f in (("m/s/N", 1.0), ("mm/s/N", 1e-3))},
+    **{u: ("accelerance", f) for u, f in (("m/s^2/N", 1.0), ("mm/s^2/N", 1e-3))},
 }
 _UNIT_SPACING = re.compile(r"\s*(\*\*|[*/^])\s*")
 
@@ -220,6 +230,12 @@ def parse_quantity(value: object, kind: str, *, si: bool = False, hint: str = ""
     if not math.isfinite(result):
         raise QuantityError(f"expected a finite {kind} such as '{example}', got {_short(value)}")
     return result
+
+
+def known_kind(unit: str) -> str | None:
+    """The kind of ``unit`` when it is one of the common units read without pint, else None."""
+    known = _KNOWN_UNITS.get(_unit_key(unit))
+    return None if known is None else known[0]
 
 
 def parse_unit(unit: str, kind: str) -> float:
