@@ -85,10 +85,16 @@ def mass_weighted_cosine(mass: FloatArray, a: FloatArray, b: FloatArray) -> floa
 def refuse_receivers(system: System, what: str) -> None:
     """Raise :class:`~mountlab.errors.MethodError` if ``system`` has a flexible receiver and ``what``
     handles rigid bodies only (the per-body analyses, operating points, the report)."""
-    if system.receivers:
+    if system.receivers or system.measured_receivers:
+        names = (*system.receiver_names, *(m.name for m in system.measured_receivers))
+        handled = (
+            "frf by Method I and paths handle measured ones"
+            if system.measured_receivers
+            else "modes, frf, impulse, transient, static and paths handle them"
+        )
         raise MethodError(
             f"{what}: only rigid bodies so far; the system has the flexible receiver(s) "
-            f"{', '.join(system.receiver_names)} (modes, frf, impulse, transient, static and paths handle them)"
+            f"{', '.join(names)} ({handled})"
         )
 
 

@@ -34,7 +34,7 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from mountlab.analysis._common import warn_if_active
+from mountlab.analysis._common import refuse_bodies, warn_if_active
 from mountlab.analysis._equilibrium import AxisModel
 from mountlab.analysis._operating import operating_point
 from mountlab.assembly import axis_matrix, mass_matrix, mount_forces
@@ -330,6 +330,7 @@ def nonlinear_transient(
     initial_displacement, initial_velocity : ndarray, shape (6,), optional
         Start away from the pose (e.g. a release from a deflected state); default at rest at the pose.
     """
+    refuse_bodies(system, "the nonlinear transient (--nonlinear)")
     warn_if_active(system)
     from scipy.integrate import solve_ivp
 

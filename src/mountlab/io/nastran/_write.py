@@ -289,10 +289,11 @@ def dump_bdf(
     u = unit_system(units)
     if system.n_bodies > ids.MAX_BODIES:
         raise InputError(f"a deck holds at most {ids.MAX_BODIES} bodies; the system has {system.n_bodies}")
-    if system.receivers:
+    if system.receivers or system.measured_receivers:
+        names = (*system.receiver_names, *(m.name for m in system.measured_receivers))
         raise InputError(
-            f"the Nastran writer handles one rigid body; the system has the flexible receiver(s) "
-            f"{', '.join(system.receiver_names)}: export a system without receivers"
+            f"the Nastran writer handles rigid bodies; the system has the flexible receiver(s) "
+            f"{', '.join(names)}: export a system without receivers"
         )
     if sol not in (103, 111):
         raise InputError(f"--sol {sol}: give 103 (modes) or 111 (modal frequency response)")
