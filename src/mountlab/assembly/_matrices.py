@@ -410,6 +410,7 @@ class ForceKernel:
             fast = tf is not None and elements[j].kind in ("hydraulic", "tf")
             self._evaluators.append(_RationalOnGrid(tf, block) if fast and tf is not None else elements[j])
         self._stiffness = np.empty((n_gen, block), dtype=complex)
+        self._ones = np.ones(2 * block)  # row sums: a NaN or inf anywhere makes its row's sum non-finite
         self._rows = np.empty((nq * self._powers + n_gen, 2 * block))
         self._deflection = np.empty((n_gen, block), dtype=complex)
         self._minus_omega = np.empty(block)
@@ -441,7 +442,7 @@ class ForceKernel:
                     stiffness[g] = evaluate.dynamic_stiffness(omega)
             with np.errstate(invalid="ignore", over="ignore"):  # [N] along each element's axis
                 np.multiply(stiffness, x, out=rows[nq * self._powers :].view(complex))
-            finite = bool(np.isfinite(stiffness.view(float) @ np.ones(2 * n)).all())
+            finite = bool(np.isfinite(stiffness.view(float) @ self._ones[: 2 * n]).all())
         else:
             finite = True
         with np.errstate(invalid="ignore"):
