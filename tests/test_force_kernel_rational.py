@@ -81,3 +81,30 @@ def test_mount_forces_with_rational_elements_equal_the_eager_formula(name: str, 
     result = mountlab.frf(system, F_HZ, method, mount_forces=True)  # type: ignore[arg-type]
     expected = eager_mount_forces(system, F_HZ, np.array(result.response))
     assert np.max(np.abs(result.mount_force - expected)) <= TOLERANCE * np.max(np.abs(expected))
+
+
+@pytest.mark.parametrize(
+    ("name", "method", "together"),
+    [
+        ("hydraulic", "mechanical", True),
+        ("hydraulic", "tf", True),
+        ("maxwell", "mechanical", True),
+        ("first order", "tf", True),
+        ("hydraulic", "tf-paper", False),  # derivative forcing: the force kernel
+        ("improper", "tf", False),  # an s² term: the force kernel
+    ],
+)
+def test_which_path_computes_the_forces(name: str, method: str, together: bool) -> None:
+    """Mount forces as more pole-residue outputs (K_j(λ_r) δ_{j,r} per mode) where that is exact; both
+    paths are held to the eager formula above."""
+    from mountlab.analysis._complex import eigensolution
+    from mountlab.analysis._modal_frf import modal_response_and_forces
+    from mountlab.assembly import extended_system, load_vector
+
+    system = mountlab.load(EXAMPLE)
+    mount = system.mounts[1]
+    elements = (mount.elements[0], mount.elements[1], RATIONALS[name])
+    system = replace(system, mounts=(system.mounts[0], replace(mount, elements=elements), *system.mounts[2:]))
+    sol = eigensolution(extended_system(system, method))
+    got = modal_response_and_forces(sol, system, 2 * np.pi * F_HZ[:50], load_vector(system))
+    assert (got is not None) == together

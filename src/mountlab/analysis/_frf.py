@@ -445,15 +445,26 @@ def frf(
         q, _ = direct_response(system, f, force)
     else:
         from mountlab.analysis._complex import eigensolution
-        from mountlab.analysis._modal_frf import MODAL_BLOCK, body_response_finite, response_and_forces
+        from mountlab.analysis._modal_frf import (
+            MODAL_BLOCK,
+            body_response_finite,
+            modal_response_and_forces,
+            response_and_forces,
+        )
         from mountlab.assembly import extended_system
 
         sol = eigensolution(extended_system(system, name))
         if mount_forces:
-            kernel = ForceKernel(system, min(MODAL_BLOCK, f.size))
-            q, forces, finite, forces_finite = response_and_forces(sol, 2.0 * np.pi * f, force, kernel)
-            if finite and not forces_finite:
-                forces = _checked(f, forces)  # raises, naming the frequency
+            # The forces as more outputs of the same pole-residue form where that is exact (mechanical,
+            # tf), else the force kernel on each block of q.
+            together = modal_response_and_forces(sol, system, 2.0 * np.pi * f, force)
+            if together is not None:
+                q, forces, finite = together
+            else:
+                kernel = ForceKernel(system, min(MODAL_BLOCK, f.size))
+                q, forces, finite, forces_finite = response_and_forces(sol, 2.0 * np.pi * f, force, kernel)
+                if finite and not forces_finite:
+                    forces = _checked(f, forces)  # raises, naming the frequency
         else:
             q, finite = body_response_finite(sol, 2.0 * np.pi * f, force)
     # The modal kernel checked its blocks while they were in cache; search only if one was not finite.

@@ -34,7 +34,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
-from mountlab.assembly import ForceKernel, block_matmul_columns
+from mountlab.assembly import ForceKernel, axis_matrix, block_matmul_columns, mount_forces
+from mountlab.model.system import System
 
 if TYPE_CHECKING:
     from mountlab.analysis._complex import Eigensolution
@@ -289,6 +290,60 @@ def _modal_terms(
 def pole_residue(sol: Eigensolution, force: FloatArray, output: FloatArray) -> PoleResidue:
     """The pole-residue form of the output ``output @ p`` (output: (n_out, n_s)) for the load ``force``."""
     return PoleResidue.build(*_modal_terms(sol, force, output))
+
+
+def _mount_force_modes(sol: Eigensolution, system: System) -> ComplexArray | None:
+    """The mount forces' modal output rows (3 n_mounts, n_s), or None where they do not form a pure
+    pole-residue sum.
+
+    In mode r every coordinate, an element's internal ones included, moves as e^{λ_r t}, so the element
+    carries F_j = K_j(λ_r) δ_{j,r} (δ_{j,r} = t_j · q_r its deflection in the mode): the element force of
+    the response is Σ_r K_j(λ_r) R_{δ,r}/(s − λ_r) plus a direct part P₂ Σ_r λ_r R_{δ,r} from a mass-like
+    s² term of K_j's polynomial part (Σ_r R_{δ,r} = 0: a displacement under a load without derivatives).
+    Exact, then, for the methods whose forcing is the load alone (mechanical, tf) and elements without an
+    s² term, where K_j(λ_r) is finite and K_j has no pole on the imaginary axis; the callers use the force
+    kernel otherwise.
+    """
+    ext = sol.extended
+    if len(ext.forcing) != 1:
+        return None
+    emap = axis_matrix(system)
+    lam = sol.eigenvalues
+    deflection = emap.vectors @ (ext.body_output @ sol.right)  # (n_el, n_s)
+    stiffness = np.empty_like(deflection)
+    for j, (_, _, element) in enumerate(system.elements()):
+        tf = element.transfer_function()
+        if tf is None or (tf.polynomial_part.size == 3 and tf.polynomial_part[0] != 0.0):
+            return None
+        poles = tf.poles()
+        if np.any(np.abs(poles.real) <= PAIR_TOLERANCE * np.abs(poles)):
+            # An undamped inner resonance: K_j(jω) is infinite on the axis, where the force kernel's
+            # K_j δ_j names the frequency as undefined; keep that one behaviour for both paths.
+            return None
+        stiffness[j] = tf(lam)
+    if not np.all(np.isfinite(stiffness)):
+        return None
+    per_mode = mount_forces(emap, (stiffness * deflection).T)  # (n_s, n_mounts, 3)
+    return np.ascontiguousarray(per_mode.reshape(lam.size, -1).T)
+
+
+def modal_response_and_forces(
+    sol: Eigensolution, system: System, omega: FloatArray, force: FloatArray, block: int = MODAL_BLOCK
+) -> tuple[ComplexArray, ComplexArray, bool] | None:
+    """The CG response and the mount forces as one pole-residue form of n_q + 3 n_mounts outputs: one
+    basis per block and one product (:func:`_mount_force_modes`); None where that form does not apply.
+
+    Returns q (n_omega, n_q), the forces (n_omega, n_mounts, 3) and whether every value is finite.
+    """
+    rows = _mount_force_modes(sol, system)
+    if rows is None:
+        return None
+    lam, residues, direct = _modal_terms(sol, force, sol.extended.body_output)
+    weight = sol.left.T @ (sol.extended.forcing[0] @ force)  # (n_s,): one forcing order (checked above)
+    form = PoleResidue.build(lam, np.vstack([residues, rows * weight[None, :]]), direct)
+    n_q = residues.shape[0]
+    (q, forces), finite = form.evaluate_groups(np.asarray(omega, dtype=float), (n_q, rows.shape[0]), block)
+    return q, forces.reshape(forces.shape[0], -1, 3), finite
 
 
 def response_and_forces(
