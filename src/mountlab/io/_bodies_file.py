@@ -56,8 +56,14 @@ def system_bodies(builder: _Builder, spec: SystemSpec) -> tuple[list[Body], np.n
     seen: dict[str, int] = {}
     for i, item in enumerate(spec.bodies):
         name = item.name
-        if not name.strip() or name == GROUND:
-            why = "is empty" if not name.strip() else f"{GROUND!r} is the name of the base"
+        if not name.strip() or name == GROUND or "." in name:
+            why = (
+                "is empty"
+                if not name.strip()
+                else f"{GROUND!r} is the name of the base"
+                if name == GROUND
+                else f"{short_repr(name)} holds a '.', which a mount's connects reads as RECEIVER.NODE"
+            )
             raise builder.error(
                 f"the body name {why}; give each body a name such as 'powertrain'", "bodies", i, "name"
             )

@@ -58,6 +58,13 @@ def torque_rods(
                 *at,
                 "name",
             )
+        if "." in item.name:
+            raise builder.error(
+                f"the torque rod name {short_repr(item.name)} holds a '.'; its bushings are named ROD.1 and "
+                "ROD.2 and a mount's connects reads A.B as RECEIVER.NODE: give a name such as 'lower_rod'",
+                *at,
+                "name",
+            )
         clash = {f"{item.name}.1", f"{item.name}.2"} & mounts
         if clash:
             raise builder.error(

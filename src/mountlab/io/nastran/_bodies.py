@@ -98,6 +98,11 @@ def deck_bodies(
         rod = next((n for _, _, _, c in items if (n := _tag(c, "torque rod")) is not None), None)
         tagged = next((n for _, _, _, c in items if (n := _tag(c, "body")) is not None), None)
         name = rod or tagged or (f"body{k + 1}" if several else "body")
+        if "." in name:
+            raise card.error(
+                f"the body name {name!r} holds a '.', which a mount's connects reads as RECEIVER.NODE (and a "
+                "rod's bushings are ROD.1, ROD.2); give a name such as 'subframe'"
+            )
         mass, cg, inertia = _combined(items, length, "rod" if rod else "body")
         bodies.append(DeckBody(name, rod is not None, mass, cg, inertia, members, card))
     names = [b.name for b in bodies]

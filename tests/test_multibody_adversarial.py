@@ -1,0 +1,115 @@
+"""Adversarial bad input for several bodies (issue 12): each case is a copy of an example with one fault.
+
+Each must end in exit code 2, one ``error:`` line naming the file, the line and the field, and no
+traceback. The expected lines are counted by hand in the examples (1-based): examples/
+transverse_pendulum.yaml has ``- name: subframe`` at line 11, ``- name: lower_rod`` at line 36 and its
+``ends:`` at line 38; a ``dofs:`` appended at the end of the file is at line 43.
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+
+from _bad_fixtures import error_line
+from mountlab.cli import app
+
+EXAMPLES = Path(__file__).parents[1] / "examples"
+PENDULUM = (EXAMPLES / "transverse_pendulum.yaml").read_text(encoding="utf-8")
+
+
+def _fails(tmp_path: Path, text: str, *command: str, where: str, pattern: str) -> str:
+    path = tmp_path / "bad.yaml"
+    path.write_text(text, encoding="utf-8")
+    args = [a.replace("FILE", str(path)) for a in (command or ("validate", "FILE"))]
+    result = CliRunner().invoke(app, args)
+    assert result.exit_code == 2, result.output
+    assert "Traceback" not in result.output
+    message = error_line(result.output)
+    assert f"bad.yaml:{where}: " in message, message
+    what = message.split(f"bad.yaml:{where}: ", 1)[1]
+    assert re.search(pattern, what, flags=re.IGNORECASE), what
+    return what
+
+
+def _swap(text: str, old: str, new: str) -> str:
+    assert old in text, old
+    return text.replace(old, new)
+
+
+# --- names with a dot: "A.B" is how a mount names a receiver's node, and a rod's bushings are ROD.1, ROD.2
+
+
+def test_body_name_with_a_dot_is_refused(tmp_path: Path) -> None:
+    text = _swap(PENDULUM, "subframe", "sub.frame")
+    _fails(tmp_path, text, where="11: bodies[1].name", pattern=r"'\.'.*RECEIVER\.NODE")
+
+
+def test_rod_name_with_a_dot_is_refused(tmp_path: Path) -> None:
+    text = _swap(PENDULUM, "name: lower_rod", "name: lower.rod")
+    _fails(tmp_path, text, where="36: torque_rods[0].name", pattern=r"'\.'")
+
+
+# --- dofs: per body with a dof that does not exist: name the entry, list the dofs
+
+
+def test_unknown_dof_of_a_body_names_the_entry(tmp_path: Path) -> None:
+    text = PENDULUM + "dofs: {subframe: [x, q]}\n"
+    what = _fails(tmp_path, text, where="43: dofs.subframe[1]", pattern=r"'x', 'y', 'z', 'rx', 'ry'.*'rz'")
+    assert "list[" not in what and "dict[" not in what
+
+
+def test_unknown_dof_of_a_single_body_names_the_entry(tmp_path: Path) -> None:
+    text = PENDULUM + "dofs: [x, q]\n"
+    _fails(tmp_path, text, where="43: dofs[1]", pattern=r"'x', 'y', 'z', 'rx', 'ry'.*'rz'")
+
+
+# --- a torque rod so short that its inertia m L^2 / 12 is below the bound of every inertia (1e-12 kg m^2)
+
+
+def test_rod_too_short_for_its_inertia_is_refused(tmp_path: Path) -> None:
+    # 1.4 kg over 0.1 um: m L^2 / 12 = 1.4 * (1e-7)^2 / 12 = 1.2e-15 kg m^2 < 1e-12; before, `validate`
+    # passed and `modes` failed on a singular matrix without naming the file.
+    text = _swap(PENDULUM, "[-420 mm, 0 mm, -250 mm]", "[-150 mm, 0 mm, -219.9999 mm]")
+    _fails(tmp_path, text, where="38: torque_rods[0].ends", pattern=r"1\.2e-15.*1e-12")
+    _fails(tmp_path, text, "modes", "FILE", where="38: torque_rods[0].ends", pattern=r"inertia")
+
+
+def test_rod_of_a_sensible_length_still_validates(tmp_path: Path) -> None:
+    path = tmp_path / "ok.yaml"
+    path.write_text(PENDULUM, encoding="utf-8")
+    result = CliRunner().invoke(app, ["validate", str(path)])
+    assert result.exit_code == 0, result.output
+
+
+def _deck(tmp_path: Path) -> str:
+    source = tmp_path / "pendulum.yaml"
+    source.write_text(PENDULUM, encoding="utf-8")
+    deck = tmp_path / "pendulum.bdf"
+    result = CliRunner().invoke(app, ["export", str(source), "-o", str(deck)])
+    assert result.exit_code == 0, result.output
+    return deck.read_text(encoding="utf-8")
+
+
+@pytest.mark.parametrize(
+    ("tag", "renamed", "card"),
+    [
+        ("$ mountlab: body subframe", "$ mountlab: body sub.frame", "CONM2 101"),
+        ("$ mountlab: torque rod lower_rod", "$ mountlab: torque rod lower.rod", "CONM2 102"),
+    ],
+)
+def test_deck_body_name_with_a_dot_is_refused(tmp_path: Path, tag: str, renamed: str, card: str) -> None:
+    text = _deck(tmp_path)
+    lines = text.splitlines()
+    kind, number = card.split()
+    line = next(i for i, s in enumerate(lines, 1) if s.startswith(f"{kind}*") and s.split()[1] == number)
+    path = tmp_path / "bad.bdf"
+    path.write_text(_swap(text, tag, renamed), encoding="utf-8")
+    result = CliRunner().invoke(app, ["validate", str(path), "--units", "mm-t-s"])
+    assert result.exit_code == 2, result.output
+    message = error_line(result.output)
+    assert f"bad.bdf:{line}: {card}: " in message, message
+    assert "'.'" in message
