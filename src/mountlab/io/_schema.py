@@ -255,6 +255,15 @@ BodyEntry = Annotated[
 ]
 
 
+_Dof = Literal["x", "y", "z", "rx", "ry", "rz"]
+# A list (one body) or a mapping per body, told apart by the value's type so that a wrong dof name is
+# reported at its entry (dofs.subframe[1]) rather than as the other branch's "should be a valid list".
+DofsEntry = Annotated[
+    Annotated[list[_Dof], Tag("dof-list")] | Annotated[dict[str, list[_Dof]], Tag("dofs-per-body")],
+    Discriminator(lambda value: "dofs-per-body" if isinstance(value, dict) else "dof-list"),
+]
+
+
 class BaseSpec(_Frozen):
     """A harmonic rigid motion of the ground, per unit amplitude: accelerations about a point."""
 
@@ -480,11 +489,7 @@ class SystemSpec(_Frozen):
         description="'SI': bare numbers are SI values; omitted: every dimensional quantity needs its unit",
     )
     name: str = ""
-    dofs: (
-        list[Literal["x", "y", "z", "rx", "ry", "rz"]]
-        | dict[str, list[Literal["x", "y", "z", "rx", "ry", "rz"]]]
-        | None
-    ) = Field(
+    dofs: DofsEntry | None = Field(
         default=None,
         description="body dofs kept (default all six), e.g. [y, z, rx] for a plane model; the others are "
         "held; with several bodies a mapping per body, e.g. {powertrain: [y, z, rx], subframe: [z]}",

@@ -83,7 +83,7 @@ _TAGS: dict[str, type] = {
     "modal-receiver": ReceiverBodySpec,
     "measured-receiver": MeasuredBodySpec,
 }
-_SKIP = frozenset(_TAGS)
+_SKIP = frozenset(_TAGS) | {"dof-list", "dofs-per-body"}
 # Relative tolerance of the orthonormality check of explicit axes and of the inertia triangle inequality.
 AXES_TOLERANCE = 1e-6
 TRIANGLE_TOLERANCE = 1e-9
