@@ -71,10 +71,10 @@ def test_unknown_dof_of_a_single_body_names_the_entry(tmp_path: Path) -> None:
 
 
 def test_rod_too_short_for_its_inertia_is_refused(tmp_path: Path) -> None:
-    # 1.4 kg over 0.1 um: m L^2 / 12 = 1.4 * (1e-7)^2 / 12 = 1.2e-15 kg m^2 < 1e-12; before, `validate`
+    # 1.4 kg over 0.1 um: m L^2 / 12 = 1.4 * (1e-7)^2 / 12 = 1.17e-15 kg m^2 < 1e-12; before, `validate`
     # passed and `modes` failed on a singular matrix without naming the file.
     text = _swap(PENDULUM, "[-420 mm, 0 mm, -250 mm]", "[-150 mm, 0 mm, -219.9999 mm]")
-    _fails(tmp_path, text, where="38: torque_rods[0].ends", pattern=r"1\.2e-15.*1e-12")
+    _fails(tmp_path, text, where="38: torque_rods[0].ends", pattern=r"1\.17e-15.*1e-12")
     _fails(tmp_path, text, "modes", "FILE", where="38: torque_rods[0].ends", pattern=r"inertia")
 
 

@@ -95,7 +95,18 @@ def torque_rods(
         ends = np.array(item.ends, dtype=float) - origin
         if np.linalg.norm(ends[1] - ends[0]) < limits.MIN_POSITION:
             raise builder.error("the rod's two ends coincide; give two different points", *at, "ends")
-        if item.inertia is not None:
+        if item.inertia is None:
+            length = float(np.linalg.norm(ends[1] - ends[0]))
+            inertia = item.mass * length**2 / 12.0
+            if not limits.MIN_INERTIA <= inertia <= limits.MAX_INERTIA:
+                raise builder.error(
+                    f"the rod's length {length:.3g} m and mass {item.mass:g} kg give it the inertia m L^2/12 = "
+                    f"{inertia:.3g} kg*m^2, outside [{limits.MIN_INERTIA:g}, {limits.MAX_INERTIA:g}] kg*m^2; "
+                    "check the units of the ends, or give 'inertia'",
+                    *at,
+                    "ends",
+                )
+        else:
             if not item.inertia > 0:
                 raise builder.error(f"inertia must be positive, got {item.inertia:g} kg*m^2", *at, "inertia")
             builder.within(
