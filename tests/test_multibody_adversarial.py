@@ -113,3 +113,45 @@ def test_deck_body_name_with_a_dot_is_refused(tmp_path: Path, tag: str, renamed:
     message = error_line(result.output)
     assert f"bad.bdf:{line}: {card}: " in message, message
     assert "'.'" in message
+
+
+# --- coupling of several bodies when a body keeps no rotation (dofs: {subframe: [z]}): it has no TRA.
+# Before: every `coupling` of the file failed with "the torque [0.0, 1.0, 0.0] N m has no component in the
+# kept rotations (none)", naming neither the file nor the body, although the powertrain's was defined.
+
+
+def _coupling(tmp_path: Path, text: str, *options: str) -> tuple[int, str]:
+    path = tmp_path / "bad.yaml"
+    path.write_text(text, encoding="utf-8")
+    result = CliRunner().invoke(app, ["coupling", str(path), *options])
+    assert "Traceback" not in result.output
+    return result.exit_code, result.output
+
+
+def test_coupling_skips_a_body_without_rotations(tmp_path: Path) -> None:
+    import json
+
+    code, output = _coupling(tmp_path, PENDULUM + "dofs: {subframe: [z]}\n", "--json")
+    assert code == 0, output
+    bodies = json.loads(output)["bodies"]
+    assert list(bodies) == ["powertrain"]
+    # The blocked view depends only on the body and its own mounts (the others held fixed), so the
+    # powertrain's blocked TRA is the one of the file without dofs: (exactly the same numbers).
+    code, full = _coupling(tmp_path, PENDULUM, "--json")
+    assert code == 0, full
+    assert bodies["powertrain"]["tra"] == json.loads(full)["bodies"]["powertrain"]["tra"]
+
+
+def test_coupling_body_without_rotations_is_refused_by_name(tmp_path: Path) -> None:
+    code, output = _coupling(tmp_path, PENDULUM + "dofs: {subframe: [z]}\n", "--body", "subframe")
+    assert code == 2, output
+    message = error_line(output)
+    assert "bad.yaml: --body: 'subframe' keeps no rotation (dofs: [z])" in message
+    assert message.endswith("give one of the bodies: powertrain")
+
+
+def test_coupling_with_no_body_keeping_a_rotation_is_refused(tmp_path: Path) -> None:
+    text = PENDULUM + "dofs: {subframe: [z], powertrain: [x, y, z]}\n"
+    code, output = _coupling(tmp_path, text)
+    assert code == 2, output
+    assert "bad.yaml: dofs: no body keeps a rotation" in error_line(output)

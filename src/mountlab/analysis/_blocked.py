@@ -25,10 +25,19 @@ from mountlab.model.system import Excitation, Mount, System
 __all__ = ["analysed_bodies", "blocked_system", "body_system"]
 
 
+def _kept(system: System, i: int) -> tuple[str, ...]:
+    return system.dofs if i == 0 else system.bodies[i].dofs
+
+
 def analysed_bodies(system: System) -> tuple[str, ...]:
-    """The bodies the per-body analyses cover: every body but the torque rods, in system order."""
+    """The bodies the per-body analyses cover: every body but the torque rods and the bodies that keep no
+    rotation (``dofs: {subframe: [z]}``: no torque roll axis), in system order."""
     rods = {rod.name for rod in system.torque_rods}
-    return tuple(name for name in system.body_names if name not in rods)
+    return tuple(
+        name
+        for i, name in enumerate(system.body_names)
+        if name not in rods and any(d.startswith("r") for d in _kept(system, i))
+    )
 
 
 def _index(system: System, body: str | None) -> int:
@@ -41,6 +50,13 @@ def _index(system: System, body: str | None) -> int:
     where = SourceLocation(file=system.source, field="--body")
     if body not in names:
         raise InputError(f"no body {body!r}; the bodies are: {', '.join(analysed_bodies(system))}", where)
+    if body not in analysed_bodies(system) and body not in {rod.name for rod in system.torque_rods}:
+        raise InputError(
+            f"{body!r} keeps no rotation (dofs: [{', '.join(_kept(system, names.index(body)))}]), so it has no "
+            f"torque roll axis or coupling of its own; give one of the bodies: "
+            f"{', '.join(analysed_bodies(system))}",
+            where,
+        )
     if body not in analysed_bodies(system):
         raise InputError(
             f"{body!r} is a torque rod, a link with no torque roll axis, elastic centre or coupling of its "

@@ -43,7 +43,7 @@ from mountlab.design._coupling import (
     CouplingReport,
     coupling,
 )
-from mountlab.errors import InputError
+from mountlab.errors import InputError, SourceLocation
 from mountlab.model.system import DOF_NAMES, System
 
 __all__ = ["BLOCKED_DEFINITION", "BodiesCoupling", "BodyCoupling", "ModesInBody", "body_coupling"]
@@ -239,6 +239,12 @@ def body_coupling(
     if not 0.0 <= tolerance < 1.0:
         raise InputError(f"the decoupling tolerance is {tolerance:g}; give an energy fraction in [0, 1)")
     names = analysed_bodies(system) if bodies is None else tuple(bodies)
+    if not names:
+        raise InputError(
+            "no body keeps a rotation (see dofs:), so none has a torque roll axis or coupling; keep rx, ry "
+            "or rz of a body",
+            SourceLocation(file=system.source, field="dofs"),
+        )
     reports = [
         coupling(body_system(system, name), method, f_hz=f_hz, frf_method=frf_method, tolerance=tolerance)
         for name in names
