@@ -8,6 +8,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from mountlab.errors import InputError, SourceLocation
+from mountlab.model.limits import MAX_BASE_ACCELERATION, MAX_FORCE, MAX_TORQUE
 
 __all__ = ["LoadCase"]
 
@@ -49,8 +50,25 @@ class LoadCase:
     body: str | None = None
 
     def __post_init__(self) -> None:
-        for name in ("force", "torque", "acceleration"):
-            object.__setattr__(self, name, np.array(getattr(self, name), dtype=float).reshape(3))
+        for name, bound, unit in (
+            ("force", MAX_FORCE, "N"),
+            ("torque", MAX_TORQUE, "N m"),
+            ("acceleration", MAX_BASE_ACCELERATION, "m/s^2"),
+        ):
+            value = np.array(getattr(self, name), dtype=float)
+            if value.shape not in ((3,), (3, 1), (1, 3)):
+                raise InputError(
+                    f"load case {self.name!r}: {name} needs three components [x, y, z], got shape {value.shape}",
+                    self.location,
+                )
+            value = value.reshape(3)
+            if not np.all(np.abs(value) <= bound):  # NaN and inf are out of bounds too
+                raise InputError(
+                    f"load case {self.name!r}: {name} {value.tolist()} {unit} is not finite or beyond the bound "
+                    f"of {bound:g} {unit} in magnitude; check the value and its unit",
+                    self.location,
+                )
+            object.__setattr__(self, name, value)
 
     def load(self, mass: float, gravity: FloatArray | None) -> FloatArray:
         """The generalised load [F; T], shape (6,) [N, N m] at the CG: F = force + m g − m a, T = torque."""

@@ -259,7 +259,7 @@ class System:
             return 0
         names = self.body_names
         if name not in names:
-            raise ValueError(f"no body {name!r}; the bodies are: {', '.join(names)}")
+            raise InputError(f"no body {name!r}; the bodies are: {', '.join(names)}")
         return names.index(name)
 
     def mount_bodies(self, mount: Mount) -> tuple[int, int | None]:
@@ -384,7 +384,7 @@ def _check_bodies(system: System) -> None:
     """Unique body names, not the ground's; mounts and the excitation name existing bodies."""
     names = system.body_names
     if len(set(names)) != len(names) or GROUND in names:
-        raise ValueError(f"body names must be unique and not {GROUND!r}, got {list(names)}")
+        raise InputError(f"body names must be unique and not {GROUND!r}, got {list(names)}")
     receivers = (*system.receiver_names, *(m.name for m in system.measured_receivers))
     if len(set(receivers)) != len(receivers) or set(receivers) & {GROUND, *names}:
         raise ValueError(
@@ -403,6 +403,11 @@ def _check_bodies(system: System) -> None:
                     "there must sit at the node (an offset would be a lever on the node's rotation)"
                 )
     system.body_index(system.excitation.body)
+    if system.excitation.body in {rod.name for rod in system.torque_rods}:
+        raise InputError(
+            f"the excitation acts on the torque rod {system.excitation.body!r}, a link whose spin is no "
+            "coordinate; load a body the rod joins instead"
+        )
     targets = [t.name for t in system.targets]
     if len(set(targets)) != len(targets):
         raise ValueError(f"target names must be unique, got {targets}")

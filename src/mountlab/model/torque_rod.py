@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from mountlab.errors import InputError
 from mountlab.model.body import Body
 from mountlab.model.elements import Element
 
@@ -35,7 +36,7 @@ def rod_axes(first: FloatArray, second: FloatArray) -> FloatArray:
     u = np.asarray(second, dtype=float) - np.asarray(first, dtype=float)
     length = float(np.linalg.norm(u))
     if length == 0:
-        raise ValueError("a torque rod's two ends coincide; give two different points")
+        raise InputError("a torque rod's two ends coincide; give two different points")
     u = u / length
     v = np.cross([0.0, 0.0, 1.0], u)
     norm = float(np.linalg.norm(v))
@@ -69,10 +70,29 @@ class TorqueRod:
     inertia: float | None = None
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "ends", np.array(self.ends, dtype=float).reshape(2, 3))
+        ends = np.array(self.ends, dtype=float)
+        if ends.shape != (2, 3) or not np.all(np.isfinite(ends)):
+            raise InputError(
+                f"torque rod {self.name!r}: ends needs two finite points, shape (2, 3) [m], got {ends.shape}"
+            )
+        object.__setattr__(self, "ends", ends)
+        if len(self.connects) != 2 or self.connects[0] == self.connects[1]:
+            raise InputError(
+                f"torque rod {self.name!r}: connects names two different bodies [A, B], got {list(self.connects)}"
+            )
         object.__setattr__(self, "connects", (str(self.connects[0]), str(self.connects[1])))
-        if not self.mass > 0:
-            raise ValueError(f"torque rod {self.name!r}: the mass must be positive")
+        if len(self.bushings) != 2 or any(len(b) != 3 for b in self.bushings):
+            raise InputError(
+                f"torque rod {self.name!r}: give two bushings, one at each end, each of three elements (u, v, w)"
+            )
+        if not 0 < self.mass < np.inf:
+            raise InputError(
+                f"torque rod {self.name!r}: the mass must be positive and finite, got {self.mass}"
+            )
+        if self.inertia is not None and not 0 < self.inertia < np.inf:
+            raise InputError(
+                f"torque rod {self.name!r}: the inertia must be positive and finite, got {self.inertia}"
+            )
         rod_axes(self.ends[0], self.ends[1])
 
     @property

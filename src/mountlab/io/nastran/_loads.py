@@ -47,10 +47,15 @@ class Loads:
         return self.geometry.position(gid, card, what)
 
     def excitation(
-        self, chosen: int | None, bodies: dict[int, int], cgs: list[FloatArray]
+        self,
+        chosen: int | None,
+        bodies: dict[int, int],
+        cgs: list[FloatArray],
+        rods: frozenset[int] = frozenset(),
     ) -> tuple[Excitation, int]:
         """The excitation of DLOAD/RLOAD1 set ``chosen`` (None: the only one; none: no excitation) and the
-        index of the loaded body (``bodies``: grid to body index; ``cgs``: each body's CG, basic)."""
+        index of the loaded body (``bodies``: grid to body index; ``cgs``: each body's CG, basic; ``rods``:
+        the indices of the torque rods, which cannot be loaded)."""
         dloads = self._unique("DLOAD")
         rloads: dict[int, list[Card]] = defaultdict(list)
         for card in self.by_name["RLOAD1"]:
@@ -90,6 +95,11 @@ class Loads:
                 "of one"
             )
         index = next(iter(loaded), 0)
+        if index in rods:
+            raise loaded[index].error(
+                "loads a torque rod, a link whose spin about its own axis is no coordinate; load a body the rod "
+                "joins instead"
+            )
         cg = cgs[index]
         moment = moment - np.cross(cg, force)  # about the loaded body's CG
         length = self.units.length

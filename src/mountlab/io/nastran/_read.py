@@ -485,7 +485,10 @@ def read_bdf(
     mounts = builder.mounts(found, fixed, origin)
     loads = Loads(builder.by_name, builder.geometry, builder.springs.tables, system_units)
     owner = {g: k for k, b in enumerate(found) for g in b.members}
-    excitation, loaded = loads.excitation(_selected(builder.cc, "DLOAD"), owner, [b.cg for b in found])
+    rod_bodies = frozenset(k for k, b in enumerate(found) if b.rod)
+    excitation, loaded = loads.excitation(
+        _selected(builder.cc, "DLOAD"), owner, [b.cg for b in found], rod_bodies
+    )
     if len(found) > 1:
         excitation = dataclasses.replace(excitation, body=found[loaded].name)
     bodies, rods = [], []
