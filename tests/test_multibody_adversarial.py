@@ -155,3 +155,19 @@ def test_coupling_with_no_body_keeping_a_rotation_is_refused(tmp_path: Path) -> 
     code, output = _coupling(tmp_path, text)
     assert code == 2, output
     assert "bad.yaml: dofs: no body keeps a rotation" in error_line(output)
+
+
+# --- dofs: of a torque rod: its rx (the spin about its own axis) is no coordinate. Before, keeping it
+# ended in "the mounts leave the body free ...: motion 1.00 lower_rod.rx", as if a mount were missing.
+
+
+def test_torque_rod_dofs_with_its_spin_are_refused(tmp_path: Path) -> None:
+    text = PENDULUM + "dofs: {lower_rod: [x, rx]}\n"
+    _fails(tmp_path, text, where="43: dofs.lower_rod[1]", pattern=r"torque rod.*spin.*x, y, z, ry, rz")
+
+
+def test_torque_rod_dofs_without_its_spin_are_kept(tmp_path: Path) -> None:
+    path = tmp_path / "ok.yaml"
+    path.write_text(PENDULUM + "dofs: {lower_rod: [x, y, z, ry]}\n", encoding="utf-8")
+    result = CliRunner().invoke(app, ["validate", str(path)])
+    assert result.exit_code == 0, result.output

@@ -163,9 +163,10 @@ def base_motion(builder: _Builder, spec: ExcitationSpec, origin: np.ndarray) -> 
 
 
 def body_dofs(
-    builder: _Builder, dofs: Mapping[str, Sequence[str]], bodies: list[Body]
+    builder: _Builder, dofs: Mapping[str, Sequence[str]], bodies: list[Body], rods: Sequence[str] = ()
 ) -> tuple[list[Body], tuple[str, ...]]:
-    """``dofs: {BODY: [...]}``: the bodies with their kept dofs, and the first body's (the system's)."""
+    """``dofs: {BODY: [...]}``: the bodies with their kept dofs, and the first body's (the system's);
+    ``rods``: the torque rods' names (a rod's rx, its spin, is no coordinate)."""
     names = [b.name for b in bodies]
     for name, kept in dofs.items():
         if name not in names:
@@ -174,6 +175,14 @@ def body_dofs(
             )
         if not kept or len(set(kept)) != len(kept):
             raise builder.error(f"dofs of {name}: give each kept dof once, e.g. [y, z, rx]", "dofs", name)
+        if name in rods and "rx" in kept:
+            raise builder.error(
+                f"{name} is a torque rod: its spin about its own axis (rx) is no coordinate; keep among x, y, z, "
+                "ry, rz",
+                "dofs",
+                name,
+                list(kept).index("rx"),
+            )
     out = [
         dataclasses.replace(b, dofs=tuple(dofs[b.name])) if b.name in dofs and i else b
         for i, b in enumerate(bodies)

@@ -560,7 +560,7 @@ def _build(
         excitation = Excitation(base=base_motion(builder, spec.excitation, cg))
     dofs = DOF_NAMES
     if isinstance(spec.dofs, dict):
-        bodies, dofs = body_dofs(builder, spec.dofs, bodies)
+        bodies, dofs = body_dofs(builder, spec.dofs, bodies, [rod.name for rod in rods])
     elif spec.dofs is not None:
         if not spec.dofs or len(set(spec.dofs)) != len(spec.dofs):
             raise builder.error(
