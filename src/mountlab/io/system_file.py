@@ -83,7 +83,7 @@ _TAGS: dict[str, type] = {
     "modal-receiver": ReceiverBodySpec,
     "measured-receiver": MeasuredBodySpec,
 }
-_SKIP = frozenset(_TAGS)
+_SKIP = frozenset(_TAGS) | {"dof-list", "dofs-per-body"}
 # Relative tolerance of the orthonormality check of explicit axes and of the inertia triangle inequality.
 AXES_TOLERANCE = 1e-6
 TRIANGLE_TOLERANCE = 1e-9
@@ -560,7 +560,7 @@ def _build(
         excitation = Excitation(base=base_motion(builder, spec.excitation, cg))
     dofs = DOF_NAMES
     if isinstance(spec.dofs, dict):
-        bodies, dofs = body_dofs(builder, spec.dofs, bodies)
+        bodies, dofs = body_dofs(builder, spec.dofs, bodies, [rod.name for rod in rods])
     elif spec.dofs is not None:
         if not spec.dofs or len(set(spec.dofs)) != len(spec.dofs):
             raise builder.error(
