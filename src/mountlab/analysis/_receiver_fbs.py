@@ -28,7 +28,7 @@ from mountlab.assembly._source import SourceAssembly, source_assembly
 from mountlab.errors import InputError, MethodError, NumericalError, SourceLocation
 from mountlab.model.system import GROUND, System
 
-__all__ = ["CoupledByFbs", "couple_by_fbs"]
+__all__ = ["CoupledByFbs", "check_measured_receivers", "couple_by_fbs"]
 
 FloatArray = NDArray[np.float64]
 ComplexArray = NDArray[np.complex128]
@@ -97,17 +97,37 @@ def _receiver_block(
         cols = np.array([3 * n + a for n in nodes for a in range(3)])
         rows_t = np.array([k for k, t in enumerate(targets) if t.receiver == name], dtype=int)
         tdofs = [f"{targets[k].node}.{targets[k].axis}" for k in rows_t]
-        check = getattr(receiver, "check", None)
-        if check is not None:  # measured data: missing pairs and reciprocity, with the file named
-            try:
-                check([*dofs, *tdofs], dofs)
-            except ValueError as exc:
-                raise InputError(str(exc), SourceLocation(getattr(receiver, "source", None))) from None
+        _check_measured(receiver, dofs, tdofs)
         h = _receptance(receiver, omega, [*dofs, *tdofs], dofs)
         h_nn[np.ix_(np.arange(omega.size), cols, cols)] = h[:, : len(dofs)]
         if rows_t.size:
             h_tn[np.ix_(np.arange(omega.size), rows_t, cols)] = h[:, len(dofs) :]
     return h_nn, h_tn
+
+
+def _check_measured(receiver: Any, dofs: Sequence[str], tdofs: Sequence[str]) -> None:
+    """Measured data: missing pairs and reciprocity among the attachment and target dofs, file named."""
+    check = getattr(receiver, "check", None)
+    if check is not None:
+        try:
+            check([*dofs, *tdofs], list(dofs))
+        except ValueError as exc:
+            raise InputError(str(exc), SourceLocation(getattr(receiver, "source", None))) from None
+
+
+def check_measured_receivers(system: System) -> None:
+    """Raise InputError as every analysis of ``system`` would: a measured receiver lacks an FRF pair that
+    its mounts or targets need, or its FRFs are not reciprocal (what ``validate`` checks at load)."""
+    if not system.measured_receivers:
+        return
+    source = source_assembly(system)
+    by_receiver: dict[str, list[int]] = {}
+    for n, (name, _) in enumerate(source.nodes):
+        by_receiver.setdefault(name, []).append(n)
+    for name, nodes in by_receiver.items():
+        dofs = [f"{source.nodes[n][1]}.{a}" for n in nodes for a in _NODE_AXES]
+        tdofs = [f"{t.node}.{t.axis}" for t in system.targets if t.receiver == name]
+        _check_measured(source.receivers[nodes[0]], dofs, tdofs)
 
 
 def couple_by_fbs(system: System, f_hz: ArrayLike, force: ArrayLike | None = None) -> CoupledByFbs:

@@ -35,6 +35,10 @@ def validate(
     from mountlab.io.system_file import load
 
     system = load(file, allow_outside=allow_outside, units=units)
+    if system.measured_receivers:  # the FRF pairs the mounts and targets need, as every analysis checks
+        from mountlab.analysis._receiver_fbs import check_measured_receivers
+
+        check_measured_receivers(system)
     noncausal = [f"{m.name}.{a}" for m, a, e in system.elements() if not e.causal]
     if system.load_cases:  # every load case must have an equilibrium
         from mountlab.analysis._operating import operating_point
