@@ -178,7 +178,8 @@ def modes_csv(
             SourceLocation(shown, header_line),
         )
     data = rows[1:]
-    if data and all(_float(c) is None for c in data[0][1]):  # a row of units
+    # A row of units: no cell a number, but the damping's unit may be '1'.
+    if data and all(_float(c) is None for k, c in enumerate(data[0][1]) if k != columns["damping"]):
         for key, index in columns.items():
             if index < len(data[0][1]) and data[0][1][index].strip():
                 units[key] = data[0][1][index].strip()
@@ -297,6 +298,13 @@ def _targets(
         receiver, _, rest = text.partition(".")
         node, _, axis = rest.rpartition(".")
         where = ("targets", name)
+        if text.count(".") != 2 or not (receiver and node and axis):
+            example = f"{receivers[0].name}.{receivers[0].node_names[0]}.z" if receivers else "vehicle.seat.z"
+            raise builder.error(
+                f"target {short_repr(text)} is not RECEIVER.NODE.AXIS (three names joined by '.'); write e.g. "
+                f"{example!r}",
+                *where,
+            )
         if receiver not in by_name:
             known = ", ".join(by_name) or "none (add a bodies entry with 'modal:')"
             raise builder.error(

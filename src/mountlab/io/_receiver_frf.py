@@ -157,7 +157,8 @@ def frf_csv(
     )
     f_hz = values[:, f_col] * f_factor
     _check_grid(f_hz, shown, [line for line, _ in data], header[f_col].strip())
-    return (f_hz, *_pairs(names, units, values, f_hz, si, shown, header_line, header))
+    lines = [line for line, _ in data]
+    return (f_hz, *_pairs(names, units, values, f_hz, si, shown, (header_line, lines), header))
 
 
 def _pair_column(label: str, by_lower: dict[str, str], where: SourceLocation) -> tuple[str, str, str]:
@@ -212,9 +213,10 @@ def _pairs(
     f_hz: FloatArray,
     si: bool,
     shown: str,
-    header_line: int,
+    at_lines: tuple[int, list[int]],
     header: list[str],
 ) -> tuple[tuple[str, ...], tuple[str, ...], ComplexArray]:
+    header_line, lines = at_lines  # the header's line and each data row's
     found: dict[tuple[str, str], dict[str, int]] = {}
     for index, name in enumerate(names):
         if name is None:
@@ -251,9 +253,9 @@ def _pairs(
         big = np.flatnonzero(np.abs(h) > MAX_RECEPTANCE)
         if big.size:
             raise InputError(
-                f"{label}: |H| = {abs(h[big[0]]):.3g} m/N at {f_hz[big[0]]:g} Hz is more than {MAX_RECEPTANCE:g} m/N "
+                f"|H| = {abs(h[big[0]]):.3g} m/N at {f_hz[big[0]]:g} Hz is more than {MAX_RECEPTANCE:g} m/N "
                 "as a receptance; check the unit",
-                where,
+                SourceLocation(shown, lines[big[0]], label),
             )
         responses.append(response)
         references.append(reference)
