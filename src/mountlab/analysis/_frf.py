@@ -262,17 +262,31 @@ class FrequencyResponse:
         return out
 
 
+# Highest frequency [Hz] of an analysis grid: the CLI's bound for any number option; omega^4 stays finite.
+MAX_GRID_FREQUENCY_HZ = 1.0e12
+
+
 def check_frequency_grid(f_hz: ArrayLike, what: str = "frequency grid") -> FloatArray:
     """Return the grid as a float array, or raise InputError if it is empty, reversed, negative or not finite."""
-    f = np.atleast_1d(np.asarray(f_hz, dtype=float))
-    if f.ndim != 1 or f.size == 0:
+    try:
+        f = np.atleast_1d(np.asarray(f_hz, dtype=float))
+    except (TypeError, ValueError):
+        raise InputError(f"the {what} holds a value that is not a number; give frequencies in Hz") from None
+    if f.ndim != 1:
+        raise InputError(f"the {what} has shape {f.shape}; give a one-dimensional list of frequencies in Hz")
+    if f.size == 0:
         raise InputError(f"the {what} is empty; give at least one frequency in Hz")
     # One pass for a valid grid: strictly increasing from a finite f[0] >= 0 to a finite end has no NaN
     # (a NaN difference fails the test) and no inf; any failure falls through to the checks that name it.
-    if f[0] >= 0 and np.isfinite(f[-1]) and (f.size == 1 or bool(np.all(f[1:] > f[:-1]))):
+    if f[0] >= 0 and f[-1] <= MAX_GRID_FREQUENCY_HZ and (f.size == 1 or bool(np.all(f[1:] > f[:-1]))):
         return f
     if not np.all(np.isfinite(f)):
         raise InputError(f"the {what} holds a value that is not a finite number")
+    if f.max() > MAX_GRID_FREQUENCY_HZ:
+        raise InputError(
+            f"the {what} reaches {f.max():.3g} Hz, above the bound of {MAX_GRID_FREQUENCY_HZ:g} Hz (the "
+            "response would overflow); give lower frequencies"
+        )
     if np.any(f < 0):
         raise InputError(f"the {what} holds a negative frequency ({f.min():.6g} Hz); frequencies are >= 0 Hz")
     if f.size > 1 and np.any(np.diff(f) <= 0):

@@ -133,6 +133,21 @@ def _band_integral(f: FloatArray, values: FloatArray) -> FloatArray:
     return np.asarray(np.trapezoid(values, f, axis=0), dtype=float)
 
 
+def _bands(bands_hz: ArrayLike) -> FloatArray:
+    """The bands as an (n, 2) array of finite edges >= 0 Hz, or an InputError saying what is wrong."""
+    try:
+        bands = np.asarray(bands_hz, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError("the bands must be numbers: pairs (low, high) in Hz, e.g. [(20, 50)]") from None
+    if bands.shape == (2,):  # one band
+        bands = bands.reshape(1, 2)
+    if bands.ndim != 2 or bands.shape[1] != 2 or bands.shape[0] == 0:
+        raise InputError(f"the bands have shape {bands.shape}; give pairs (low, high) in Hz, e.g. [(20, 50)]")
+    if not np.all(np.isfinite(bands)) or np.any(bands < 0):
+        raise InputError("a band edge is negative or not finite; give edges from 0 Hz, e.g. [(20, 50)]")
+    return bands
+
+
 def rank_bands(
     f_hz: ArrayLike,
     contributions: ArrayLike,
@@ -155,7 +170,7 @@ def rank_bands(
     f = np.asarray(f_hz, dtype=float)
     c = np.asarray(contributions, dtype=complex)
     y = np.asarray(total, dtype=complex)
-    bands = octave_bands(f) if bands_hz is None else np.asarray(bands_hz, dtype=float).reshape(-1, 2)
+    bands = octave_bands(f) if bands_hz is None else _bands(bands_hz)
     if np.any(bands[:, 1] <= bands[:, 0]):
         raise InputError("a band's upper edge must lie above its lower edge")
     kept, rms, share, total_rms = [], [], [], []

@@ -123,7 +123,10 @@ def scaled_system(system: System, scale: Mapping[str, float]) -> System:
                 f"--scale {label}: no element {label!r}; name one as MOUNT.AXIS with AXIS u, v or w, e.g. "
                 f"{next(iter(labels), 'front_left.w')}"
             )
-        value = float(factor)
+        try:
+            value = float(factor)
+        except (TypeError, ValueError):
+            value = math.nan  # refused below, naming the factor
         if not (math.isfinite(value) and 1.0 / MAX_SCALE <= value <= MAX_SCALE):
             raise InputError(
                 f"--scale {label}={factor!r}: the factor must be a finite number from {1 / MAX_SCALE:g} to "
@@ -146,6 +149,8 @@ def _selected(system: System, targets: Sequence[str] | None) -> tuple[int, ...]:
         raise InputError(
             "the system has no targets; add e.g. 'targets: {seat_z: vehicle.seat.z}' (RECEIVER.NODE.AXIS)",
         )
+    if isinstance(targets, str):  # one name, not its letters
+        targets = [targets]
     if targets is None:
         return tuple(range(len(names)))
     unknown = [t for t in targets if t not in names]

@@ -43,12 +43,15 @@ def _parse_scale(texts: list[str]) -> dict[str, float]:
     out: dict[str, float] = {}
     for text in texts:
         label, eq, value = text.partition("=")
-        try:
-            factor = float(value)
-        except ValueError:
-            factor = float("nan")
-        if not eq or not label.strip() or factor != factor:
+        if not eq or not label.strip():
             raise InputError(f"--scale {text!r}: write MOUNT.AXIS=FACTOR, e.g. 'front_left.w=2'")
+        try:
+            factor = float(value)  # a NaN or inf is refused with the factor's bounds (scaled_system)
+        except ValueError:
+            raise InputError(
+                f"--scale {text!r}: the factor {value.strip()!r} is not a number; write MOUNT.AXIS=FACTOR, e.g. "
+                "'front_left.w=2'"
+            ) from None
         if label.strip() in out:
             raise InputError(f"--scale {label.strip()} is given twice")
         out[label.strip()] = factor
