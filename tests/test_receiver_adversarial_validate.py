@@ -7,6 +7,7 @@ from __future__ import annotations
 import shutil
 from pathlib import Path
 
+import pytest
 from typer.testing import CliRunner
 
 from mountlab.cli import app
@@ -46,29 +47,28 @@ def test_the_example_itself_is_valid(tmp_path: Path) -> None:
     assert result.exit_code == 0, result.output
 
 
-def test_validate_refuses_a_pair_the_mounts_need_measured_neither_way(tmp_path: Path) -> None:
+@pytest.mark.parametrize(
+    ("pair", "pattern"),
+    [
+        # front_left's x to front_right's x; the file has no fr.x/fl.x either.
+        ("fl.x/fr.x", "lacks 1 FRF pair(s) (neither direction measured): fl.x/fr.x"),
+        ("fl.x/fl.x", "lacks 1 FRF pair(s) (neither direction measured): fl.x/fl.x"),  # a driving point
+    ],
+)
+def test_validate_refuses_a_pair_the_mounts_need_measured_neither_way(
+    tmp_path: Path, pair: str, pattern: str
+) -> None:
     system, lines = _copy(tmp_path)
 
     def drop(header: list[str], rows: list[list[str]]) -> tuple[list[str], list[list[str]]]:
-        # fl.x/fr.x (front_left's x to front_right's x); the file has no fr.x/fl.x either.
-        assert not any(h.startswith("fr.x/fl.x.") for h in header)
-        keep = [k for k, h in enumerate(header) if not h.startswith("fl.x/fr.x.")]
+        response, reference = pair.split("/")
+        assert not any(h.startswith(f"{reference}/{response}.") for h in header if response != reference)
+        keep = [k for k, h in enumerate(header) if not h.startswith(f"{pair}.")]
         assert len(keep) == len(header) - 2
         return [header[k] for k in keep], [[r[k] for k in keep] for r in rows]
 
     _write_columns(tmp_path, lines, drop)
-    _refused(system, "lacks 1 FRF pair(s) (neither direction measured): fl.x/fr.x")
-
-
-def test_validate_refuses_a_missing_driving_point(tmp_path: Path) -> None:
-    system, lines = _copy(tmp_path)
-
-    def drop(header: list[str], rows: list[list[str]]) -> tuple[list[str], list[list[str]]]:
-        keep = [k for k, h in enumerate(header) if not h.startswith("fl.x/fl.x.")]
-        return [header[k] for k in keep], [[r[k] for k in keep] for r in rows]
-
-    _write_columns(tmp_path, lines, drop)
-    _refused(system, "fl.x/fl.x")
+    _refused(system, pattern)
 
 
 def test_validate_refuses_frfs_that_break_reciprocity(tmp_path: Path) -> None:
