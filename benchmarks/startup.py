@@ -9,10 +9,15 @@ script beside it), best of 5 wall times after one warm-up run that fills the OS 
 ``python -c "import numpy"`` is measured in the same run, so the ratios compare like with like on a
 loaded machine. Printed: a table of the best wall time [ms] and its ratio to the numpy import, and the
 same for the child's CPU time (user + system), which leaves out the waits for a core on a shared machine.
+
+The children run without ``PYTHONDONTWRITEBYTECODE`` (set on some sandboxes and CI images), so the
+warm-up run writes the bytecode cache as a user's first run does; with it set, every start recompiles
+mountlab's sources (about 0.2 s here), which is not what a user's second start costs.
 """
 
 from __future__ import annotations
 
+import os
 import resource
 import subprocess
 import sys
@@ -22,6 +27,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLE = ROOT / "examples" / "park_singh_sec52_hydraulic.yaml"
 REPEATS = 5
+ENV = {key: value for key, value in os.environ.items() if key != "PYTHONDONTWRITEBYTECODE"}
 
 
 def _mountlab() -> list[str]:
@@ -40,11 +46,11 @@ def best_of(command: list[str], repeats: int = REPEATS) -> tuple[float, float]:
     """Best wall time [s] and best CPU time [s] (user + system of the child) of ``repeats`` runs (after
     one warm-up); the command must exit 0. On a shared machine the CPU time leaves out the waits for a
     core that inflate the wall time."""
-    subprocess.run(command, check=True, capture_output=True, cwd=ROOT)
+    subprocess.run(command, check=True, capture_output=True, cwd=ROOT, env=ENV)
     walls, cpus = [], []
     for _ in range(repeats):
         cpu, start = _children_cpu(), time.perf_counter()
-        subprocess.run(command, check=True, capture_output=True, cwd=ROOT)
+        subprocess.run(command, check=True, capture_output=True, cwd=ROOT, env=ENV)
         walls.append(time.perf_counter() - start)
         cpus.append(_children_cpu() - cpu)
     return min(walls), min(cpus)
