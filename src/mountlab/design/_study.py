@@ -303,12 +303,13 @@ def study(
                     columns = _result(future)
                     if sink is not None:
                         sink.write(i, columns)
-                    else:
-                        kept[i] = columns
+                    kept[i] = columns  # the summary reads these, not the files back
                     done_rows += columns["variant"].size
                     if progress is not None:
                         progress(done_rows, total)
-    table = sink.read() if sink is not None else _concatenate([kept[i] for i in sorted(kept)])
+    # A resumed study reads its earlier chunks from the sink; a new one has every chunk in memory already
+    # (re-reading 10^6 rows from Parquet and converting them cost several seconds after the last chunk).
+    table = sink.read() if sink is not None and skip else _concatenate([kept[i] for i in sorted(kept)])
     if table["variant"].size != total:
         raise NumericalError(f"the study holds {table['variant'].size} variants, expected {total}")
     summary = summarize(
