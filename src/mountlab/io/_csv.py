@@ -10,6 +10,7 @@ name the file, the line and the column.
 from __future__ import annotations
 
 import csv
+import difflib
 import re
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -60,6 +61,22 @@ class Columns:
     lines: tuple[int, ...]
     header_line: int
     path: str
+    unknown: tuple[str, ...] = ()  # header cells that name no column of the spec
+
+
+def refuse_unknown(cols: Columns, spec: Mapping[str, ColumnSpec], example: str) -> None:
+    """An InputError for the first header cell of ``cols`` that names no column of ``spec`` (for files
+    whose every column is an input: a misspelt ``a_z`` would otherwise be a silent zero)."""
+    if not cols.unknown:
+        return
+    label = cols.unknown[0]
+    close = difflib.get_close_matches(label, [a for c in spec.values() for a in c.aliases], n=1)
+    hint = f"did you mean {close[0]!r}? " if close else ""
+    raise InputError(
+        f"unknown column {short_repr(label)}; {hint}the columns are {', '.join(spec)} (units in brackets, "
+        f"e.g. {example!r})",
+        SourceLocation(file=cols.path, line=cols.header_line, field=label),
+    )
 
 
 def read_text(path: Path, name: str) -> str:
@@ -95,8 +112,12 @@ def read_columns(
     example: str,
     shown: str | None = None,
     si: bool = False,
+    strict: bool = False,
 ) -> Columns:
-    """Read the columns of ``spec`` (those in ``required`` must be present) from a CSV file."""
+    """Read the columns of ``spec`` (those in ``required`` must be present) from a CSV file.
+
+    ``strict``: a header cell that names no column of ``spec`` is an error (:func:`refuse_unknown`);
+    otherwise such cells are listed in ``Columns.unknown`` for the caller."""
     name = shown or str(path)
     rows, si_comment = data_rows(path, name)
     si = si or si_comment
@@ -107,9 +128,12 @@ def read_columns(
     header_line, header = rows[0]
     columns: dict[str, int] = {}
     units: dict[str, str] = {}
+    unknown: list[str] = []
     for index, cell in enumerate(header):
         match = _NAME_UNIT.match(cell)
         label = (match.group(1) if match else cell).strip().lower()
+        if label and not any(label in column.aliases for column in spec.values()):
+            unknown.append(label)
         for key, column in spec.items():
             if label in column.aliases:
                 if key in columns:
@@ -127,6 +151,8 @@ def read_columns(
             f"{example!r} (units in brackets, or in a second row)",
             SourceLocation(file=name, line=header_line),
         )
+    if strict and unknown:
+        refuse_unknown(Columns({}, (), header_line, name, tuple(unknown)), spec, example)
     data = rows[1:]
     if data and all(_float(data[0][1][i]) is None for i in columns.values() if i < len(data[0][1])):
         _, unit_row = data[0]
@@ -173,4 +199,5 @@ def read_columns(
         lines=tuple(lines),
         header_line=header_line,
         path=name,
+        unknown=tuple(unknown),
     )

@@ -15,7 +15,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from mountlab.errors import InputError, SourceLocation
-from mountlab.io._csv import ColumnSpec, read_columns
+from mountlab.io._csv import ColumnSpec, read_columns, refuse_unknown
 from mountlab.io.load_csv import check_magnitudes, check_times
 from mountlab.model.base_motion import BaseHistory
 from mountlab.model.limits import MAX_BASE_ACCELERATION, MAX_BASE_ANGULAR_ACCELERATION
@@ -54,6 +54,7 @@ def read_base_history(path: Path, at: ArrayLike = (0.0, 0.0, 0.0), shown: str | 
             "[rad/s^2]",
             SourceLocation(cols.path, cols.header_line),
         )
+    refuse_unknown(cols, _SPEC, _EXAMPLE)
     bounds = {key: (MAX_BASE_ACCELERATION, "m/s^2") for key in _LINEAR} | {
         key: (MAX_BASE_ANGULAR_ACCELERATION, "rad/s^2") for key in _ANGULAR
     }

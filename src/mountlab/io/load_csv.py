@@ -39,7 +39,7 @@ def read_load_history(
     path: Path, force_point: np.ndarray | None = None, shown: str | None = None
 ) -> LoadHistory:
     """Generalised load at the CG from a CSV of time and load components."""
-    cols = read_columns(path, _SPEC, required=("t",), example="t [s],tx [N*m]", shown=shown)
+    cols = read_columns(path, _SPEC, required=("t",), example="t [s],tx [N*m]", shown=shown, strict=True)
     loads = [key for key in _SPEC if key != "t" and key in cols.values]
     if not loads:
         raise InputError(
