@@ -224,10 +224,16 @@ def _result(future: Future[Columns]) -> Columns:
         ) from None
 
 
-def _preload_statistics() -> None:
-    """Import what :func:`summarize` imports (rank correlations), so it can overlap other work."""
-    with contextlib.suppress(ImportError):
-        import scipy.stats  # noqa: F401
+def _preload_statistics(spec: StudySpec) -> None:
+    """Import what the end of :func:`study` will import, so it can overlap the workers: pandas for the
+    result's table, and SALib for the Sobol indices of a Saltelli study. Rank correlations need nothing beyond numpy (the summary's own ranks),
+    so other studies import nothing here: scipy.stats alone took 3 s of this process's CPU, which a
+    2-core machine takes from the workers."""
+    import pandas  # noqa: F401  (the result's table)
+
+    if spec.sampler.kind == "saltelli":
+        with contextlib.suppress(ImportError):
+            import SALib.analyze.sobol  # noqa: F401
 
 
 def _concatenate(parts: list[Columns]) -> Columns:
@@ -263,8 +269,6 @@ def study(
     progress : callable(done, total), optional
         Called with the number of variants done after every chunk.
     """
-    import pandas as pd
-
     if not 1 <= chunk <= MAX_CHUNK:
         raise InputError(f"--chunk must be 1 to {MAX_CHUNK}, got {chunk}", SourceLocation(field="--chunk"))
     kernel, names = prepare(spec)
@@ -294,8 +298,8 @@ def study(
                     lo = starts[i]
                     running[pool.submit(evaluate_chunk, kernel, lo, values[lo : lo + chunk])] = i
                 if preload:
-                    # The summary's imports (scipy.stats, about 2 s cold) while the workers compute.
-                    _preload_statistics()
+                    # The summary's imports (SALib for Sobol indices) while the workers compute.
+                    _preload_statistics(spec)
                     preload = False
                 finished, _ = wait(list(running), return_when=FIRST_COMPLETED)
                 for future in finished:
@@ -320,6 +324,8 @@ def study(
         saltelli_base=spec.sampler.samples if spec.sampler.kind == "saltelli" else None,
         seed=spec.sampler.seed,
     )
+    import pandas as pd
+
     return StudyResult(
         variants=pd.DataFrame(table, copy=False),
         summary=summary,
