@@ -412,11 +412,10 @@ def _no_equilibrium(
     state = _state(model, where, np.zeros(6))
     deflection = state.deflection.ravel()
     j = int(np.argmax(np.abs(deflection)))
-    case = f"load case {name!r}" if name else "the load"
-    found = f"no static equilibrium for {case} (reached {100 * reached:.3g} % of the load)"
+    found, ran = runaway_message(name, reached, model.labels[j], float(deflection[j]))
     saturates, detail = runaway_detail(model.curves[j], float(deflection[j]))
     if not saturates and failure is not None and failure.why == "singular":
-        jac = _jacobian(model, _state(model, where, np.zeros(6)), where[3:])
+        jac = _jacobian(model, state, where[3:])
         keep = system.dof_indices
         _, _, vt = np.linalg.svd(jac[np.ix_(keep, keep)])
         free = np.zeros(6)
@@ -425,12 +424,18 @@ def _no_equilibrium(
         return InputError(
             f"{found}: the body is left free (or nearly) in the direction dominated by {dominant} "
             f"({', '.join(f'{d} {v:.3g}' for d, v in zip(DOF_NAMES, free, strict=True) if abs(v) > 1e-3)}); "
-            f"mount axis {model.labels[j]} ran away to {1e3 * deflection[j]:.4g} mm",
+            f"{ran}",
             location,
         )
-    return InputError(
-        f"{found}: mount axis {model.labels[j]} ran away to {1e3 * deflection[j]:.4g} mm{detail}", location
-    )
+    return InputError(f"{found}: {ran}{detail}", location)
+
+
+def runaway_message(name: str, reached: float, label: str, deflection: float) -> tuple[str, str]:
+    """The opening of a failed solve's message (the case and how much of its load was reached) and the
+    axis that ran away, shared by the one-body and the several-body solvers."""
+    case = f"load case {name!r}" if name else "the load"
+    found = f"no static equilibrium for {case} (reached {100 * reached:.3g} % of the load)"
+    return found, f"mount axis {label} ran away to {1e3 * deflection:.4g} mm"
 
 
 def runaway_detail(curve: Curve, deflection: float) -> tuple[bool, str]:

@@ -36,6 +36,7 @@ from mountlab.analysis._equilibrium import (
     newton,
     rodrigues,
     runaway_detail,
+    runaway_message,
     step_loads,
 )
 from mountlab.errors import InputError, SourceLocation
@@ -354,11 +355,8 @@ def _no_equilibrium(
     state = _state(model, where, zero)
     deflection = state.deflection.ravel()
     j = int(np.argmax(np.abs(deflection)))
-    curves, labels = model.axes_model.curves, model.axes_model.labels
-    case = f"load case {name!r}" if name else "the load"
-    found = f"no static equilibrium for {case} (reached {100 * reached:.3g} % of the load)"
-    ran = f"mount axis {labels[j]} ran away to {1e3 * deflection[j]:.4g} mm"
-    saturates, detail = runaway_detail(curves[j], float(deflection[j]))
+    found, ran = runaway_message(name, reached, model.axes_model.labels[j], float(deflection[j]))
+    saturates, detail = runaway_detail(model.axes_model.curves[j], float(deflection[j]))
     if not saturates and failure is not None and failure.why == "singular":
         keep = model.keep
         _, _, vt = np.linalg.svd(_jacobian(model, state, where)[np.ix_(keep, keep)])

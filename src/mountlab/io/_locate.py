@@ -5,9 +5,10 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any
 
-from mountlab.errors import SourceLocation
+from mountlab._units import FILE_OPT_IN_HINT, QuantityError, parse_quantity
+from mountlab.errors import InputError, SourceLocation
 
-__all__ = ["Locator"]
+__all__ = ["LocatedReader", "Locator"]
 
 
 class Locator:
@@ -82,3 +83,20 @@ def _item_line(node: Any, index: int, default: int | None) -> int | None:
     except (KeyError, TypeError, AttributeError, IndexError):
         return default
     return int(pos[0]) + 1 if pos and pos[0] is not None else default
+
+
+class LocatedReader:
+    """``error`` and ``quantity`` of a file reader that has a :class:`Locator` and an ``si`` flag (the
+    spec and study readers): an :class:`InputError` at a field, and a quantity parsed with its unit."""
+
+    locator: Locator
+    si: bool
+
+    def error(self, message: str, *loc: str | int) -> InputError:
+        return InputError(message, self.locator.locate(loc))
+
+    def quantity(self, value: Any, kind: str, *loc: str | int) -> float:
+        try:
+            return parse_quantity(value, kind, si=self.si, hint=FILE_OPT_IN_HINT)
+        except QuantityError as exc:
+            raise self.error(str(exc), *loc) from None

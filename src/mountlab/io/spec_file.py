@@ -37,7 +37,7 @@ from pydantic import BaseModel, ConfigDict, Field, WithJsonSchema
 from mountlab._units import FILE_OPT_IN_HINT, QuantityError, parse_quantity, short_repr
 from mountlab.errors import InputError, SourceLocation
 from mountlab.io._files import SYSTEM_FILE_LIMIT, read_input_text
-from mountlab.io._locate import Locator
+from mountlab.io._locate import LocatedReader, Locator
 from mountlab.io._validation import first_error, validation_message
 from mountlab.io._yaml import parse_document, plain
 from mountlab.model.design_spec import (
@@ -177,21 +177,12 @@ def _message(error: Any, loc: tuple[Any, ...]) -> str:
     return message
 
 
-class _Builder:
+class _Builder(LocatedReader):
     def __init__(self, locator: Locator, system: System | None, file: str | None) -> None:
         self.si = False
         self.locator = locator
         self.system = system
         self.file = file
-
-    def error(self, message: str, *loc: str | int) -> InputError:
-        return InputError(message, self.locator.locate(loc))
-
-    def quantity(self, value: Any, kind: str, *loc: str | int) -> float:
-        try:
-            return parse_quantity(value, kind, si=self.si, hint=FILE_OPT_IN_HINT)
-        except QuantityError as exc:
-            raise self.error(str(exc), *loc) from None
 
     def mount_name(self, name: str, *loc: str | int) -> None:
         if self.system is None:

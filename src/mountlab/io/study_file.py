@@ -36,10 +36,10 @@ from typing import Any, Literal
 
 from pydantic import BaseModel
 
-from mountlab._units import FILE_OPT_IN_HINT, QuantityError, parse_quantity, short_repr
+from mountlab._units import short_repr
 from mountlab.errors import InputError, SourceLocation
 from mountlab.io._files import SYSTEM_FILE_LIMIT, read_input_text
-from mountlab.io._locate import Locator
+from mountlab.io._locate import LocatedReader, Locator
 from mountlab.io._study_sampler import study_sampler
 from mountlab.io._study_schema import MODELS, ParameterSpec, PeakSpec, RequirementSpec, StudyFile
 from mountlab.io._validation import first_error, validation_message
@@ -165,22 +165,13 @@ _FORMS = (
 _OUTPUT_NAME = re.compile(r"^(mode\[[^\]]+\]|frf_peak\[[^\]]+\])\.([a-z_]+)$|^(roll_purity)$")
 
 
-class _Builder:
+class _Builder(LocatedReader):
     def __init__(self, locator: Locator, file: str | None, folder: Path, allow_outside: bool) -> None:
         self.si = False
         self.locator = locator
         self.file = file
         self.folder = folder
         self.allow_outside = allow_outside
-
-    def error(self, message: str, *loc: str | int) -> InputError:
-        return InputError(message, self.locator.locate(loc))
-
-    def quantity(self, value: Any, kind: str, *loc: str | int) -> float:
-        try:
-            return parse_quantity(value, kind, si=self.si, hint=FILE_OPT_IN_HINT)
-        except QuantityError as exc:
-            raise self.error(str(exc), *loc) from None
 
     # -- system -------------------------------------------------------------------------------------
     def system(self, name: str) -> tuple[System, list[str]]:
