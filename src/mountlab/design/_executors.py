@@ -11,6 +11,7 @@ from __future__ import annotations
 import contextlib
 import logging
 import os
+import threading
 from collections.abc import Callable, Iterator
 from concurrent.futures import Executor, Future, ProcessPoolExecutor
 from typing import Any, Literal
@@ -24,6 +25,7 @@ __all__ = [
     "SerialExecutor",
     "check_executor",
     "open_executor",
+    "release_workers",
 ]
 
 ExecutorKind = Literal["serial", "processes", "dask"]
@@ -130,6 +132,15 @@ def check_executor(
         _connect(scheduler, SCHEDULER_TIMEOUT_S if timeout_s is None else timeout_s).close()
 
 
+def release_workers(pool: Executor) -> None:
+    """Every result of ``pool`` is in: let its worker processes exit in the background (``processes``),
+    so that the caller's remaining work overlaps their exit; the executor's context still joins them.
+    Other executors keep their workers until the context closes."""
+    release: Callable[[], None] | None = getattr(pool, "mountlab_release", None)
+    if release is not None:
+        release()
+
+
 @contextlib.contextmanager
 def open_executor(
     kind: ExecutorKind | str,
@@ -155,6 +166,8 @@ def open_executor(
 
         n_workers = workers or DEFAULT_WORKERS
         pool = ProcessPoolExecutor(n_workers, mp_context=multiprocessing.get_context("spawn"))
+        closing = threading.Thread(target=pool.shutdown, name="mountlab-pool-shutdown", daemon=True)
+        pool.mountlab_release = closing.start  # type: ignore[attr-defined]
         try:
             # A spawning pool starts a worker per submission while none is idle: start them all now.
             with _single_threaded_children():
@@ -162,6 +175,8 @@ def open_executor(
                     pool.submit(_warm_up)
             yield pool
         finally:
+            if closing.is_alive():
+                closing.join()
             pool.shutdown(wait=True, cancel_futures=True)
         return
     _import_distributed()

@@ -162,18 +162,20 @@ def _requirement(name: str, output: str, ok: NDArray[np.bool_]) -> RequirementRe
     return RequirementResult(name, output, met, n, met / n if n else 0.0, low, high)
 
 
-def _ranks(x: FloatArray) -> FloatArray:
+def _ranks(x: FloatArray, order: NDArray[np.intp] | None = None) -> FloatArray:
     """Average ranks (1-based, ties share the mean of their positions), as ``scipy.stats.rankdata``.
 
-    The order comes from numpy's unstable argsort: ties are averaged afterwards, so the order within a tie
-    does not matter, and it is 2-3x faster than the stable sort rankdata uses (10^6 values: ~60 ms against
-    ~200 ms), which dominated the summary of a million-variant study.
+    ``order``: ``argsort(x)`` if the caller has it. The order comes from numpy's unstable argsort: ties
+    are averaged afterwards, so the order within a tie does not matter, and it is 2-3x faster than the
+    stable sort rankdata uses (10^6 values: ~60 ms against ~200 ms), which dominated the summary of a
+    million-variant study.
     """
     n = x.size
     ranks = np.empty(n)
     if n == 0:
         return ranks
-    order = np.argsort(x)
+    if order is None:
+        order = np.argsort(x)
     xs = x[order]
     new_value = np.empty(n, dtype=bool)
     new_value[0] = True
@@ -186,6 +188,22 @@ def _ranks(x: FloatArray) -> FloatArray:
     mean_rank = (bounds[:-1] + bounds[1:] + 1) / 2.0  # positions start..end-1, 1-based mean
     ranks[order] = mean_rank[np.cumsum(new_value) - 1]
     return ranks
+
+
+def _statistics(name: str, x: FloatArray, ascending: FloatArray) -> OutputStatistics:
+    """Mean, std, quantiles and range of ``x``; ``ascending`` is ``x`` sorted (the quantiles of a sorted
+    array are numpy's own, found without another partition)."""
+    q05, q50, q95 = np.quantile(ascending, [0.05, 0.5, 0.95])
+    return OutputStatistics(
+        name,
+        float(x.mean()),
+        float(x.std(ddof=1)) if x.size > 1 else 0.0,
+        float(q05),
+        float(q50),
+        float(q95),
+        float(ascending[0]),
+        float(ascending[-1]),
+    )
 
 
 def _standardised(r: FloatArray) -> FloatArray | None:
@@ -222,24 +240,21 @@ def summarize(
             f"{int(ambiguous.sum())} of {n_total} variants have ambiguous mode tracking and are left out of "
             "the statistics (see the tracking_ambiguous and mode[...].mac columns)"
         )
+    # Each output column is sorted once: its quantiles and, for the rank correlations, its ranks.
+    targets = [o for o in outputs if not o.endswith(".mac")]
+    spearman = saltelli_base is None or saltelli_base < SOBOL_MIN_BASE_SAMPLES
+    orders: dict[str, NDArray[np.intp]] = {}
     stats = []
     for name in outputs:
-        x = np.asarray(columns[name], dtype=float)[used]
+        x = _column(columns, name, used)
         if x.size == 0:
             continue
-        q05, q50, q95 = np.quantile(x, [0.05, 0.5, 0.95])
-        stats.append(
-            OutputStatistics(
-                name,
-                float(x.mean()),
-                float(x.std(ddof=1)) if x.size > 1 else 0.0,
-                float(q05),
-                float(q50),
-                float(q95),
-                float(x.min()),
-                float(x.max()),
-            )
-        )
+        if spearman and name in targets:
+            orders[name] = np.argsort(x)
+            ascending = x[orders[name]]
+        else:
+            ascending = np.sort(x)
+        stats.append(_statistics(name, x, ascending))
     results = []
     every = np.ones(int(used.sum()), dtype=bool)
     for req in requirements:
@@ -248,7 +263,6 @@ def summarize(
         every &= ok
         results.append(_requirement(req.text, req.output, ok))
     combined = _requirement("all requirements", "", every) if requirements else None
-    targets = [o for o in outputs if not o.endswith(".mac")]
     method = "spearman"
     sens: list[Sensitivity] = []
     d = len(parameters)
@@ -274,7 +288,7 @@ def summarize(
             y = _column(columns, name, used)
             if y.size < 3 or np.ptp(y) == 0:
                 continue
-            z_y = _standardised(_ranks(y))
+            z_y = _standardised(_ranks(y, orders.get(name)))
             if z_y is None:
                 continue
             rho = np.clip(z_p @ z_y, -1.0, 1.0)

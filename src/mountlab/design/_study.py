@@ -10,16 +10,18 @@ holds are skipped (resume).
 from __future__ import annotations
 
 import contextlib
-from collections.abc import Callable
+import functools
+from collections.abc import Callable, Mapping
 from concurrent.futures import FIRST_COMPLETED, Future, wait
 from dataclasses import dataclass
+from types import MappingProxyType
 from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 from numpy.typing import NDArray
 
 from mountlab.design._batched import AssemblyPlan, assemble, assembly_plan, solve
-from mountlab.design._executors import ExecutorKind, open_executor
+from mountlab.design._executors import ExecutorKind, open_executor, release_workers
 from mountlab.design._sampling import sample_values
 from mountlab.design._statistics import StudySummary, summarize
 from mountlab.design._tracking import NominalModes, chunk_columns, needs_adjoint, nominal_modes
@@ -100,8 +102,12 @@ class StudyResult:
 
     Attributes
     ----------
+    columns : mapping of str to ndarray
+        The variants' table as numpy columns (read-only view): ``variant``, the parameter columns, the
+        output columns, ``tracking_ambiguous``.
     variants : pandas.DataFrame
-        One row per variant: ``variant``, the parameter columns, the output columns, ``tracking_ambiguous``.
+        The same table as a DataFrame (built, and pandas imported, on first access: the CLI never needs
+        it, and importing pandas while the workers run took a 2-core machine's CPU from them).
     summary : StudySummary
     mode_names : tuple of str
         The tracked modes (``mode[NAME]...`` columns).
@@ -114,7 +120,7 @@ class StudyResult:
         The study's requirements (bounds in SI, Hz for frequencies).
     """
 
-    variants: pd.DataFrame
+    columns: Mapping[str, NDArray[Any]]
     summary: StudySummary
     mode_names: tuple[str, ...]
     parameter_names: tuple[str, ...]
@@ -123,6 +129,12 @@ class StudyResult:
     chunks: int
     chunks_skipped: int
     requirements: tuple[Requirement, ...] = ()
+
+    @functools.cached_property
+    def variants(self) -> pd.DataFrame:
+        import pandas as pd
+
+        return pd.DataFrame(dict(self.columns), copy=False)
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -225,12 +237,11 @@ def _result(future: Future[Columns]) -> Columns:
 
 
 def _preload_statistics(spec: StudySpec) -> None:
-    """Import what the end of :func:`study` will import, so it can overlap the workers: pandas for the
-    result's table, and SALib for the Sobol indices of a Saltelli study. Rank correlations need nothing beyond numpy (the summary's own ranks),
-    so other studies import nothing here: scipy.stats alone took 3 s of this process's CPU, which a
-    2-core machine takes from the workers."""
-    import pandas  # noqa: F401  (the result's table)
-
+    """Import what the end of :func:`study` will import, so it can overlap the workers: SALib for the
+    Sobol indices of a Saltelli study. Rank correlations need nothing beyond numpy (the summary's own
+    ranks) and the result's DataFrame is built on first access, so other studies import nothing here:
+    scipy.stats alone took 3 s of this process's CPU and pandas 0.8 s, which a 2-core machine takes from
+    the workers."""
     if spec.sampler.kind == "saltelli":
         with contextlib.suppress(ImportError):
             import SALib.analyze.sobol  # noqa: F401
@@ -311,23 +322,24 @@ def study(
                     done_rows += columns["variant"].size
                     if progress is not None:
                         progress(done_rows, total)
-    # A resumed study reads its earlier chunks from the sink; a new one has every chunk in memory already
-    # (re-reading 10^6 rows from Parquet and converting them cost several seconds after the last chunk).
-    table = sink.read() if sink is not None and skip else _concatenate([kept[i] for i in sorted(kept)])
-    if table["variant"].size != total:
-        raise NumericalError(f"the study holds {table['variant'].size} variants, expected {total}")
-    summary = summarize(
-        table,
-        kernel.parameter_names,
-        names,
-        spec.requirements,
-        saltelli_base=spec.sampler.samples if spec.sampler.kind == "saltelli" else None,
-        seed=spec.sampler.seed,
-    )
-    import pandas as pd
-
+            # Every chunk is in: the worker processes exit while the summary is computed (in this scope,
+            # whose exit joins them).
+            release_workers(pool)
+        # A resumed study reads its earlier chunks from the sink; a new one has every chunk in memory already
+        # (re-reading 10^6 rows from Parquet and converting them cost several seconds after the last chunk).
+        table = sink.read() if sink is not None and skip else _concatenate([kept[i] for i in sorted(kept)])
+        if table["variant"].size != total:
+            raise NumericalError(f"the study holds {table['variant'].size} variants, expected {total}")
+        summary = summarize(
+            table,
+            kernel.parameter_names,
+            names,
+            spec.requirements,
+            saltelli_base=spec.sampler.samples if spec.sampler.kind == "saltelli" else None,
+            seed=spec.sampler.seed,
+        )
     return StudyResult(
-        variants=pd.DataFrame(table, copy=False),
+        columns=MappingProxyType(table),
         summary=summary,
         mode_names=kernel.nominal.names,
         parameter_names=kernel.parameter_names,

@@ -101,16 +101,34 @@ def nominal_modes(system: System, method: str, reference_frequency_hz: float = 0
 
 
 def _mac(weight: FloatArray, nominal: ComplexArray, body: ComplexArray) -> FloatArray:
-    """MAC (n, n_tracked, n_modes) between nominal shapes (6, T) and body parts (n, 6, n_modes)."""
+    """MAC (n, n_tracked, n_modes) between nominal shapes (6, T) and body parts (n, 6, n_modes).
+
+    The products with the constant 6 x 6 weight and the nominal shapes are one matrix product each over
+    all variants' modes side by side (6, n·n_modes), not a stack of small ones.
+    """
+    n, rows, m = body.shape
     wn = weight @ nominal  # (6, T)
-    cross = np.matmul(np.ascontiguousarray(wn.conj().T), body)  # (n, T, n_modes)
+    side = np.ascontiguousarray(np.swapaxes(body, 0, 1)).reshape(rows, n * m)  # (6, n·m)
+    cross = (wn.conj().T @ side).reshape(-1, n, m)  # (T, n, m)
     self_nominal = np.real(np.sum(nominal.conj() * wn, axis=0))
-    wb = np.matmul(weight, body)
-    self_body = np.sum(body.real * wb.real + body.imag * wb.imag, axis=1)  # Re(uᴴ M u), M symmetric
-    den = self_nominal[None, :, None] * self_body[:, None, :]
+    # Re(uᴴ M u) with M real and symmetric: the real and imaginary parts separately.
+    self_body = np.sum(side.real * (weight @ side.real) + side.imag * (weight @ side.imag), axis=0)
+    den = self_nominal[:, None, None] * self_body.reshape(n, m)[None, :, :]
     with np.errstate(divide="ignore", invalid="ignore"):
         mac = (cross.real**2 + cross.imag**2) / den
-    return np.where(den > 0, mac, 0.0)
+    return np.swapaxes(np.where(den > 0, mac, 0.0), 0, 1)
+
+
+def _best_two(mac: FloatArray) -> tuple[NDArray[np.intp], FloatArray, FloatArray]:
+    """Per variant and tracked mode: the best-matching mode (the first of equal ones, as a stable sort
+    of −MAC), its MAC, and the runner-up's MAC (0 when there is a single mode)."""
+    best = np.argmax(mac, axis=2)
+    best_mac = np.take_along_axis(mac, best[:, :, None], axis=2)[:, :, 0]
+    if mac.shape[2] == 1:
+        return best, best_mac, np.zeros_like(best_mac)
+    others = mac.copy()
+    np.put_along_axis(others, best[:, :, None], -np.inf, axis=2)
+    return best, best_mac, np.max(others, axis=2)
 
 
 def needs_adjoint(outputs: tuple[str, ...], peaks: tuple[FrfPeakOutput, ...]) -> bool:
@@ -139,52 +157,59 @@ def chunk_columns(
 ) -> dict[str, NDArray[np.generic]]:
     """The output columns of a solved chunk, each of length n (see the module docstring)."""
     lam = solution.eigenvalues
-    u = solution.right
     n, ns = lam.shape
+    if plan.method == "real":
+        kept = body_kind = np.ones((n, ns), dtype=bool)
+        real = None
+    else:
+        real = np.abs(lam.imag) <= REAL_EIGENVALUE_TOLERANCE * np.abs(lam)
+        kept = real | (lam.imag > 0)
+        body_kind = kept
+    # LAPACK returns a conjugate pair as neighbours, Im λ > 0 first. When the kept modes of every variant
+    # are exactly the first of each pair (no real eigenvalues: the usual case), only those columns are
+    # needed: the best and runner-up MAC are the same as over all columns with the others at −1.
+    half = (
+        plan.method != "real"
+        and ns >= 4
+        and ns % 2 == 0
+        and bool(np.all(kept[:, 0::2]))
+        and not bool(np.any(kept[:, 1::2]))
+    )
+    columns_used = slice(0, None, 2) if half else slice(None)
+    lam = lam[:, columns_used]
+    u = solution.right[:, :, columns_used]
+    kept, body_kind = kept[:, columns_used], body_kind[:, columns_used]
     basis = plan.basis
     identity = basis.shape[1] == 6
-    body = u[:, plan.body_rows, :] if identity else np.matmul(basis, u[:, plan.body_rows, :])  # (n, 6, n_s)
-    mass_diag = np.diagonal(stack.mass, axis1=1, axis2=2)  # (n, 6)
-    energy = mass_diag[:, :, None] * (body.real**2 + body.imag**2)
-    ke = energy / energy.sum(axis=1, keepdims=True)  # (n, 6, n_s)
+    body = u[:, plan.body_rows, :] if identity else np.matmul(basis, u[:, plan.body_rows, :])  # (n, 6, m)
     if plan.method == "real":
         frequency = lam.real / (2.0 * np.pi)
-        damping = np.zeros((n, ns))
-        kept = np.ones((n, ns), dtype=bool)
-        body_kind = kept
+        damping = np.zeros(lam.shape)
         # Real modes: ξ = φ (Mφ) / φᵀMφ with the full M (the inertia's products enter).
         weighted = body.real * np.einsum("nij,njr->nir", stack.mass, body.real)
         ke = weighted / weighted.sum(axis=1, keepdims=True)
     else:
+        mass_diag = np.diagonal(stack.mass, axis1=1, axis2=2)  # (n, 6)
+        energy = mass_diag[:, :, None] * (body.real**2 + body.imag**2)
+        ke = energy / energy.sum(axis=1, keepdims=True)  # (n, 6, m)
         magnitude = np.abs(lam)
-        real = np.abs(lam.imag) <= REAL_EIGENVALUE_TOLERANCE * magnitude
-        kept = real | (lam.imag > 0)
         frequency = magnitude / (2.0 * np.pi)
         damping = -lam.real / magnitude
-        body_kind = kept
         if "roll_purity" in outputs:
-            body_kind = ~real & (_participation(plan, stack, solution) >= MOUNT_MODE_PARTICIPATION)
+            participation = _participation(plan, stack, solution)[:, columns_used]
+            assert real is not None
+            body_kind = ~real[:, columns_used] & (participation >= MOUNT_MODE_PARTICIPATION)
     weight = plan.system.body.mass_matrix
-    # LAPACK returns a conjugate pair as neighbours, Im λ > 0 first. When the kept modes of every variant
-    # are exactly the first of each pair (no real eigenvalues: the usual case), the MAC is needed for
-    # those columns only; the best and runner-up are the same as over all columns with the others at −1.
-    half = ns >= 4 and ns % 2 == 0 and bool(np.all(kept[:, 0::2])) and not bool(np.any(kept[:, 1::2]))
+    mac = _mac(weight, nominal.shapes, body)
+    if not half:
+        mac = np.where(kept[:, None, :], mac, -1.0)
+    best, best_mac, second_mac = _best_two(mac)
     if half:
-        mac = _mac(weight, nominal.shapes, body[:, :, 0::2])
+        lam_index = 2 * best  # the eigenvalue's column in the solution
     else:
-        mac = np.where(kept[:, None, :], _mac(weight, nominal.shapes, body), -1.0)
-    order = np.argsort(-mac, axis=2, kind="stable")
-    best = order[:, :, 0]
-    best_mac = np.take_along_axis(mac, best[:, :, None], axis=2)[:, :, 0]
-    second_mac = (
-        np.take_along_axis(mac, order[:, :, 1:2], axis=2)[:, :, 0]
-        if mac.shape[2] > 1
-        else np.zeros_like(best_mac)
-    )
-    if half:
-        best = 2 * best
+        lam_index = best
     ambiguous = np.any((best_mac < TRACKING_MIN_MAC) | (best_mac - second_mac < TRACKING_MARGIN), axis=1)
-    sorted_best = np.sort(best, axis=1)
+    sorted_best = np.sort(lam_index, axis=1)
     ambiguous |= np.any(sorted_best[:, 1:] == sorted_best[:, :-1], axis=1)
     columns: dict[str, NDArray[np.generic]] = {}
     for t, name in enumerate(nominal.names):
