@@ -21,6 +21,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from mountlab.design._batched import AssemblyPlan, assemble, assembly_plan, solve
+from mountlab.design._batched_static import StaticPlan, static_columns, static_output_names, static_plan
 from mountlab.design._executors import ExecutorKind, open_executor, release_workers
 from mountlab.design._sampling import sample_values
 from mountlab.design._statistics import StudySummary, summarize
@@ -66,6 +67,12 @@ class StudyKernel:
     outputs: tuple[str, ...]
     peaks: tuple[FrfPeakOutput, ...]
     parameter_names: tuple[str, ...]
+    static: StaticPlan | None = None
+
+    @property
+    def modal(self) -> bool:
+        """Whether any output needs the variants' modes (a study of static deflections alone does not)."""
+        return bool(set(self.outputs) - {"static"}) or bool(self.peaks)
 
 
 def evaluate_chunk(kernel: StudyKernel, start: int, values: NDArray[np.float64]) -> Columns:
@@ -77,13 +84,18 @@ def evaluate_chunk(kernel: StudyKernel, start: int, values: NDArray[np.float64])
         A variant whose modes cannot be computed or give non-finite outputs (its index and values named).
     """
     try:
-        stack = assemble(kernel.plan, values)
-        solution = solve(kernel.plan, stack, left=needs_adjoint(kernel.outputs, kernel.peaks))
-        outputs = chunk_columns(
-            kernel.plan, kernel.nominal, stack, solution, outputs=kernel.outputs, peaks=kernel.peaks
-        )
+        if kernel.modal:
+            stack = assemble(kernel.plan, values)
+            solution = solve(kernel.plan, stack, left=needs_adjoint(kernel.outputs, kernel.peaks))
+            outputs = chunk_columns(
+                kernel.plan, kernel.nominal, stack, solution, outputs=kernel.outputs, peaks=kernel.peaks
+            )
+        else:
+            outputs = {"tracking_ambiguous": np.zeros(values.shape[0], dtype=bool)}
     except NumericalError as exc:
         raise NumericalError(f"variants {start}-{start + values.shape[0] - 1}: {exc}") from None
+    if kernel.static is not None:
+        outputs.update(static_columns(kernel.static, values, start))  # its errors name the variant
     for name, column in outputs.items():
         if column.dtype.kind == "f" and not np.all(np.isfinite(column)):
             i = int(np.flatnonzero(~np.isfinite(column))[0])
@@ -159,7 +171,10 @@ class StudyResult:
 
 
 def output_names(
-    kernel_outputs: tuple[str, ...], nominal: NominalModes, peaks: tuple[FrfPeakOutput, ...]
+    kernel_outputs: tuple[str, ...],
+    nominal: NominalModes,
+    peaks: tuple[FrfPeakOutput, ...],
+    static: StaticPlan | None = None,
 ) -> tuple[str, ...]:
     """The numeric output columns, in table order."""
     names: list[str] = []
@@ -173,6 +188,8 @@ def output_names(
         names.append("roll_purity")
     for p in peaks:
         names += [f"frf_peak[{p.name}].frequency_hz", f"frf_peak[{p.name}].magnitude"]
+    if static is not None:
+        names += static_output_names(static.system, static.cases)
     return tuple(names)
 
 
@@ -201,7 +218,12 @@ def prepare(spec: StudySpec) -> tuple[StudyKernel, tuple[str, ...]]:
             "tf and real; use method tf (the same modes as tf-paper)",
             SourceLocation(file=spec.source, field="outputs"),
         )
-    names = output_names(outputs, nominal, spec.frf_peaks)
+    static = None
+    if "static" in outputs:
+        # Every load case's mount deflections, each variant's own equilibrium on the unloaded system.
+        cases = tuple(c.name for c in spec.system.load_cases)
+        static = static_plan(spec.system, spec.parameters, cases)
+    names = output_names(outputs, nominal, spec.frf_peaks, static)
     for req in spec.requirements:
         if req.output not in names:
             import difflib
@@ -219,6 +241,7 @@ def prepare(spec: StudySpec) -> tuple[StudyKernel, tuple[str, ...]]:
         outputs=outputs,
         peaks=spec.frf_peaks,
         parameter_names=tuple(p.field for p in spec.parameters),
+        static=static,
     )
     return kernel, names
 

@@ -10,7 +10,7 @@ from numpy.typing import NDArray
 from mountlab.model.body import Body, orientation_angles, rotation_xyz
 from mountlab.model.elements import Element
 from mountlab.model.study_spec import Parameter, Target
-from mountlab.model.system import Mount, System
+from mountlab.model.system import System
 
 __all__ = ["apply_values", "changed"]
 
@@ -34,6 +34,8 @@ def apply_values(system: System, parameters: tuple[Parameter, ...], values: Floa
     """The variant of ``system`` with parameter values ``values``, shape (n_parameters,)."""
     mounts = list(system.mounts)
     elements = [list(m.elements) for m in mounts]
+    # A scaled element scales its axis's static curve too (a design variable on the rate).
+    curves = [list(m.curves) for m in mounts]
     positions = [m.position.copy() for m in mounts]
     angles: list[FloatArray | None] = [None] * len(mounts)
     mass = system.body.mass
@@ -42,6 +44,9 @@ def apply_values(system: System, parameters: tuple[Parameter, ...], values: Floa
         for t in parameter.targets:
             if t.kind in ("element", "element_field"):
                 elements[t.mount][t.axis] = _element(elements[t.mount][t.axis], t, parameter, float(x))
+                curve = curves[t.mount][t.axis]
+                if t.kind == "element" and curve is not None:
+                    curves[t.mount][t.axis] = curve.scaled(float(x))
             elif t.kind == "position":
                 positions[t.mount][t.axis] = changed(positions[t.mount][t.axis], parameter, float(x))
             elif t.kind == "orientation":
@@ -61,7 +66,13 @@ def apply_values(system: System, parameters: tuple[Parameter, ...], values: Floa
         a = angles[i]
         rotation = mount.rotation if a is None else rotation_xyz(a)
         new_mounts.append(
-            Mount(name=mount.name, position=positions[i], rotation=rotation, elements=tuple(elements[i]))  # type: ignore[arg-type]
+            dataclasses.replace(
+                mount,
+                position=positions[i],
+                rotation=rotation,
+                elements=(elements[i][0], elements[i][1], elements[i][2]),
+                curves=(curves[i][0], curves[i][1], curves[i][2]),
+            )
         )
     body = Body(mass=mass, inertia=inertia)
     return dataclasses.replace(system, body=body, mounts=tuple(new_mounts))

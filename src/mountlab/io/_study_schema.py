@@ -61,7 +61,7 @@ class RequirementSpec(_Frozen):
     below: Quantity = None
 
 
-def _default_outputs() -> list[Literal["modes", "ke_fractions", "roll_purity"] | PeakOutput]:
+def _default_outputs() -> list[Literal["modes", "ke_fractions", "roll_purity", "static"] | PeakOutput]:
     return ["modes"]
 
 
@@ -78,7 +78,7 @@ class StudyFile(_Frozen):
     reference_frequency: Quantity = 0.0
     sampler: SamplerSpec
     parameters: Annotated[list[ParameterSpec], Field(min_length=1)]
-    outputs: list[Literal["modes", "ke_fractions", "roll_purity"] | PeakOutput] = Field(
+    outputs: list[Literal["modes", "ke_fractions", "roll_purity", "static"] | PeakOutput] = Field(
         default_factory=_default_outputs
     )
     requirements: list[RequirementSpec] = Field(default_factory=list)

@@ -78,7 +78,7 @@ ELEMENT_FIELDS: dict[str, str] = {
     "k0": "stiffness",
 }
 INERTIA_COMPONENTS = ("xx", "yy", "zz", "xy", "xz", "yz")
-SIMPLE_OUTPUTS = ("modes", "ke_fractions", "roll_purity")
+SIMPLE_OUTPUTS = ("modes", "ke_fractions", "roll_purity", "static")
 
 
 def study_schema() -> dict[str, Any]:
@@ -162,7 +162,9 @@ _FORMS = (
     "mounts[I].position.x|y|z|*, mounts[I].orientation.x|y|z, body.mass or body.inertia.xx..yz "
     "(I: a 0-based index, a quoted name or *)"
 )
-_OUTPUT_NAME = re.compile(r"^(mode\[[^\]]+\]|frf_peak\[[^\]]+\])\.([a-z_]+)$|^(roll_purity)$")
+_OUTPUT_NAME = re.compile(
+    r"^(mode\[[^\]]+\]|frf_peak\[[^\]]+\])\.([a-z_]+)$|^(roll_purity)$|^(static\[[^\]]+\]\.[^.]+\.[uvw])$"
+)
 
 
 class _Builder(LocatedReader):
@@ -456,12 +458,17 @@ class _Builder(LocatedReader):
                 *at,
                 "output",
             )
-        stem, quantity = (match.group(1), match.group(2)) if match.group(1) else ("roll_purity", "")
+        if match.group(4):
+            stem, quantity = match.group(4), ""
+        else:
+            stem, quantity = (match.group(1), match.group(2)) if match.group(1) else ("roll_purity", "")
         aliases = {"frequency": "frequency_hz", "damping": "damping_ratio"}
         quantity = aliases.get(quantity, quantity)
         output = stem if not quantity else f"{stem}.{quantity}"
         if quantity == "frequency_hz":
             kind = "frequency"
+        elif stem.startswith("static["):
+            kind = "length"  # a mount deflection
         elif quantity == "magnitude":
             dof = stem[len("frf_peak[") : -1]
             kind = "angle" if dof.startswith("r") else "length"
@@ -520,6 +527,13 @@ class _Builder(LocatedReader):
             if isinstance(out, str):
                 if out in outputs:
                     raise self.error(f"output {out!r} is listed twice", "outputs", i)
+                if out == "static" and not system.load_cases:
+                    raise self.error(
+                        "the output static gives each load case's mount deflections, and the system file "
+                        "has no load_cases; add them there or drop the output",
+                        "outputs",
+                        i,
+                    )
                 outputs.append(out)
             else:
                 if method == "real":

@@ -44,6 +44,10 @@ class Curve(Protocol):
         """(f(δ) [N], tangent rate f'(δ) [N/m]) at the deflection δ [m]."""
         ...
 
+    def evaluate_array(self, deflection: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """:meth:`evaluate` at every element of ``deflection`` (the same arithmetic, elementwise)."""
+        ...
+
     def travel(self, deflection: float) -> tuple[float | None, float | None]:
         """Remaining travel [m] to the negative and to the positive stop (negative: the stop is engaged by
         that much); None where the curve has no such stop."""
@@ -107,6 +111,20 @@ class StopCurve:
         if self.negative is not None and -d > self.negative.clearance:
             force -= self.negative.rate * (-d - self.negative.clearance)
             rate += self.negative.rate
+        return force, rate
+
+    def evaluate_array(self, deflection: FloatArray) -> tuple[FloatArray, FloatArray]:
+        d = np.asarray(deflection, dtype=float)
+        force = self.rate * d
+        rate = np.full(d.shape, self.rate)
+        if self.positive is not None:
+            on = d > self.positive.clearance
+            force = np.where(on, force + self.positive.rate * (d - self.positive.clearance), force)
+            rate = np.where(on, rate + self.positive.rate, rate)
+        if self.negative is not None:
+            on = -d > self.negative.clearance
+            force = np.where(on, force - self.negative.rate * (-d - self.negative.clearance), force)
+            rate = np.where(on, rate + self.negative.rate, rate)
         return force, rate
 
     def travel(self, deflection: float) -> tuple[float | None, float | None]:
@@ -244,6 +262,23 @@ class TableCurve:
         a, b, c, e = coefficients[i]
         t = d - x[i]
         return ((a * t + b) * t + c) * t + e, (3.0 * a * t + 2.0 * b) * t + c
+
+    def evaluate_array(self, deflection: FloatArray) -> tuple[FloatArray, FloatArray]:
+        x, coefficients, slope_low, slope_high = self._pieces
+        d = np.asarray(deflection, dtype=float)
+        knots = np.asarray(x)
+        table = np.asarray(coefficients)  # (n - 1, 4)
+        i = np.clip(np.searchsorted(knots, d, side="right") - 1, 0, table.shape[0] - 1)
+        a, b, c, e = table[i].T if d.ndim else table[i]
+        t = d - knots[i]
+        force = ((a * t + b) * t + c) * t + e
+        rate = (3.0 * a * t + 2.0 * b) * t + c
+        low, high = d <= x[0], d >= x[-1]
+        force = np.where(low, float(self.force[0]) + slope_low * (d - x[0]), force)
+        rate = np.where(low, slope_low, rate)
+        force = np.where(high, float(self.force[-1]) + slope_high * (d - x[-1]), force)
+        rate = np.where(high, slope_high, rate)
+        return np.asarray(force, dtype=float), np.asarray(rate, dtype=float)
 
     def travel(self, deflection: float) -> tuple[float | None, float | None]:
         return None, None
