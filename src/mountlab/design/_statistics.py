@@ -207,9 +207,14 @@ def _statistics(name: str, x: FloatArray, ascending: FloatArray) -> OutputStatis
 
 
 def _standardised(r: FloatArray) -> FloatArray | None:
-    """(r − mean)/‖r − mean‖, or None for a constant column (no correlation is defined)."""
+    """(r − mean)/‖r − mean‖, or None for a constant column (no correlation is defined).
+
+    The summary's reductions avoid BLAS (numpy's own sums and einsum): in a process whose BLAS runs
+    several threads, each of these vector products cost ~10 ms of thread hand-over on a loaded machine,
+    3x the whole summary of a 131,072-variant study.
+    """
     centred = r - r.mean()
-    norm = float(np.linalg.norm(centred))
+    norm = math.sqrt(float(np.einsum("i,i->", centred, centred)))
     return centred / norm if norm > 0 else None
 
 
@@ -291,7 +296,7 @@ def summarize(
             z_y = _standardised(_ranks(y, orders.get(name)))
             if z_y is None:
                 continue
-            rho = np.clip(z_p @ z_y, -1.0, 1.0)
+            rho = np.clip(np.einsum("pn,n->p", z_p, z_y), -1.0, 1.0)
             sens.extend(
                 Sensitivity(name, p, "spearman", float(r)) for (p, _), r in zip(kept, rho, strict=True)
             )
