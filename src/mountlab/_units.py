@@ -30,7 +30,9 @@ __all__ = [
     "known_kind",
     "parse_quantity",
     "parse_unit",
+    "plain_float",
     "short_repr",
+    "underscore_fix",
 ]
 
 # Named physical dimensions used in the system file, with an example that is right and the SI unit.
@@ -167,6 +169,33 @@ def check_number_text(text: str) -> None:
         )
 
 
+# The number at the start of a text, underscores included (Python's float() and pint read '1_0' as 10).
+_LEADING_NUMBER = re.compile(r"^\s*[+-]?[0-9_]*\.?[0-9_]*(?:[eE][+-]?[0-9_]+)?")
+
+
+def underscore_fix(text: str) -> str | None:
+    """The fix for a text whose leading number holds a '_' (``'1_0 N/mm'``), or None when it holds none.
+
+    Python's ``float()``, pydantic and pint accept '_' between digits (``'1_0'`` is 10), which would read
+    a typo as another number; an input file's numbers are written with digits only."""
+    match = _LEADING_NUMBER.match(text)
+    if match is None or "_" not in match.group(0) or not any(c.isdigit() for c in match.group(0)):
+        return None
+    fixed = match.group(0).replace("_", "").strip() + text[match.end() :]
+    return f"{_short(text.strip())} has a '_' inside the number; write the number with digits only, e.g. {_short(fixed)}"
+
+
+def plain_float(text: str) -> float | None:
+    """``float(text)`` for a plain decimal number, or None: also None for a text that Python reads but an
+    input file must not hold, a '_' between digits (``'1_0'``)."""
+    if "_" in text:
+        return None
+    try:
+        return float(text)
+    except ValueError:
+        return None
+
+
 def _bare_fix(value: float, kind: str) -> str:
     """The fix for a bare number ``value`` of kind ``kind``."""
     if kind == "angle":
@@ -219,9 +248,11 @@ def parse_quantity(value: object, kind: str, *, si: bool = False, hint: str = ""
         if not text:
             raise QuantityError(f"expected a {kind} such as '{example}', got an empty string")
         check_number_text(text)
-        try:
-            number = float(text)
-        except ValueError:
+        underscore = underscore_fix(text)
+        if underscore is not None:
+            raise QuantityError(underscore)
+        number = plain_float(text)
+        if number is None:
             result = _parse_with_units(text, kind, example)
         else:
             result = _bare(number, kind, si, hint)

@@ -9,7 +9,7 @@ from types import FrameType
 import numpy as np
 from numpy.typing import NDArray
 
-from mountlab.errors import ActiveElementWarning, MethodError
+from mountlab.errors import ActiveElementWarning, MethodError, SourceLocation
 from mountlab.model.system import DOF_NAMES, System
 
 FloatArray = NDArray[np.float64]
@@ -162,11 +162,13 @@ def receiver_labels(system: System) -> tuple[str, ...]:
 
 def refuse_base(system: System, what: str, instead: str = "") -> None:
     """Raise :class:`~mountlab.errors.MethodError` if the excitation is a base motion and ``what`` takes
-    loads only (``instead``: what to do for a base motion, besides frf)."""
+    loads only (``instead``: what to do for a base motion, besides frf). The message names the system's
+    file and the field ``excitation.base``."""
     if system.excitation.base is not None:
+        where = SourceLocation(file=system.source, field="excitation.base").prefix()
         raise MethodError(
-            f"{what} takes loads (torque, force); the excitation is a base motion, which the frequency "
-            "response (frf) handles: use frf"
+            f"{where}: {what} takes loads (torque, force), but the excitation is a base motion, which "
+            "the frequency response (frf) handles: use frf"
             + (f" or {instead}" if instead else "")
             + ", or give the excitation as a torque or force"
         )

@@ -352,7 +352,7 @@ def impulse(
     method : {"auto", "mechanical", "tf", "tf-paper"} or an alias
         ``"auto"``: Method III if every element has a mechanical model, else Method II.
     """
-    refuse_base(system, "impulse responses", "give the base motion as a history to transient")
+    refuse_base(system, "the impulse response", "give the base motion as a history to transient")
     warn_if_active(system)
     pattern = load_vector(system)
     if not np.any(pattern):

@@ -139,7 +139,7 @@ def parse_points(texts: list[str] | None) -> dict[str, list[float]] | None:
     """``--point NAME=X,Y,Z`` (lengths with units, e.g. ``front=400 mm,0,300 mm``) relative to the CG."""
     if not texts:
         return None
-    from mountlab._units import QuantityError, parse_quantity
+    from mountlab._units import QuantityError, parse_quantity, plain_float
 
     points: dict[str, list[float]] = {}
     for text in texts:
@@ -155,10 +155,7 @@ def parse_points(texts: list[str] | None) -> dict[str, list[float]] | None:
             raise _input_error(f"--point {name!r} is given twice; give each point its own name")
         values = []
         for axis, part in zip("xyz", parts, strict=True):
-            try:
-                bare = float(part)
-            except ValueError:
-                bare = None
+            bare = plain_float(part)
             if bare is not None and bare != 0:
                 raise _input_error(
                     f"--point {name}: {axis} = {part!r} has no unit; write e.g. '{part} mm' or '{part} m'"
@@ -181,12 +178,15 @@ def parse_points(texts: list[str] | None) -> dict[str, list[float]] | None:
 
 def parse_numbers(text: str, option: str, example: str) -> list[float]:
     """Comma-separated finite numbers, e.g. ``--harmonics 150,40,10``."""
-    try:
-        values = [float(a) for a in text.split(",")]
-    except ValueError:
+    from mountlab._units import plain_float
+
+    parsed = [plain_float(a) for a in text.split(",")]
+    values = [v for v in parsed if v is not None]
+    if len(values) != len(parsed):
         raise _input_error(
-            f"{option} {text!r}: give numbers separated by commas (no empty entries), e.g. {example}"
-        ) from None
+            f"{option} {text!r}: give numbers separated by commas (digits only, no '_', no empty entries), "
+            f"e.g. {example}"
+        )
     if not all(math.isfinite(v) for v in values):
         raise _input_error(f"{option} {text!r}: every value must be a finite number, e.g. {example}")
     return values

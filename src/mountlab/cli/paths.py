@@ -36,6 +36,7 @@ class ViaChoice(str, Enum):
 
 
 def _parse_scale(texts: list[str]) -> dict[str, float]:
+    from mountlab._units import plain_float
     from mountlab.errors import InputError
 
     if len(texts) > MAX_SCALES:
@@ -45,13 +46,12 @@ def _parse_scale(texts: list[str]) -> dict[str, float]:
         label, eq, value = text.partition("=")
         if not eq or not label.strip():
             raise InputError(f"--scale {text!r}: write MOUNT.AXIS=FACTOR, e.g. 'front_left.w=2'")
-        try:
-            factor = float(value)  # a NaN or inf is refused with the factor's bounds (scaled_system)
-        except ValueError:
+        factor = plain_float(value)  # a NaN or inf is refused with the factor's bounds (scaled_system)
+        if factor is None:
             raise InputError(
-                f"--scale {text!r}: the factor {value.strip()!r} is not a number; write MOUNT.AXIS=FACTOR, e.g. "
-                "'front_left.w=2'"
-            ) from None
+                f"--scale {text!r}: the factor {value.strip()!r} is not a plain number; write MOUNT.AXIS=FACTOR, "
+                "e.g. 'front_left.w=2'"
+            )
         if label.strip() in out:
             raise InputError(f"--scale {label.strip()} is given twice")
         out[label.strip()] = factor
@@ -59,6 +59,7 @@ def _parse_scale(texts: list[str]) -> dict[str, float]:
 
 
 def _parse_bands(texts: list[str]) -> list[tuple[float, float]]:
+    from mountlab._units import plain_float
     from mountlab.errors import InputError
 
     if len(texts) > MAX_BANDS:
@@ -66,10 +67,8 @@ def _parse_bands(texts: list[str]) -> list[tuple[float, float]]:
     out = []
     for text in texts:
         lo, dash, hi = text.partition("-")
-        try:
-            pair = (float(lo), float(hi))
-        except ValueError:
-            pair = (float("nan"), float("nan"))
+        low, high = plain_float(lo), plain_float(hi)
+        pair = (float("nan"), float("nan")) if low is None or high is None else (low, high)
         if not dash or not all(v == v and abs(v) < float("inf") for v in pair) or not 0 <= pair[0] < pair[1]:
             raise InputError(f"--band {text!r}: write LOW-HIGH in Hz with 0 <= LOW < HIGH, e.g. '20-50'")
         out.append(pair)

@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
-from mountlab._units import SI_UNITS, QuantityError, parse_unit, short_repr
+from mountlab._units import SI_UNITS, QuantityError, parse_unit, plain_float, short_repr, underscore_fix
 from mountlab.errors import InputError, SourceLocation
 from mountlab.io._files import DATA_FILE_LIMIT, read_input_text
 
@@ -98,10 +98,19 @@ def data_rows(path: Path, name: str) -> tuple[list[tuple[int, list[str]]], bool]
 
 
 def _float(text: str) -> float | None:
-    try:
-        return float(text)
-    except ValueError:
-        return None
+    """A plain number, or None (also for '1_0', which Python's float() reads as 10)."""
+    return plain_float(text)
+
+
+def not_a_number(cell: str, fix: str = "write a plain number in the column's unit") -> str:
+    """The message for a cell that is no number: a '_' inside a number gets its own fix."""
+    return underscore_fix(cell) or f"{short_repr(cell)} is not a number; {fix}"
+
+
+def not_a_finite_number(cell: str, number: float | None) -> str:
+    """The message for a cell that is no number (``number`` None) or a NaN or infinity."""
+    fix = "write a finite number in the column's unit"
+    return not_a_number(cell, fix) if number is None else f"{short_repr(cell)} is not finite; {fix}"
 
 
 def read_columns(
@@ -188,10 +197,7 @@ def read_columns(
             cell = row[index].strip() if index < len(row) else ""
             number = _float(cell)
             if number is None:
-                raise InputError(
-                    f"{short_repr(cell)} is not a number; write a plain number in the column's unit",
-                    SourceLocation(name, line, key),
-                )
+                raise InputError(not_a_number(cell), SourceLocation(name, line, key))
             values[key].append(number * factors[key])
         lines.append(line)
     return Columns(

@@ -21,7 +21,7 @@ import numpy as np
 
 from mountlab._units import QuantityError, parse_unit, short_repr
 from mountlab.errors import InputError, SourceLocation
-from mountlab.io._csv import _NAME_UNIT, _float, data_rows, missing_unit
+from mountlab.io._csv import _NAME_UNIT, _float, data_rows, missing_unit, not_a_finite_number
 from mountlab.io._schema import BodySpec, ReceiverBodySpec, SystemSpec
 from mountlab.model.body import Body
 from mountlab.model.measured_receiver import MeasuredReceiver
@@ -205,9 +205,8 @@ def modes_csv(
         for key, index in columns.items():
             number = _float(row[index].strip())
             if number is None or not math.isfinite(number):
-                what = "not a number" if number is None else "not finite"
                 raise InputError(
-                    f"{short_repr(row[index].strip())} is {what}; write a finite number in the column's unit",
+                    not_a_finite_number(row[index].strip(), number),
                     SourceLocation(shown, line, key),
                 )
             values[r, index] = number * factors[key]
@@ -217,7 +216,40 @@ def modes_csv(
     shapes = np.array(
         [[values[:, columns[f"{n}.{a}"]] for a in TARGET_AXES] for n in nodes], dtype=float
     ).transpose(2, 0, 1)
+    _check_distinct(f_hz, shapes, [line for line, _ in data], shown, f"{nodes[0]}.x..{nodes[-1]}.z")
     return 2.0 * np.pi * f_hz, zeta, shapes
+
+
+# Two mode rows are the same mode when their frequencies and shapes (up to sign) agree to this relative
+# difference: far below the 7-10 digits a mode file prints, far above the rounding of reading them.
+SAME_MODE_TOLERANCE = 1e-9
+
+
+def _check_distinct(f_hz: np.ndarray, shapes: np.ndarray, lines: list[int], shown: str, field: str) -> None:
+    """Refuse a mode whose shape is zero at every node, and a mode row repeated (same frequency, same
+    shape up to sign): mass-normalised modes are M-orthogonal, so a repeat counts one mode's mass twice."""
+    flat = shapes.reshape(len(f_hz), -1)
+    size = np.max(np.abs(flat), axis=1)
+    for r in np.flatnonzero(size == 0.0):
+        raise InputError(
+            f"the mode at {f_hz[r]:.6g} Hz has a zero shape at every node; a mode that moves no node couples "
+            "nothing: remove the row, or check that its shape columns were filled",
+            SourceLocation(shown, lines[r], field),
+        )
+    order = np.argsort(f_hz, kind="stable")
+    for i, r in enumerate(order):
+        j = i - 1
+        while j >= 0 and f_hz[r] - f_hz[order[j]] <= SAME_MODE_TOLERANCE * f_hz[r]:
+            k = order[j]
+            scale = SAME_MODE_TOLERANCE * max(size[r], size[k])
+            if min(np.max(np.abs(flat[r] - flat[k])), np.max(np.abs(flat[r] + flat[k]))) <= scale:
+                first, later = min(r, k), max(r, k)
+                raise InputError(
+                    f"this row repeats the mode of line {lines[first]} (the same frequency {f_hz[first]:.6g} Hz "
+                    "and shape); remove one of them: a repeated mode counts its modal mass twice",
+                    SourceLocation(shown, lines[later], "frequency"),
+                )
+            j -= 1
 
 
 def _factors(

@@ -29,7 +29,7 @@ from numpy.typing import NDArray
 
 from mountlab._units import QuantityError, known_kind, parse_unit, short_repr
 from mountlab.errors import InputError, SourceLocation
-from mountlab.io._csv import _NAME_UNIT, _float, data_rows
+from mountlab.io._csv import _NAME_UNIT, _float, data_rows, not_a_finite_number
 from mountlab.io._uff import complex_function, read_uff_sets
 from mountlab.model.measured_receiver import RECIPROCITY_TOLERANCE, MeasuredReceiver
 from mountlab.model.system import GROUND, System
@@ -145,9 +145,8 @@ def frf_csv(
         for index, cell in enumerate(row):
             number = _float(cell.strip())
             if number is None or not math.isfinite(number):
-                what = "not a number" if number is None else "not finite"
                 raise InputError(
-                    f"{short_repr(cell.strip())} is {what}; write a finite number in the column's unit",
+                    not_a_finite_number(cell.strip(), number),
                     SourceLocation(shown, line, header[index].strip()),
                 )
             values[r, index] = number

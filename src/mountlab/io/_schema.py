@@ -13,7 +13,6 @@ from typing import Annotated, Any, Literal
 from pydantic import (
     BaseModel,
     BeforeValidator,
-    ConfigDict,
     Discriminator,
     Field,
     Tag,
@@ -23,6 +22,7 @@ from pydantic import (
 )
 
 from mountlab._units import DIMENSIONS, FILE_OPT_IN_HINT, QuantityError, parse_quantity
+from mountlab.io._validation import FrozenSpec
 
 __all__ = ["SystemSpec"]
 
@@ -81,8 +81,7 @@ Vector3AngularAcceleration = Annotated[list[AngularAcceleration], Field(min_leng
 UnitVector = Annotated[list[Ratio], Field(min_length=3, max_length=3)]
 
 
-class _Frozen(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+_Frozen = FrozenSpec
 
 
 class StopSpec(_Frozen):

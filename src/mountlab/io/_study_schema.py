@@ -4,7 +4,9 @@ from __future__ import annotations
 
 from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, WithJsonSchema
+from pydantic import BaseModel, Field, WithJsonSchema
+
+from mountlab.io._validation import FrozenSpec
 
 __all__ = ["MODELS", "ParameterSpec", "PeakOutput", "PeakSpec", "RequirementSpec", "SamplerSpec", "StudyFile"]
 
@@ -20,8 +22,7 @@ Quantity = Annotated[
 Pair = Annotated[list[Quantity], Field(min_length=2, max_length=2)]
 
 
-class _Frozen(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+_Frozen = FrozenSpec
 
 
 class SamplerSpec(_Frozen):

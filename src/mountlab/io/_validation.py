@@ -8,11 +8,43 @@ from __future__ import annotations
 
 import difflib
 from collections.abc import Iterable
-from typing import Any
+from typing import Annotated, Any, get_args, get_origin
 
-from mountlab._units import short_repr
+from pydantic import BaseModel, ConfigDict, ValidationInfo, field_validator
 
-__all__ = ["first_error", "validation_message"]
+from mountlab._units import short_repr, underscore_fix
+
+__all__ = ["FrozenSpec", "first_error", "validation_message"]
+
+
+def _numeric(annotation: Any) -> bool:
+    """True when ``annotation`` (``int``, ``float | None``, ``Annotated[int, ...]``) admits a number."""
+    if annotation in (int, float):
+        return True
+    if get_origin(annotation) is Annotated:
+        return _numeric(get_args(annotation)[0])
+    return (
+        get_origin(annotation) is not None
+        and get_origin(annotation) is not list
+        and any(_numeric(a) for a in get_args(annotation))
+    )
+
+
+class FrozenSpec(BaseModel):
+    """A frozen section of an input file; unknown keys are errors, and a quoted number with a '_' in a
+    number field (``order: "1_0"``) is refused: pydantic, like Python's ``int()``, reads it as 10."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    @field_validator("*", mode="before")
+    @classmethod
+    def _digits_only(cls, value: Any, info: ValidationInfo) -> Any:
+        if isinstance(value, str) and info.field_name is not None:
+            field = cls.model_fields.get(info.field_name)
+            fix = underscore_fix(value) if field is not None and _numeric(field.annotation) else None
+            if fix is not None:
+                raise ValueError(fix)
+        return value
 
 
 def first_error(exc: Any) -> tuple[Any, tuple[Any, ...]]:

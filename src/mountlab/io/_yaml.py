@@ -271,7 +271,15 @@ class _Builder:
                 node,
                 path,
             )
-        plain_text = text.replace("_", "")
+        if tag in (_INT_TAG, _FLOAT_TAG) and "_" in text:
+            # YAML 1.1 (and ruamel) read '1_0' as 10: a typo would become another number.
+            raise self.fail(
+                f"{short_repr(text)} has a '_' inside the number; write the number with digits only, e.g. "
+                f"{text.replace('_', '')} (or quote the text if it is a name)",
+                node,
+                path,
+            )
+        plain_text = text
         try:
             if tag == _INT_TAG:
                 try:

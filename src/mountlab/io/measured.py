@@ -42,7 +42,7 @@ from xml.etree.ElementTree import ParseError
 import numpy as np
 from numpy.typing import NDArray
 
-from mountlab._units import QuantityError, parse_quantity, short_repr
+from mountlab._units import QuantityError, parse_quantity, plain_float, short_repr, underscore_fix
 from mountlab.errors import InputError, SourceLocation
 from mountlab.io._csv import _NAME_UNIT, missing_unit, read_text
 from mountlab.io._files import DATA_FILE_LIMIT, check_input_file
@@ -258,10 +258,7 @@ def _number(cell: Any, decimal: str) -> float | None:
     text = cell.strip()
     if decimal == ",":
         text = text.replace(",", ".")
-    try:
-        return float(text)
-    except ValueError:
-        return None
+    return plain_float(text)  # None for '1_0' too, which Python's float() reads as 10
 
 
 def _factor(unit: str, kind: str, where: SourceLocation) -> float:
@@ -394,7 +391,8 @@ def _from_rows(
             if number is None or not math.isfinite(number):
                 shown = "an empty cell" if cell is None or not str(cell).strip() else short_repr(cell)
                 raise InputError(
-                    f"{shown} is not a finite number; write a plain number in the column's unit"
+                    (isinstance(cell, str) and underscore_fix(cell))
+                    or f"{shown} is not a finite number; write a plain number in the column's unit"
                     + (" (decimal mark ',')" if decimal == "," else ""),
                     SourceLocation(name, line, role),
                 )

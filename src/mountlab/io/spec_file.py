@@ -32,13 +32,13 @@ import math
 from pathlib import Path
 from typing import Annotated, Any, Literal, get_args
 
-from pydantic import BaseModel, ConfigDict, Field, WithJsonSchema
+from pydantic import BaseModel, Field, WithJsonSchema
 
-from mountlab._units import FILE_OPT_IN_HINT, QuantityError, parse_quantity, short_repr
+from mountlab._units import FILE_OPT_IN_HINT, QuantityError, parse_quantity, plain_float, short_repr
 from mountlab.errors import InputError, SourceLocation
 from mountlab.io._files import SYSTEM_FILE_LIMIT, read_input_text
 from mountlab.io._locate import LocatedReader, Locator
-from mountlab.io._validation import first_error, validation_message
+from mountlab.io._validation import FrozenSpec, first_error, validation_message
 from mountlab.io._yaml import parse_document, plain
 from mountlab.model.design_spec import (
     VARIABLE_AXES,
@@ -74,8 +74,7 @@ Quantity = Annotated[
 Pair = Annotated[list[Quantity], Field(min_length=2, max_length=2)]
 
 
-class _Frozen(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+_Frozen = FrozenSpec
 
 
 class VariableSpec(_Frozen):
@@ -319,9 +318,8 @@ class _Builder(LocatedReader):
         if isinstance(value, int | float) and not isinstance(value, bool):
             number = float(value)
         elif isinstance(value, str):
-            try:
-                number = float(value)
-            except ValueError:
+            number = plain_float(value)  # '8_00' is refused by the quantity reader, not read as 800
+            if number is None:
                 number = self.quantity(value, "frequency", *at) * 60.0
         if number is None:
             raise self.error(f"expected an idle speed such as 800 or '800 rpm', got {short_repr(value)}", *at)
