@@ -19,9 +19,9 @@ from mountlab.io._schema import BodySpec, ExcitationSpec, NamedBodySpec, SystemS
 from mountlab.model.base_motion import BaseMotion
 from mountlab.model.body import Body
 from mountlab.model.limits import MAX_BASE_ACCELERATION, MAX_BASE_ANGULAR_ACCELERATION
-from mountlab.model.system import GROUND
+from mountlab.model.system import DOF_NAMES, GROUND
 
-__all__ = ["base_motion", "body_dofs", "check_connections", "excitation_cg", "system_bodies"]
+__all__ = ["base_motion", "body_dofs", "check_connections", "excitation_cg", "kept_dofs", "system_bodies"]
 
 
 class _Builder(Protocol):
@@ -187,5 +187,38 @@ def body_dofs(
         dataclasses.replace(b, dofs=tuple(dofs[b.name])) if b.name in dofs and i else b
         for i, b in enumerate(bodies)
     ]
-    first = tuple(dofs.get(names[0], ("x", "y", "z", "rx", "ry", "rz")))
+    first = tuple(dofs.get(names[0], DOF_NAMES))
     return out, first
+
+
+def kept_dofs(
+    builder: _Builder,
+    dofs: Mapping[str, Sequence[str]] | Sequence[str] | None,
+    bodies: list[Body],
+    rods: Sequence[str] = (),
+) -> tuple[list[Body], tuple[str, ...]]:
+    """The bodies with their kept dofs and the first body's (the system's ``dofs``), from ``dofs:``: none
+    (all six), a mapping per body (:func:`body_dofs`), or a list, the kept dofs of a one-body system. With
+    several bodies (torque rods included) a list would restrict the first body alone, so it is refused
+    with the per-body form to write instead."""
+    if dofs is None:
+        return bodies, DOF_NAMES
+    if isinstance(dofs, Mapping):
+        return body_dofs(builder, dofs, bodies, rods)
+    if not dofs or len(set(dofs)) != len(dofs):
+        raise builder.error(
+            f"dofs {list(dofs)}: give each kept dof once, e.g. [y, z, rx] for a plane model", "dofs"
+        )
+    if len(bodies) > 1:
+        kept = ", ".join(dofs)
+        example = ", ".join(
+            f"{b.name}: [{', '.join(d for d in dofs if d != 'rx') if b.name in rods else kept}]"
+            for b in bodies
+        )
+        raise builder.error(
+            f"a dofs list keeps the dofs of one body, but the file has {len(bodies)} bodies "
+            f"({', '.join(b.name for b in bodies)}); give the kept dofs of each body, e.g. "
+            f"'dofs: {{{example}}}' (a body left out keeps all six)",
+            "dofs",
+        )
+    return bodies, tuple(dofs)

@@ -303,6 +303,9 @@ def _check_mounts(
         f"{r.name}.{n}": r.node_positions[k] + origin for r in receivers for k, n in enumerate(r.node_names)
     }
     for i, mount in enumerate(spec.mounts):
+        _check_node_pair(
+            builder, mount.connects or (), nodes, i, spec.bodies[0].name if spec.bodies else "BODY"
+        )
         for side in mount.connects or ():
             node = nodes.get(side)
             if node is None:
@@ -311,12 +314,36 @@ def _check_mounts(
             if offset > NODE_POSITION_TOLERANCE:
                 raise builder.error(
                     f"the mount is {offset * 1e3:.6g} mm from its receiver node {side} "
-                    f"({', '.join(f'{v * 1e3:.6g} mm' for v in node)}); a node carries translations only, so a "
+                    f"({_mm(node)}); a node carries translations only, so a "
                     "mount there has no lever arm (no rotational stiffness at a node): put its position at the node",
                     "mounts",
                     i,
                     "position",
                 )
+
+
+def _mm(point: np.ndarray) -> str:
+    return ", ".join(f"{v * 1e3:.6g} mm" for v in point)
+
+
+def _check_node_pair(
+    builder: _Builder, connects: Sequence[str], nodes: dict[str, np.ndarray], i: int, body: str
+) -> None:
+    """A mount between two receiver nodes must sit at both, so the nodes must coincide."""
+    ends = [(side, nodes[side]) for side in connects if side in nodes]
+    if len(ends) != 2:
+        return
+    (a, at_a), (b, at_b) = ends
+    apart = float(np.linalg.norm(at_a - at_b))
+    if apart > NODE_POSITION_TOLERANCE:
+        raise builder.error(
+            f"the mount connects two receiver nodes, {a} ({_mm(at_a)}) and {b} ({_mm(at_b)}), {apart * 1e3:.6g} mm "
+            "apart; a mount sits at each node it connects (a node carries translations only), so it can join two "
+            f"nodes only where they coincide: connect a body to one node instead, e.g. 'connects: [{body}, {b}]'",
+            "mounts",
+            i,
+            "connects",
+        )
 
 
 def _targets(

@@ -16,7 +16,7 @@ import numpy as np
 from mountlab._units import short_repr
 from mountlab.errors import InputError, NumericalError, SourceLocation, UnrestrainedError
 from mountlab.io._amplitude_file import amplitude_element
-from mountlab.io._bodies_file import base_motion, body_dofs, check_connections, excitation_cg, system_bodies
+from mountlab.io._bodies_file import base_motion, check_connections, excitation_cg, kept_dofs, system_bodies
 from mountlab.io._files import DATA_FILE_LIMIT, SYSTEM_FILE_LIMIT, check_input_file, read_input_text
 from mountlab.io._fits import _FIT_CACHE, fit_results, fitted_element  # noqa: F401 (re-exported)
 from mountlab.io._locate import Locator
@@ -67,7 +67,7 @@ from mountlab.model.elements import (
     check_transfer_function,
 )
 from mountlab.model.passivity import passivity_violation
-from mountlab.model.system import DOF_NAMES, Excitation, Mount, System, rod_mounts
+from mountlab.model.system import Excitation, Mount, System, rod_mounts
 
 __all__ = ["load", "loads", "schema"]
 
@@ -558,15 +558,7 @@ def _build(
     excitation = builder.excitation(spec.excitation, excitation_cg(spec, bodies, cg))
     if spec.excitation is not None and spec.excitation.base is not None:
         excitation = Excitation(base=base_motion(builder, spec.excitation, cg))
-    dofs = DOF_NAMES
-    if isinstance(spec.dofs, dict):
-        bodies, dofs = body_dofs(builder, spec.dofs, bodies, [rod.name for rod in rods])
-    elif spec.dofs is not None:
-        if not spec.dofs or len(set(spec.dofs)) != len(spec.dofs):
-            raise builder.error(
-                f"dofs {list(spec.dofs)}: give each kept dof once, e.g. [y, z, rx] for a plane model", "dofs"
-            )
-        dofs = tuple(spec.dofs)
+    bodies, dofs = kept_dofs(builder, spec.dofs, bodies, [rod.name for rod in rods])
     gravity, cases = load_cases(builder, spec, file, tuple(b.name for b in bodies))
     system = System(
         body=bodies[0],

@@ -1,0 +1,278 @@
+"""Input-handling defects the last review left, each refused with one ``error:`` line naming the file,
+the line and the field (exit 2, no traceback), or read right.
+
+1. the mode CSV of a modal receiver: a repeated mode row and an all-zero shape;
+2. a '_' inside a number (Python's float(), int(), pydantic and YAML 1.1 read '1_0' as 10): CSV cells of
+   every reader, quantity strings, YAML numbers, number fields, CLI number lists;
+3. static / impulse on a base-excited file: the refusal names the file and ``excitation.base``;
+4. a top-level ``dofs: [list]`` in a file with several bodies (it restricted the first body alone);
+5. a mount between two receiver nodes that do not coincide.
+"""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+
+import mountlab
+from conftest import cli_refused_check
+from mountlab.cli import app
+from mountlab.errors import InputError
+
+runner = CliRunner()
+
+HEADER = "frequency [Hz],damping [1],a.x [kg^-0.5],a.y [kg^-0.5],a.z [kg^-0.5],b.x [kg^-0.5],b.y [kg^-0.5],b.z [kg^-0.5]"
+ROW_30 = "30,0.02,0.1,0,0.2,0,0.1,0.3"
+ROW_55 = "55,0.03,0,0.2,0.1,0.1,0,-0.2"
+ROW_80 = "80,0.01,0.05,0.02,0.1,-0.1,0.2,0.1"
+
+SYSTEM = """\
+name: test receiver
+bodies:
+  - {{name: pt, mass: 100 kg, inertia: {{xx: 3 kg*m^2, yy: 4 kg*m^2, zz: 5 kg*m^2}}, cg: [10 mm, 0 mm, 0 mm]}}
+  - name: car
+    modal:
+      file: modes.csv
+      nodes: {{a: [210 mm, 100 mm, -100 mm], b: {b}}}
+mounts:
+  - {{name: m1, connects: {m1}, position: [210 mm, 100 mm, -100 mm], u: {{k: 200 N/mm}}, v: {{k: 200 N/mm}}, w: {{k: 300 N/mm}}}}
+  - {{name: m2, connects: [pt, car.b], position: {b}, u: {{k: 200 N/mm}}, v: {{k: 200 N/mm}}, w: {{k: 300 N/mm}}}}
+  - {{name: m3, position: [10 mm, 200 mm, 100 mm], u: {{k: 200 N/mm}}, v: {{k: 200 N/mm}}, w: {{k: 300 N/mm}}}}
+  - {{name: m4, position: [10 mm, -200 mm, 100 mm], u: {{k: 200 N/mm}}, v: {{k: 200 N/mm}}, w: {{k: 300 N/mm}}}}
+excitation: {{force: [0 N, 0 N, 1 N]}}
+"""
+B_APART = "[-190 mm, -100 mm, -100 mm]"
+
+
+def _receiver(
+    tmp_path: Path, rows: list[str], *, m1: str = "[pt, car.a]", b: str = B_APART, header: str = HEADER
+) -> Path:
+    (tmp_path / "modes.csv").write_text(header + "\n" + "\n".join(rows) + "\n")
+    path = tmp_path / "sys.yaml"
+    path.write_text(SYSTEM.format(m1=m1, b=b))
+    return path
+
+
+def _validate(path: Path, *extra: str) -> object:
+    return runner.invoke(app, ["validate", str(path), *extra])
+
+
+# --- 1. the mode CSV -------------------------------------------------------------------------------
+
+
+def test_the_small_receiver_reads(tmp_path: Path) -> None:
+    result = _validate(_receiver(tmp_path, [ROW_30, ROW_55, ROW_80]))
+    assert result.exit_code == 0, result.output
+
+
+def test_repeated_mode_row_is_refused(tmp_path: Path) -> None:
+    # Line 1 is the header, so the rows are lines 2, 3, 4, 5: line 5 repeats line 2.
+    result = _validate(_receiver(tmp_path, [ROW_30, ROW_55, ROW_80, ROW_30]))
+    cli_refused_check(result, "modes.csv:5: frequency:", "repeats the mode of line 2", "remove one")
+
+
+def test_repeated_mode_row_with_flipped_sign_is_refused(tmp_path: Path) -> None:
+    # -phi is the same mode as phi (a shape's sign is arbitrary).
+    flipped = "30,0.02,-0.1,0,-0.2,0,-0.1,-0.3"
+    result = _validate(_receiver(tmp_path, [ROW_30, ROW_55, flipped]))
+    cli_refused_check(result, "modes.csv:4: frequency:", "repeats the mode of line 2")
+
+
+def test_double_mode_with_other_shape_is_accepted(tmp_path: Path) -> None:
+    # Two modes at one frequency with different shapes (a symmetric structure's pair) are two modes.
+    other = "30,0.02,0,0.1,0,0.2,0,0.1"
+    system = mountlab.load(_receiver(tmp_path, [ROW_30, other, ROW_80]))
+    assert system.receivers[0].natural_frequencies.size == 3
+
+
+def test_all_zero_mode_shape_is_refused(tmp_path: Path) -> None:
+    zero = "55,0.03,0,0,0,0,0,0"
+    result = _validate(_receiver(tmp_path, [ROW_30, zero, ROW_80]))
+    cli_refused_check(result, "modes.csv:3: a.x..b.z:", "zero shape at every node", "remove the row")
+
+
+# --- 2. '_' inside a number ------------------------------------------------------------------------
+
+
+def test_underscore_in_a_mode_csv_cell_is_refused(tmp_path: Path) -> None:
+    # Before: '5_5' was read as 55 Hz.
+    result = _validate(_receiver(tmp_path, [ROW_30, "5_5" + ROW_55[2:], ROW_80]))
+    cli_refused_check(result, "modes.csv:3: frequency:", "'5_5' has a '_' inside the number", "'55'")
+
+
+def test_underscore_in_a_load_history_is_refused(tmp_path: Path, examples_dir: Path) -> None:
+    shutil.copy(examples_dir / "park_singh_sec52_hydraulic.yaml", tmp_path / "s.yaml")
+    (tmp_path / "load.csv").write_text("t [s],tx [N*m]\n0,0\n0.01,1_0\n0.02,0\n")
+    result = runner.invoke(
+        app, ["transient", str(tmp_path / "s.yaml"), "--input", str(tmp_path / "load.csv")]
+    )
+    cli_refused_check(result, "load.csv:3: tx:", "'1_0' has a '_' inside the number", "'10'")
+
+
+def test_underscore_in_a_base_history_is_refused(tmp_path: Path, examples_dir: Path) -> None:
+    shutil.copy(examples_dir / "engine_shake.yaml", tmp_path / "s.yaml")
+    (tmp_path / "base.csv").write_text("t [s],az [m/s^2]\n0,0\n0.0_1,1\n0.02,0\n")
+    result = runner.invoke(
+        app, ["transient", str(tmp_path / "s.yaml"), "--base-input", str(tmp_path / "base.csv")]
+    )
+    cli_refused_check(result, "base.csv:3: t:", "'0.0_1' has a '_' inside the number", "'0.01'")
+
+
+def test_underscore_in_a_measured_table_is_refused(tmp_path: Path, examples_dir: Path) -> None:
+    shutil.copy(examples_dir / "park_singh_sec52_measured.yaml", tmp_path / "s.yaml")
+    lines = (examples_dir / "measured_hydromount.csv").read_text().splitlines()
+    f, k, c = lines[2].split(",")
+    lines[2] = f"{f},{k[:2]}_{k[2:]},{c}"
+    (tmp_path / "measured_hydromount.csv").write_text("\n".join(lines) + "\n")
+    cli_refused_check(
+        _validate(tmp_path / "s.yaml"), "measured_hydromount.csv:3: k:", "'_' inside the number"
+    )
+
+
+def test_underscore_in_a_measured_receiver_frf_is_refused(tmp_path: Path, examples_dir: Path) -> None:
+    shutil.copy(examples_dir / "measured" / "vehicle_frf.yaml", tmp_path / "s.yaml")
+    lines = (examples_dir / "measured" / "vehicle_frf.csv").read_text().splitlines()
+    row = next(i for i, line in enumerate(lines) if line.startswith("3.0000000e+00"))
+    lines[row] = "3.0_000000e+00" + lines[row][len("3.0000000e+00") :]
+    (tmp_path / "vehicle_frf.csv").write_text("\n".join(lines) + "\n")
+    result = _validate(tmp_path / "s.yaml")
+    cli_refused_check(result, f"vehicle_frf.csv:{row + 1}: frequency [Hz]:", "'_' inside the number")
+
+
+def _rubber(tmp_path: Path, examples_dir: Path, old: str, new: str, prefix: str = "") -> Path:
+    text = (examples_dir / "park_singh_sec52_rubber.yaml").read_text()
+    assert old in text
+    path = tmp_path / "s.yaml"
+    path.write_text(prefix + text.replace(old, new, 1))
+    return path
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "prefix", "where", "fix"),
+    [
+        # a quantity: pint and the fast path read '1_12 N/mm' as '1' then a unit '_12 N/mm' (a confusing
+        # "second number" message); now the '_' is named
+        ("k: 112 N/mm", "k: 1_12 N/mm", "", "s.yaml:11: mounts[0].u.k:", "'112 N/mm'"),
+        # a bare YAML number in a units: SI file: YAML 1.1 read 1_00.5 as 100.5
+        ("mass: 100.5 kg", "mass: 1_00.5", "units: SI\n", "s.yaml:4: body.mass:", "100.5"),
+        # the same as a quoted string: Python's float() read '1_00.5' as 100.5
+        ("mass: 100.5 kg", 'mass: "1_00.5"', "units: SI\n", "s.yaml:4: body.mass:", "'100.5'"),
+    ],
+)
+def test_underscore_in_a_system_file_number_is_refused(
+    tmp_path: Path, examples_dir: Path, old: str, new: str, prefix: str, where: str, fix: str
+) -> None:
+    result = _validate(_rubber(tmp_path, examples_dir, old, new, prefix))
+    cli_refused_check(result, where, "has a '_' inside the number", fix)
+
+
+def test_unquoted_name_with_underscore_digits_says_to_quote_it(tmp_path: Path, examples_dir: Path) -> None:
+    # YAML 1.1 read the name 1_2 as the integer 12; now it is refused with the fix, and quoted it reads.
+    result = _validate(_rubber(tmp_path, examples_dir, 'name: "1"', "name: 1_2"))
+    cli_refused_check(result, "s.yaml:8: mounts[0].name:", "quote the text if it is a name")
+    system = mountlab.load(_rubber(tmp_path, examples_dir, 'name: "1"', 'name: "1_2"'))
+    assert system.mounts[0].name == "1_2"
+
+
+def test_underscore_in_a_quoted_count_is_refused(examples_dir: Path) -> None:
+    # A number field (an int) of a study file: pydantic read the string "1_0" as 10 levels.
+    from mountlab.io.study_file import loads_study
+
+    text = """
+system: park_singh_sec52_hydraulic.yaml
+sampler: {kind: grid, levels: "1_0"}
+parameters:
+  - {field: "mounts[0].w", kind: scale, distribution: uniform, low: 0.8, high: 1.2}
+outputs: [modes]
+"""
+    with pytest.raises(
+        InputError, match=r"study\.yaml:3: sampler\.levels: '1_0' has a '_' inside the number"
+    ):
+        loads_study(text, file="study.yaml", folder=examples_dir)
+
+
+def test_underscore_in_cli_number_lists_is_refused(examples_dir: Path) -> None:
+    system = str(examples_dir / "vehicle_receiver.yaml")
+    result = runner.invoke(
+        app, ["paths", system, "--fmin", "5", "--fmax", "50", "--points", "20", "--band", "1_0-40"]
+    )
+    cli_refused_check(result, "--band '1_0-40'", "LOW-HIGH")
+    result = runner.invoke(
+        app, ["paths", system, "--fmin", "5", "--fmax", "50", "--points", "20", "--scale", "1.w=1_0"]
+    )
+    cli_refused_check(result, "--scale '1.w=1_0'", "not a plain number")
+    result = runner.invoke(
+        app, ["frf", str(examples_dir / "park_singh_sec52_rubber.yaml"), "--point", "p=1_0 mm,0,0"]
+    )
+    cli_refused_check(result, "--point p: x = '1_0 mm'", "'_' inside the number", "'10 mm'")
+
+
+# --- 3. base excitation in static and impulse -----------------------------------------------------
+
+
+@pytest.mark.parametrize("command", ["static", "impulse"])
+def test_base_refusal_names_the_file_and_field(command: str, tmp_path: Path, examples_dir: Path) -> None:
+    shutil.copy(examples_dir / "engine_shake.yaml", tmp_path / "shake.yaml")
+    result = runner.invoke(app, [command, str(tmp_path / "shake.yaml")])
+    cli_refused_check(result, "shake.yaml: excitation.base:", "takes loads (torque, force)", "use frf")
+
+
+# --- 4. dofs: [list] with several bodies ----------------------------------------------------------
+
+
+@pytest.mark.parametrize("example", ["transverse_pendulum.yaml", "transverse_pendulum_cases.yaml"])
+def test_dofs_list_with_several_bodies_is_refused(example: str, tmp_path: Path, examples_dir: Path) -> None:
+    text = (examples_dir / example).read_text()
+    assert "\ndofs:" not in text
+    (tmp_path / "s.yaml").write_text(text.rstrip("\n") + "\ndofs: [y, z, rx]\n")
+    line = text.rstrip("\n").count("\n") + 2
+    result = _validate(tmp_path / "s.yaml")
+    cli_refused_check(
+        result, f"s.yaml:{line}: dofs:", "give the kept dofs of each body", "'dofs: {powertrain: [y, z, rx]"
+    )
+
+
+def test_dofs_per_body_still_restricts_every_body_named(tmp_path: Path, examples_dir: Path) -> None:
+    text = (examples_dir / "transverse_pendulum.yaml").read_text()
+    (tmp_path / "s.yaml").write_text(
+        text.rstrip("\n") + "\ndofs: {powertrain: [y, z, rx], subframe: [y, z, rx]}\n"
+    )
+    system = mountlab.load(tmp_path / "s.yaml")
+    assert system.dofs == ("y", "z", "rx")
+    assert system.bodies[1].dofs == ("y", "z", "rx")
+
+
+@pytest.mark.parametrize(
+    "example", ["park_singh_sec52_rubber.yaml", "engine_shake.yaml", "vehicle_receiver.yaml"]
+)
+def test_dofs_list_of_one_body_still_reads(example: str, tmp_path: Path, examples_dir: Path) -> None:
+    # One rigid body (engine_shake is base-excited, vehicle_receiver adds a modal receiver, no body).
+    for name in ("vehicle_modes.csv",):
+        shutil.copy(examples_dir / name, tmp_path / name)
+    text = (examples_dir / example).read_text()
+    (tmp_path / "s.yaml").write_text(text.rstrip("\n") + "\ndofs: [y, z, rx]\n")
+    assert mountlab.load(tmp_path / "s.yaml").dofs == ("y", "z", "rx")
+
+
+# --- 5. a mount between two receiver nodes --------------------------------------------------------
+
+
+def test_mount_between_two_apart_receiver_nodes_is_one_clear_line(tmp_path: Path) -> None:
+    result = _validate(_receiver(tmp_path, [ROW_30, ROW_55, ROW_80], m1="[car.a, car.b]"))
+    cli_refused_check(
+        result,
+        "sys.yaml:9: mounts[0].connects:",
+        "connects two receiver nodes, car.a (210 mm, 100 mm, -100 mm) and car.b (-190 mm, -100 mm, -100 mm)",
+        "'connects: [pt, car.b]'",
+    )
+    assert "from its receiver node" not in result.stderr  # the old message about the position
+
+
+def test_mount_between_two_coincident_receiver_nodes_reads(tmp_path: Path) -> None:
+    # Nodes a and b at one point: a mount there sits at both, which the model supports.
+    path = _receiver(tmp_path, [ROW_30, ROW_55, ROW_80], m1="[car.a, car.b]", b="[210 mm, 100 mm, -100 mm]")
+    system = mountlab.load(path)
+    assert [s.kind for s in system.mount_sides(system.mounts[0])] == ["receiver", "receiver"]
