@@ -276,3 +276,69 @@ def test_mount_between_two_coincident_receiver_nodes_reads(tmp_path: Path) -> No
     path = _receiver(tmp_path, [ROW_30, ROW_55, ROW_80], m1="[car.a, car.b]", b="[210 mm, 100 mm, -100 mm]")
     system = mountlab.load(path)
     assert [s.kind for s in system.mount_sides(system.mounts[0])] == ["receiver", "receiver"]
+
+
+# --- adversarial pass over the CSV readers --------------------------------------------------------
+# Checked and already right (no change): an empty file, a header only, NaN/inf cells, a BOM, CRLF line
+# ends, a duplicate column and non-increasing time or frequency in load and base histories, the measured
+# table of a fit and the receiver FRF CSV (each one error line naming the file, line and column).
+
+
+def test_trailing_comma_in_a_mode_csv_reads_as_without(tmp_path: Path) -> None:
+    # Spreadsheets write a trailing comma; read_columns (tables, histories) accepted it, the mode file
+    # refused the header's empty cell as "column '' names no node".
+    plain = mountlab.load(_receiver(tmp_path, [ROW_30, ROW_55, ROW_80])).receivers[0]
+    header_too = mountlab.load(
+        _receiver(tmp_path, [r + "," for r in (ROW_30, ROW_55, ROW_80)], header=HEADER + ",")
+    )
+    rows_only = mountlab.load(_receiver(tmp_path, [r + ",," for r in (ROW_30, ROW_55, ROW_80)]))
+    for system in (header_too, rows_only):
+        receiver = system.receivers[0]
+        assert (receiver.natural_frequencies == plain.natural_frequencies).all()
+        assert (receiver.shapes == plain.shapes).all()
+
+
+def test_trailing_comma_in_a_receiver_frf_csv_reads_as_without(tmp_path: Path, examples_dir: Path) -> None:
+    shutil.copy(examples_dir / "measured" / "vehicle_frf.yaml", tmp_path / "s.yaml")
+    lines = (examples_dir / "measured" / "vehicle_frf.csv").read_text().splitlines()
+    (tmp_path / "vehicle_frf.csv").write_text(
+        "\n".join(line if line.startswith("#") else line + "," for line in lines)
+    )
+    with_comma = mountlab.load(tmp_path / "s.yaml").measured_receivers[0]
+    plain = mountlab.load(examples_dir / "measured" / "vehicle_frf.yaml").measured_receivers[0]
+    assert (with_comma.f_hz == plain.f_hz).all()
+
+
+def test_duplicate_mode_column_says_keep_one(tmp_path: Path) -> None:
+    result = _validate(
+        _receiver(tmp_path, [r + ",0" for r in (ROW_30, ROW_55)], header=HEADER + ",a.x [kg^-0.5]")
+    )
+    cli_refused_check(result, "modes.csv:1: a.x:", "appears twice (columns 3 and 9); keep one")
+
+
+def test_nan_in_a_load_history_is_not_called_beyond_a_bound(tmp_path: Path, examples_dir: Path) -> None:
+    shutil.copy(examples_dir / "park_singh_sec52_hydraulic.yaml", tmp_path / "s.yaml")
+    (tmp_path / "load.csv").write_text("t [s],tx [N*m]\n0,0\n0.01,nan\n0.02,0\n")
+    result = runner.invoke(
+        app, ["transient", str(tmp_path / "s.yaml"), "--input", str(tmp_path / "load.csv")]
+    )
+    cli_refused_check(result, "load.csv:3: tx:", "tx is nan (not finite); write a finite number")
+    assert "beyond the bound" not in result.stderr
+
+
+def test_empty_cell_in_a_base_history_is_called_empty(tmp_path: Path, examples_dir: Path) -> None:
+    shutil.copy(examples_dir / "engine_shake.yaml", tmp_path / "s.yaml")
+    (tmp_path / "base.csv").write_text("t [s],az [m/s^2]\n0,0\n0.01, \n0.02,0\n")
+    result = runner.invoke(
+        app, ["transient", str(tmp_path / "s.yaml"), "--base-input", str(tmp_path / "base.csv")]
+    )
+    cli_refused_check(result, "base.csv:3: az:", "the cell is empty; write a plain number")
+
+
+def test_unit_that_is_no_unit_has_the_right_article(tmp_path: Path, examples_dir: Path) -> None:
+    shutil.copy(examples_dir / "engine_shake.yaml", tmp_path / "s.yaml")
+    (tmp_path / "base.csv").write_text("t,az\ns,[m/s^2]\n0,0\n0.01,1\n")
+    result = runner.invoke(
+        app, ["transient", str(tmp_path / "s.yaml"), "--base-input", str(tmp_path / "base.csv")]
+    )
+    cli_refused_check(result, "base.csv:1: az:", "as an acceleration")

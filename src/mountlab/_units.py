@@ -303,7 +303,7 @@ def _check_unit_text(unit: str, text: str, kind: str, example: str) -> None:
         return
     if not _UNIT_CHARS.match(unit) or unit[0] in "*/^)":
         raise QuantityError(
-            f"cannot read {_short(text)} as a {kind}; write a number and then a unit, such as '{example}'"
+            f"cannot read {_short(text)} as {_article(kind)} {kind}; write a number and then a unit, such as '{example}'"
         )
     rest = []
     position = 0

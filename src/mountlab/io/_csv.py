@@ -86,15 +86,23 @@ def read_text(path: Path, name: str) -> str:
 
 def data_rows(path: Path, name: str) -> tuple[list[tuple[int, list[str]]], bool]:
     """The non-empty, non-comment rows of a CSV file with their 1-based line numbers, and whether a comment
-    line opts in to SI (``# units: SI``)."""
+    line opts in to SI (``# units: SI``). Empty cells at the end of a row (a trailing comma, as spreadsheets
+    write) are dropped, in the header as in the data."""
     text_lines = read_text(path, name).splitlines()
     si = any(opts_in_si(line) for line in text_lines if line.lstrip().startswith("#"))
     rows = [
-        (i + 1, row)
+        (i + 1, _without_trailing_empty(row))
         for i, row in enumerate(csv.reader(text_lines))
         if any(c.strip() for c in row) and not row[0].lstrip().startswith("#")
     ]
     return rows, si
+
+
+def _without_trailing_empty(row: list[str]) -> list[str]:
+    end = len(row)
+    while end and not row[end - 1].strip():
+        end -= 1
+    return row[:end]
 
 
 def _float(text: str) -> float | None:
@@ -104,6 +112,8 @@ def _float(text: str) -> float | None:
 
 def not_a_number(cell: str, fix: str = "write a plain number in the column's unit") -> str:
     """The message for a cell that is no number: a '_' inside a number gets its own fix."""
+    if not cell.strip():
+        return f"the cell is empty; {fix}"
     return underscore_fix(cell) or f"{short_repr(cell)} is not a number; {fix}"
 
 

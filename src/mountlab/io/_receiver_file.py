@@ -165,7 +165,7 @@ def modes_csv(
             )
         if key in columns:
             raise InputError(
-                f"column {key!r} appears twice (columns {columns[key] + 1} and {index + 1})", where
+                f"column {key!r} appears twice (columns {columns[key] + 1} and {index + 1}); keep one", where
             )
         columns[key] = index
         if match and match.group(2) is not None:
@@ -199,7 +199,7 @@ def modes_csv(
     for r, (line, row) in enumerate(data):
         if len(row) != len(header):
             raise InputError(
-                f"the row has {len(row)} values but the header {len(header)} columns",
+                f"the row has {len(row)} values but the header {len(header)} columns; give one value per column",
                 SourceLocation(shown, line),
             )
         for key, index in columns.items():

@@ -115,7 +115,7 @@ def frf_csv(
             units[index] = match.group(2)
         if label.lower() in ("frequency", "f", "freq"):
             if any(n is None for n in names):
-                raise InputError("the frequency column appears twice", where)
+                raise InputError("the frequency column appears twice; keep one", where)
             names.append(None)
             continue
         names.append(_pair_column(label, by_lower, where))
@@ -139,7 +139,7 @@ def frf_csv(
     for r, (line, row) in enumerate(data):
         if len(row) != len(header):
             raise InputError(
-                f"the row has {len(row)} values but the header {len(header)} columns",
+                f"the row has {len(row)} values but the header {len(header)} columns; give one value per column",
                 SourceLocation(shown, line),
             )
         for index, cell in enumerate(row):
@@ -223,7 +223,7 @@ def _pairs(
         parts = found.setdefault((name[0], name[1]), {})
         if name[2] in parts:
             raise InputError(
-                f"column {name[0]}/{name[1]}.{name[2]} appears twice",
+                f"column {name[0]}/{name[1]}.{name[2]} appears twice; keep one",
                 SourceLocation(shown, header_line, header[index].strip()),
             )
         parts[name[2]] = index

@@ -98,9 +98,10 @@ def check_magnitudes(cols: Columns, bounds: Mapping[str, tuple[float, str]]) -> 
         if np.any(bad):
             i = int(np.flatnonzero(bad)[0])
             value = values[i]
-            shown = f"is {value:.6g} {unit}" if np.isfinite(value) else f"is not a finite number in {unit}"
-            raise InputError(
-                f"{key} {shown}, beyond the bound of {bound:g} {unit} in magnitude; check the value and "
-                "the column's unit",
-                SourceLocation(cols.path, cols.lines[i], key),
+            message = (
+                f"{key} is {value:.6g} {unit}, beyond the bound of {bound:g} {unit} in magnitude; check the value "
+                "and the column's unit"
+                if np.isfinite(value)
+                else f"{key} is {value} (not finite); write a finite number in the column's unit"
             )
+            raise InputError(message, SourceLocation(cols.path, cols.lines[i], key))
