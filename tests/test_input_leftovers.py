@@ -322,7 +322,7 @@ def test_nan_in_a_load_history_is_not_called_beyond_a_bound(tmp_path: Path, exam
     result = runner.invoke(
         app, ["transient", str(tmp_path / "s.yaml"), "--input", str(tmp_path / "load.csv")]
     )
-    cli_refused_check(result, "load.csv:3: tx:", "tx is nan (not finite); write a finite number")
+    cli_refused_check(result, "load.csv:3: tx:", "tx is nan, not a finite number; write a finite number")
     assert "beyond the bound" not in result.stderr
 
 
@@ -342,3 +342,16 @@ def test_unit_that_is_no_unit_has_the_right_article(tmp_path: Path, examples_dir
         app, ["transient", str(tmp_path / "s.yaml"), "--base-input", str(tmp_path / "base.csv")]
     )
     cli_refused_check(result, "base.csv:1: az:", "as an acceleration")
+
+
+@pytest.mark.parametrize("args", [["--fmin", "1_0"], ["--fmin=1_0"], ["--points", "1_0"], ["--level", "2_0"]])
+def test_underscore_in_a_number_option_is_a_usage_error(args: list[str], examples_dir: Path) -> None:
+    # typer read '--fmin 1_0' as 10 Hz and '--points 1_0' as 10 points; now it is the usage error that any
+    # malformed option value gets (exit 2, no traceback), naming the option.
+    system = str(examples_dir / "park_singh_sec52_rubber.yaml")
+    result = runner.invoke(app, ["frf", system, "--fmin", "1", "--fmax", "20", "--points", "3", *args])
+    assert result.exit_code == 2, result.output
+    assert "Traceback" not in result.output
+    text = " ".join(result.output.replace("│", " ").split())
+    assert f"Invalid value for '{args[0].split('=')[0]}'" in text, text
+    assert "has a '_' inside the number" in text, text

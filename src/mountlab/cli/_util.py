@@ -325,8 +325,39 @@ def escape_markup(text: str) -> str:
     return _MARKUP.sub(repl, text)
 
 
+def _number_options(params: list[Any]) -> dict[str, Any]:
+    """Option name -> parameter, for the options whose values are numbers (int, float or lists of them)."""
+    out: dict[str, Any] = {}
+    for param in params:
+        annotation = getattr(getattr(param, "type_descriptor", None), "annotation", None)
+        if typing.get_origin(annotation) is list:
+            annotation = typing.get_args(annotation)[0]
+        if annotation in (int, float):
+            out |= {opt: param for opt in (*param.opts, *param.secondary_opts) if opt.startswith("-")}
+    return out
+
+
+def refuse_underscore_numbers(params: list[Any], args: list[str]) -> None:
+    """A usage error for a number option written with a '_' (``--fmin 1_0``): typer, like Python's
+    ``float()``, would read it as 10."""
+    numbers = _number_options(params)
+    for i, token in enumerate(args):
+        if token == "--":
+            return
+        name, eq, value = token.partition("=")
+        if name in numbers and (eq or i + 1 < len(args)):
+            text = value if eq else args[i + 1]
+            if "_" in text:
+                raise typer.BadParameter(
+                    f"{text!r} has a '_' inside the number; write the number with digits only, e.g. "
+                    f"{text.replace('_', '')}",
+                    param=numbers[name],
+                )
+
+
 class EscapedCommand(TyperCommand):
-    """A command whose help texts are shown literally: units in brackets survive rich rendering."""
+    """A command whose help texts are shown literally: units in brackets survive rich rendering, and whose
+    number options refuse a '_' inside a number (:func:`refuse_underscore_numbers`)."""
 
     def __init__(self, *args: Any, **kwargs: Any) -> None:
         super().__init__(*args, **kwargs)
@@ -336,6 +367,10 @@ class EscapedCommand(TyperCommand):
             text = getattr(param, "help", None)
             if text:
                 param.help = escape_markup(text)  # type: ignore[attr-defined]
+
+    def parse_args(self, ctx: Any, args: list[str]) -> list[str]:
+        refuse_underscore_numbers(self.params, args)
+        return super().parse_args(ctx, args)
 
 
 class MountlabTyper(typer.Typer):

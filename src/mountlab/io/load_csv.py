@@ -102,6 +102,6 @@ def check_magnitudes(cols: Columns, bounds: Mapping[str, tuple[float, str]]) -> 
                 f"{key} is {value:.6g} {unit}, beyond the bound of {bound:g} {unit} in magnitude; check the value "
                 "and the column's unit"
                 if np.isfinite(value)
-                else f"{key} is {value} (not finite); write a finite number in the column's unit"
+                else f"{key} is {value}, not a finite number; write a finite number in the column's unit"
             )
             raise InputError(message, SourceLocation(cols.path, cols.lines[i], key))
