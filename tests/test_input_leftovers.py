@@ -355,3 +355,38 @@ def test_underscore_in_a_number_option_is_a_usage_error(args: list[str], example
     text = " ".join(result.output.replace("│", " ").split())
     assert f"Invalid value for '{args[0].split('=')[0]}'" in text, text
     assert "has a '_' inside the number" in text, text
+
+
+GOOD_TOML = (Path(__file__).parent / "fixtures" / "bad" / "limit_toml_validation.toml").read_text()
+GOOD_TOML = 'units = "SI"\n' + GOOD_TOML.split("\n", 1)[1].replace('"112 mm"', '"112 N/mm"')
+
+
+def test_the_toml_file_reads(tmp_path: Path) -> None:
+    (tmp_path / "s.toml").write_text(GOOD_TOML)
+    assert mountlab.load(tmp_path / "s.toml").mounts[0].elements[0].k == pytest.approx(112e3, rel=1e-12)
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "where"),
+    [
+        # TOML reads 1_12000 as 112000 (its digit grouping); refused as in YAML and CSV
+        ('k = "112 N/mm"', "k = 1_12000", "s.toml:13: mounts[0].u.k:"),
+        ('k = "112 N/mm"', "k = 1_12e3", "s.toml:13: mounts[0].u.k:"),
+        # an array over several lines: the line of the value
+        ('name = "1"', 'name = "1"\nposition_extra = [\n  1,\n  2_0]', "s.toml:13:"),
+    ],
+)
+def test_underscore_in_a_toml_number_is_refused(tmp_path: Path, old: str, new: str, where: str) -> None:
+    assert old in GOOD_TOML
+    (tmp_path / "s.toml").write_text(GOOD_TOML.replace(old, new, 1))
+    cli_refused_check(_validate(tmp_path / "s.toml"), where, "has a '_' inside the number")
+
+
+def test_toml_keys_and_strings_with_underscore_digits_are_not_numbers(tmp_path: Path) -> None:
+    # Bare keys, quoted strings, comments and multi-line strings may hold '1_0': no number is read there.
+    text = GOOD_TOML.replace('name = "1"', 'name = "1_0" # 2_0', 1).replace(
+        'name = "bad limit_toml_validation"', "name = '''\nx = 1_0\n'''", 1
+    )
+    (tmp_path / "s.toml").write_text(text)
+    system = mountlab.load(tmp_path / "s.toml")
+    assert system.mounts[0].name == "1_0"

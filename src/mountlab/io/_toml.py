@@ -20,6 +20,12 @@ _KEY = re.compile(
     r"^\s*((?:[A-Za-z0-9_-]+|\"[^\"]*\"|'[^']*')(?:\s*\.\s*(?:[A-Za-z0-9_-]+|\"[^\"]*\"|'[^']*'))*)\s*="
 )
 _INLINE_KEY = re.compile(r"(?:[{,]\s*)([A-Za-z0-9_-]+|\"[^\"]*\")\s*=")
+# Strings and comments of TOML (multi-line forms first), blanked before numbers are looked for.
+_STRING_OR_COMMENT = re.compile(
+    r'"""(?:[^\\]|\\.)*?"""|\'\'\'.*?\'\'\'|"(?:[^"\\\n]|\\.)*"|\'[^\'\n]*\'|#[^\n]*', re.DOTALL
+)
+# A bare word of TOML outside strings: a key, a number, a boolean or a date.
+_WORD = re.compile(r"[A-Za-z0-9_+\-.:]+")
 
 
 def _parts(dotted: str) -> tuple[str, ...]:
@@ -41,7 +47,44 @@ def parse_toml(text: str, file: str | None) -> Any:
             line = int(match.group(1))
         message = _AT_LINE.sub("", message).strip()
         raise InputError(f"not valid TOML: {message}", SourceLocation(file, line)) from None
+    _refuse_underscore_numbers(text, file)
     return _attach(data, (), key_lines(text), 0)
+
+
+def _refuse_underscore_numbers(text: str, file: str | None) -> None:
+    """Refuse a number written with '_' between digits (``k = 1_0``). TOML reads it as 10, as YAML 1.1 and
+    Python do; mountlab refuses it in every format, so that one typo does not become another number.
+
+    Run on valid TOML only (after tomllib): there a bare word outside strings and comments is a key when
+    ``=`` or ``.`` follows it or it stands in a table header (a line that opens with ``[`` outside any
+    array), and a value (number, boolean, date) otherwise."""
+    blank = _STRING_OR_COMMENT.sub(lambda m: re.sub(r"[^\n]", " ", m.group(0)), text)
+    depth = 0  # open arrays at the start of the line
+    for number, line in enumerate(blank.split("\n"), start=1):
+        header = depth == 0 and _HEADER.match(line) is not None and _KEY.match(line) is None
+        depth += line.count("[") - line.count("]")
+        if header:
+            continue
+        for word in _WORD.finditer(line):
+            key = line[word.end() :].lstrip().startswith(("=", "."))
+            if "_" in word.group(0) and not key and any(c.isdigit() for c in word.group(0)):
+                value = word.group(0)
+                raise InputError(
+                    f"{value!r} has a '_' inside the number; write the number with digits only, e.g. "
+                    f"{value.replace('_', '')}",
+                    SourceLocation(file, number, _field_at(text, number - 1, line[: word.start()])),
+                )
+
+
+def _field_at(text: str, line: int, before: str) -> str | None:
+    """The dotted path (``mounts[0].u.k``) of the last key written on 0-based ``line`` before a value."""
+    keys = re.findall(r"([A-Za-z0-9_-]+)\s*=", before)
+    if not keys:
+        return None
+    paths = [path for path, at in key_lines(text).items() if at == line and path and path[-1] == keys[-1]]
+    if not paths:
+        return keys[-1]
+    return "".join(f"[{p}]" if isinstance(p, int) else f".{p}" for p in paths[-1]).lstrip(".")
 
 
 def key_lines(text: str) -> dict[tuple[Any, ...], int]:
