@@ -390,3 +390,46 @@ def test_toml_keys_and_strings_with_underscore_digits_are_not_numbers(tmp_path: 
     (tmp_path / "s.toml").write_text(text)
     system = mountlab.load(tmp_path / "s.toml")
     assert system.mounts[0].name == "1_0"
+
+
+def _uff58(path: Path) -> list[str]:
+    """An ASCII UFF 58 of a constant dynamic stiffness at 12 frequencies 1, 10, ..., 100 Hz (pyuff)."""
+    import numpy as np
+
+    pyuff = pytest.importorskip("pyuff")
+    f = np.linspace(1.0, 100.0, 12)
+    uff = pyuff.UFF(str(path))
+    uff.write_sets(
+        pyuff.prepare_58(
+            binary=0,
+            id1="mount_1",  # a '_' in a text record is text, not a number
+            func_type=4,
+            rsp_node=1,
+            rsp_dir=3,
+            ref_node=1,
+            ref_dir=3,
+            ord_data_type=6,
+            data=(2e5 + 3e3j) * np.ones(12),
+            x=f,
+            abscissa_spec_data_type=18,
+            ordinate_spec_data_type=13,
+            orddenom_spec_data_type=8,
+            abscissa_spacing=0,
+        ),
+        mode="add",
+    )
+    return path.read_text().splitlines()
+
+
+def test_underscore_in_a_uff_number_is_refused(tmp_path: Path) -> None:
+    from mountlab.io.measured import read_measured
+
+    lines = _uff58(tmp_path / "good.uff")
+    assert read_measured(tmp_path / "good.uff").f_hz[1] == pytest.approx(10.0, rel=1e-12)
+    row = next(i for i, line in enumerate(lines) if line.startswith("  1.00000e+01"))
+    lines[row] = lines[row].replace("1.00000e+01", "1.0_000e+01", 1)  # pyuff's float() read 10 Hz
+    (tmp_path / "bad.uff").write_text("\n".join(lines) + "\n")
+    with pytest.raises(
+        InputError, match=rf"bad\.uff:{row + 1}: dataset 58 data: .* has a '_' inside a number"
+    ):
+        read_measured(tmp_path / "bad.uff")

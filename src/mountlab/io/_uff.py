@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from mountlab._units import short_repr
 from mountlab.errors import InputError, SourceLocation
 
 __all__ = ["complex_function", "read_uff_sets", "read_uff_stiffness"]
@@ -27,6 +28,38 @@ _UFF_VELOCITY = 11
 _UFF_ACCELERATION = 12
 _UFF_FREQUENCY = 18
 _UFF_GENERAL = (0, 1)  # unknown, general: taken as dynamic stiffness
+# The records of an ASCII dataset that hold numbers only (dataset 58: record 7 and the data from record
+# 12 on; dataset 164: the conversion factors, records 2 and 3); the others hold text as well.
+_NUMBER_RECORDS = {"58": (lambda k: k == 7 or k >= 12), "164": (lambda k: k in (2, 3))}
+
+
+def _refuse_underscores(path: Path, name: str) -> None:
+    """Refuse a '_' in a number record of an ASCII dataset 58 or 164: pyuff reads the fixed-width fields
+    with Python's ``float()``, which takes ``'1.0_00e+01'`` for 10. Scanning stops at the first binary
+    dataset (58b), whose data are bytes."""
+    lines = path.read_bytes().decode("latin-1").split("\n")
+    kind: str | None = None  # None: between datasets; "": the type line comes next; else inside one
+    record = 0
+    for number, line in enumerate(lines, start=1):
+        if line.strip() == "-1":
+            kind = "" if kind is None else None
+            continue
+        if kind is None:
+            continue
+        if kind == "":
+            words = line.split()
+            if not words or words[0].endswith("b"):
+                return
+            kind, record = words[0], 0
+            continue
+        record += 1
+        numbers = _NUMBER_RECORDS.get(kind or "")
+        if numbers is not None and numbers(record) and "_" in line:
+            field = f"dataset {kind} " + (f"record {record}" if kind != "58" or record < 12 else "data")
+            raise InputError(
+                f"{short_repr(line.strip())} has a '_' inside a number; write the numbers with digits only",
+                SourceLocation(name, number, field),
+            )
 
 
 def read_uff_sets(path: Path, name: str) -> list[dict[str, Any]]:
@@ -37,6 +70,7 @@ def read_uff_sets(path: Path, name: str) -> list[dict[str, Any]]:
         raise InputError(
             "reading UFF files needs pyuff; install it with: pip install 'mountlab[io]'", SourceLocation(name)
         ) from None
+    _refuse_underscores(path, name)
     try:
         sets = pyuff.UFF(str(path)).read_sets()
     except Exception as exc:  # pyuff raises bare Exceptions and others on malformed files
