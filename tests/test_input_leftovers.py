@@ -60,6 +60,18 @@ def _validate(path: Path, *extra: str) -> object:
     return runner.invoke(app, ["validate", str(path), *extra])
 
 
+def _history(tmp_path: Path, examples_dir: Path, kind: str, text: str) -> object:
+    """``transient`` with a load history (kind "load") or a base history ("base") of CSV ``text``."""
+    example, option = (
+        ("park_singh_sec52_hydraulic.yaml", "--input")
+        if kind == "load"
+        else ("engine_shake.yaml", "--base-input")
+    )
+    shutil.copy(examples_dir / example, tmp_path / "s.yaml")
+    (tmp_path / f"{kind}.csv").write_text(text)
+    return runner.invoke(app, ["transient", str(tmp_path / "s.yaml"), option, str(tmp_path / f"{kind}.csv")])
+
+
 # --- 1. the mode CSV -------------------------------------------------------------------------------
 
 
@@ -104,20 +116,12 @@ def test_underscore_in_a_mode_csv_cell_is_refused(tmp_path: Path) -> None:
 
 
 def test_underscore_in_a_load_history_is_refused(tmp_path: Path, examples_dir: Path) -> None:
-    shutil.copy(examples_dir / "park_singh_sec52_hydraulic.yaml", tmp_path / "s.yaml")
-    (tmp_path / "load.csv").write_text("t [s],tx [N*m]\n0,0\n0.01,1_0\n0.02,0\n")
-    result = runner.invoke(
-        app, ["transient", str(tmp_path / "s.yaml"), "--input", str(tmp_path / "load.csv")]
-    )
+    result = _history(tmp_path, examples_dir, "load", "t [s],tx [N*m]\n0,0\n0.01,1_0\n0.02,0\n")
     cli_refused_check(result, "load.csv:3: tx:", "'1_0' has a '_' inside the number", "'10'")
 
 
 def test_underscore_in_a_base_history_is_refused(tmp_path: Path, examples_dir: Path) -> None:
-    shutil.copy(examples_dir / "engine_shake.yaml", tmp_path / "s.yaml")
-    (tmp_path / "base.csv").write_text("t [s],az [m/s^2]\n0,0\n0.0_1,1\n0.02,0\n")
-    result = runner.invoke(
-        app, ["transient", str(tmp_path / "s.yaml"), "--base-input", str(tmp_path / "base.csv")]
-    )
+    result = _history(tmp_path, examples_dir, "base", "t [s],az [m/s^2]\n0,0\n0.0_1,1\n0.02,0\n")
     cli_refused_check(result, "base.csv:3: t:", "'0.0_1' has a '_' inside the number", "'0.01'")
 
 
@@ -317,30 +321,18 @@ def test_duplicate_mode_column_says_keep_one(tmp_path: Path) -> None:
 
 
 def test_nan_in_a_load_history_is_not_called_beyond_a_bound(tmp_path: Path, examples_dir: Path) -> None:
-    shutil.copy(examples_dir / "park_singh_sec52_hydraulic.yaml", tmp_path / "s.yaml")
-    (tmp_path / "load.csv").write_text("t [s],tx [N*m]\n0,0\n0.01,nan\n0.02,0\n")
-    result = runner.invoke(
-        app, ["transient", str(tmp_path / "s.yaml"), "--input", str(tmp_path / "load.csv")]
-    )
+    result = _history(tmp_path, examples_dir, "load", "t [s],tx [N*m]\n0,0\n0.01,nan\n0.02,0\n")
     cli_refused_check(result, "load.csv:3: tx:", "tx is nan, not a finite number; write a finite number")
     assert "beyond the bound" not in result.stderr
 
 
 def test_empty_cell_in_a_base_history_is_called_empty(tmp_path: Path, examples_dir: Path) -> None:
-    shutil.copy(examples_dir / "engine_shake.yaml", tmp_path / "s.yaml")
-    (tmp_path / "base.csv").write_text("t [s],az [m/s^2]\n0,0\n0.01, \n0.02,0\n")
-    result = runner.invoke(
-        app, ["transient", str(tmp_path / "s.yaml"), "--base-input", str(tmp_path / "base.csv")]
-    )
+    result = _history(tmp_path, examples_dir, "base", "t [s],az [m/s^2]\n0,0\n0.01, \n0.02,0\n")
     cli_refused_check(result, "base.csv:3: az:", "the cell is empty; write a plain number")
 
 
 def test_unit_that_is_no_unit_has_the_right_article(tmp_path: Path, examples_dir: Path) -> None:
-    shutil.copy(examples_dir / "engine_shake.yaml", tmp_path / "s.yaml")
-    (tmp_path / "base.csv").write_text("t,az\ns,[m/s^2]\n0,0\n0.01,1\n")
-    result = runner.invoke(
-        app, ["transient", str(tmp_path / "s.yaml"), "--base-input", str(tmp_path / "base.csv")]
-    )
+    result = _history(tmp_path, examples_dir, "base", "t,az\ns,[m/s^2]\n0,0\n0.01,1\n")
     cli_refused_check(result, "base.csv:1: az:", "as an acceleration")
 
 
@@ -393,31 +385,12 @@ def test_toml_keys_and_strings_with_underscore_digits_are_not_numbers(tmp_path: 
 
 
 def _uff58(path: Path) -> list[str]:
-    """An ASCII UFF 58 of a constant dynamic stiffness at 12 frequencies 1, 10, ..., 100 Hz (pyuff)."""
-    import numpy as np
-
+    """An ASCII UFF 58 of a dynamic stiffness at 1, 2, 5, 10, ... Hz (test_measured_io's dataset)."""
     pyuff = pytest.importorskip("pyuff")
-    f = np.linspace(1.0, 100.0, 12)
+    from test_measured_io import K, uff_set
+
     uff = pyuff.UFF(str(path))
-    uff.write_sets(
-        pyuff.prepare_58(
-            binary=0,
-            id1="mount_1",  # a '_' in a text record is text, not a number
-            func_type=4,
-            rsp_node=1,
-            rsp_dir=3,
-            ref_node=1,
-            ref_dir=3,
-            ord_data_type=6,
-            data=(2e5 + 3e3j) * np.ones(12),
-            x=f,
-            abscissa_spec_data_type=18,
-            ordinate_spec_data_type=13,
-            orddenom_spec_data_type=8,
-            abscissa_spacing=0,
-        ),
-        mode="add",
-    )
+    uff.write_sets(uff_set(pyuff, K, 13, 8, "mount_1"), mode="add")  # a '_' in a text record is text
     return path.read_text().splitlines()
 
 
@@ -425,7 +398,7 @@ def test_underscore_in_a_uff_number_is_refused(tmp_path: Path) -> None:
     from mountlab.io.measured import read_measured
 
     lines = _uff58(tmp_path / "good.uff")
-    assert read_measured(tmp_path / "good.uff").f_hz[1] == pytest.approx(10.0, rel=1e-12)
+    assert read_measured(tmp_path / "good.uff").f_hz[3] == pytest.approx(10.0, rel=1e-12)  # F[3] = 10 Hz
     row = next(i for i, line in enumerate(lines) if line.startswith("  1.00000e+01"))
     lines[row] = lines[row].replace("1.00000e+01", "1.0_000e+01", 1)  # pyuff's float() read 10 Hz
     (tmp_path / "bad.uff").write_text("\n".join(lines) + "\n")
