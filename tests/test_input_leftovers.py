@@ -207,7 +207,7 @@ def test_underscore_in_cli_number_lists_is_refused(examples_dir: Path) -> None:
     result = runner.invoke(
         app, ["paths", system, "--fmin", "5", "--fmax", "50", "--points", "20", "--scale", "1.w=1_0"]
     )
-    cli_refused_check(result, "--scale '1.w=1_0'", "not a plain number")
+    cli_refused_check(result, "--scale '1.w=1_0'", "'1_0' has a '_' inside the number")
     result = runner.invoke(
         app, ["frf", str(examples_dir / "park_singh_sec52_rubber.yaml"), "--point", "p=1_0 mm,0,0"]
     )

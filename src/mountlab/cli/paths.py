@@ -36,7 +36,7 @@ class ViaChoice(str, Enum):
 
 
 def _parse_scale(texts: list[str]) -> dict[str, float]:
-    from mountlab._units import plain_float
+    from mountlab._units import plain_float, underscore_fix
     from mountlab.errors import InputError
 
     if len(texts) > MAX_SCALES:
@@ -48,10 +48,8 @@ def _parse_scale(texts: list[str]) -> dict[str, float]:
             raise InputError(f"--scale {text!r}: write MOUNT.AXIS=FACTOR, e.g. 'front_left.w=2'")
         factor = plain_float(value)  # a NaN or inf is refused with the factor's bounds (scaled_system)
         if factor is None:
-            raise InputError(
-                f"--scale {text!r}: the factor {value.strip()!r} is not a plain number; write MOUNT.AXIS=FACTOR, "
-                "e.g. 'front_left.w=2'"
-            )
+            problem = underscore_fix(value) or f"the factor {value.strip()!r} is not a number"
+            raise InputError(f"--scale {text!r}: {problem}; write MOUNT.AXIS=FACTOR, e.g. 'front_left.w=2'")
         if label.strip() in out:
             raise InputError(f"--scale {label.strip()} is given twice")
         out[label.strip()] = factor
