@@ -139,7 +139,7 @@ def parse_points(texts: list[str] | None) -> dict[str, list[float]] | None:
     """``--point NAME=X,Y,Z`` (lengths with units, e.g. ``front=400 mm,0,300 mm``) relative to the CG."""
     if not texts:
         return None
-    from mountlab._units import QuantityError, parse_quantity
+    from mountlab._units import QuantityError, parse_quantity, plain_float
 
     points: dict[str, list[float]] = {}
     for text in texts:
@@ -155,10 +155,7 @@ def parse_points(texts: list[str] | None) -> dict[str, list[float]] | None:
             raise _input_error(f"--point {name!r} is given twice; give each point its own name")
         values = []
         for axis, part in zip("xyz", parts, strict=True):
-            try:
-                bare = float(part)
-            except ValueError:
-                bare = None
+            bare = plain_float(part)
             if bare is not None and bare != 0:
                 raise _input_error(
                     f"--point {name}: {axis} = {part!r} has no unit; write e.g. '{part} mm' or '{part} m'"
@@ -181,12 +178,15 @@ def parse_points(texts: list[str] | None) -> dict[str, list[float]] | None:
 
 def parse_numbers(text: str, option: str, example: str) -> list[float]:
     """Comma-separated finite numbers, e.g. ``--harmonics 150,40,10``."""
-    try:
-        values = [float(a) for a in text.split(",")]
-    except ValueError:
+    from mountlab._units import plain_float
+
+    parsed = [plain_float(a) for a in text.split(",")]
+    values = [v for v in parsed if v is not None]
+    if len(values) != len(parsed):
         raise _input_error(
-            f"{option} {text!r}: give numbers separated by commas (no empty entries), e.g. {example}"
-        ) from None
+            f"{option} {text!r}: give numbers separated by commas (digits only, no '_', no empty entries), "
+            f"e.g. {example}"
+        )
     if not all(math.isfinite(v) for v in values):
         raise _input_error(f"{option} {text!r}: every value must be a finite number, e.g. {example}")
     return values
@@ -325,8 +325,39 @@ def escape_markup(text: str) -> str:
     return _MARKUP.sub(repl, text)
 
 
+def _number_options(params: list[Any]) -> dict[str, Any]:
+    """Option name -> parameter, for the options whose values are numbers (int, float or lists of them)."""
+    out: dict[str, Any] = {}
+    for param in params:
+        annotation = getattr(getattr(param, "type_descriptor", None), "annotation", None)
+        if typing.get_origin(annotation) is list:
+            annotation = typing.get_args(annotation)[0]
+        if annotation in (int, float):
+            out |= {opt: param for opt in (*param.opts, *param.secondary_opts) if opt.startswith("-")}
+    return out
+
+
+def refuse_underscore_numbers(params: list[Any], args: list[str]) -> None:
+    """A usage error for a number option written with a '_' (``--fmin 1_0``): typer, like Python's
+    ``float()``, would read it as 10."""
+    numbers = _number_options(params)
+    for i, token in enumerate(args):
+        if token == "--":
+            return
+        name, eq, value = token.partition("=")
+        if name in numbers and (eq or i + 1 < len(args)):
+            text = value if eq else args[i + 1]
+            if "_" in text:
+                raise typer.BadParameter(
+                    f"{text!r} has a '_' inside the number; write the number with digits only, e.g. "
+                    f"{text.replace('_', '')}",
+                    param=numbers[name],
+                )
+
+
 class EscapedCommand(TyperCommand):
-    """A command whose help texts are shown literally: units in brackets survive rich rendering."""
+    """A command whose help texts are shown literally: units in brackets survive rich rendering, and whose
+    number options refuse a '_' inside a number (:func:`refuse_underscore_numbers`)."""
 
     def __init__(self, *args: Any, **kwargs: Any) -> None:
         super().__init__(*args, **kwargs)
@@ -336,6 +367,10 @@ class EscapedCommand(TyperCommand):
             text = getattr(param, "help", None)
             if text:
                 param.help = escape_markup(text)  # type: ignore[attr-defined]
+
+    def parse_args(self, ctx: Any, args: list[str]) -> list[str]:
+        refuse_underscore_numbers(self.params, args)
+        return super().parse_args(ctx, args)
 
 
 class MountlabTyper(typer.Typer):

@@ -29,7 +29,7 @@ from numpy.typing import NDArray
 
 from mountlab._units import QuantityError, known_kind, parse_unit, short_repr
 from mountlab.errors import InputError, SourceLocation
-from mountlab.io._csv import _NAME_UNIT, _float, data_rows
+from mountlab.io._csv import _NAME_UNIT, _float, data_rows, not_a_finite_number
 from mountlab.io._uff import complex_function, read_uff_sets
 from mountlab.model.measured_receiver import RECIPROCITY_TOLERANCE, MeasuredReceiver
 from mountlab.model.system import GROUND, System
@@ -115,7 +115,7 @@ def frf_csv(
             units[index] = match.group(2)
         if label.lower() in ("frequency", "f", "freq"):
             if any(n is None for n in names):
-                raise InputError("the frequency column appears twice", where)
+                raise InputError("the frequency column appears twice; keep one", where)
             names.append(None)
             continue
         names.append(_pair_column(label, by_lower, where))
@@ -139,15 +139,14 @@ def frf_csv(
     for r, (line, row) in enumerate(data):
         if len(row) != len(header):
             raise InputError(
-                f"the row has {len(row)} values but the header {len(header)} columns",
+                f"the row has {len(row)} values but the header {len(header)} columns; give one value per column",
                 SourceLocation(shown, line),
             )
         for index, cell in enumerate(row):
             number = _float(cell.strip())
             if number is None or not math.isfinite(number):
-                what = "not a number" if number is None else "not finite"
                 raise InputError(
-                    f"{short_repr(cell.strip())} is {what}; write a finite number in the column's unit",
+                    not_a_finite_number(cell.strip(), number),
                     SourceLocation(shown, line, header[index].strip()),
                 )
             values[r, index] = number
@@ -224,7 +223,7 @@ def _pairs(
         parts = found.setdefault((name[0], name[1]), {})
         if name[2] in parts:
             raise InputError(
-                f"column {name[0]}/{name[1]}.{name[2]} appears twice",
+                f"column {name[0]}/{name[1]}.{name[2]} appears twice; keep one",
                 SourceLocation(shown, header_line, header[index].strip()),
             )
         parts[name[2]] = index
