@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from enum import Enum
 from pathlib import Path
 from typing import Annotated, Any
@@ -19,12 +20,82 @@ class ExecutorChoice(str, Enum):
     dask = "dask"
 
 
+# The command's share of the 10 s within which an unreachable scheduler is an error (interpreter start-up
+# and imports take the rest) [s], and the part of it left to distributed's own connect timeout (its
+# retries overshoot it by about a second).
+SCHEDULER_DEADLINE_S = 8.5
+SCHEDULER_MARGIN_S = 1.5
+# A scheduler address: tcp://HOST:PORT (or HOST:PORT); other protocols (tls needs a security context,
+# ucx its own package) cannot be configured from the command line.
+_ADDRESS = re.compile(r"^(?:tcp://)?(\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9_.\-]+):(\d{1,5})$")
+
+
+def _check_scheduler_address(scheduler: str) -> None:
+    from mountlab.errors import InputError, SourceLocation
+
+    match = _ADDRESS.match(scheduler.strip())
+    if not match or not 1 <= int(match.group(2)) <= 65535:
+        raise InputError(
+            f"{scheduler!r} is not a scheduler address; give tcp://HOST:PORT with a port 1 to 65535, "
+            "e.g. tcp://127.0.0.1:8786 (tls:// and ucx:// clusters need a security or transport "
+            "configuration the command line does not take: use mountlab.study from Python)",
+            SourceLocation(field="--scheduler"),
+        )
+
+
+def _check_executor_within(kind: str, workers: int | None, scheduler: str | None, deadline: float) -> None:
+    """``check_executor`` (options, the dask extra, the scheduler answers), given up at ``deadline``
+    (``time.monotonic()``): a peer that accepts the connection but never answers would otherwise hold
+    the command for as long as it keeps the socket open."""
+    import threading
+    import time
+
+    from mountlab.design._executors import check_executor
+    from mountlab.errors import InputError, SourceLocation
+
+    if scheduler is None or kind != "dask":  # nothing to reach (or refused for that)
+        check_executor(kind, workers, scheduler)
+        return
+    _check_scheduler_address(scheduler)
+    left = deadline - time.monotonic()
+    outcome: list[BaseException | None] = []
+
+    def attempt() -> None:
+        try:
+            check_executor(kind, workers, scheduler, timeout_s=max(1.0, left - SCHEDULER_MARGIN_S))
+            outcome.append(None)
+        except BaseException as exc:  # handed to the command's thread below
+            outcome.append(exc)
+
+    worker = threading.Thread(target=attempt, name="mountlab-scheduler-check", daemon=True)
+    worker.start()
+    worker.join(max(0.0, deadline - time.monotonic()))
+    if not outcome:
+        raise InputError(
+            f"the Dask scheduler at {scheduler} did not answer within 10 s (the connection was not "
+            "refused, but no scheduler replied); check the address (tcp://HOST:8786) and that the "
+            "scheduler runs",
+            SourceLocation(field="--scheduler"),
+        )
+    error = outcome[0]
+    if isinstance(error, InputError) and error.location.field == "--scheduler":
+        cause = re.search(r"\((\w+)\)", error.message)
+        raise InputError(
+            f"cannot reach the Dask scheduler at {scheduler} within 10 s"
+            f"{f' ({cause.group(1)})' if cause else ''}; check the address (tcp://HOST:8786) and that the "
+            "scheduler runs",
+            SourceLocation(field="--scheduler"),
+        ) from None
+    if error is not None:
+        raise error
+
+
 @app.command("study")
 @_guard
 def study_command(
     file: Annotated[Path, typer.Argument(help="Study file (.yaml).", show_default=False)],
     out_dir: Annotated[
-        Path, typer.Option("--out", help="Folder for the results (one Parquet file per chunk, a manifest).")
+        str, typer.Option("--out", help="Folder for the results (one Parquet file per chunk, a manifest).")
     ],
     executor: Annotated[
         ExecutorChoice, typer.Option(help="Where chunks run: this process, worker processes, or Dask.")
@@ -48,8 +119,9 @@ def study_command(
     """Evaluate the variants of a study file in batches and report statistics, probabilities of meeting
     each requirement and sensitivities."""
     import sys
+    import time
 
-    from mountlab.design._executors import check_executor
+    deadline = time.monotonic() + SCHEDULER_DEADLINE_S
     from mountlab.design._sampling import variant_count
     from mountlab.design._study import MAX_CHUNK, prepare, study
     from mountlab.errors import InputError, SourceLocation
@@ -58,10 +130,27 @@ def study_command(
 
     if not 1 <= chunk <= MAX_CHUNK:  # before the folder is made
         raise InputError(f"--chunk must be 1 to {MAX_CHUNK}, got {chunk}", SourceLocation(field="--chunk"))
+    if not out_dir.strip():  # typer would read '' as the current folder
+        raise InputError(
+            "the folder name is empty; give the folder for the results (--out . for this one)",
+            SourceLocation(field="--out"),
+        )
+    if workers is not None and (executor is ExecutorChoice.serial or scheduler is not None):
+        raise InputError(
+            "--workers sets the worker processes of --executor processes and of the embedded Dask cluster; "
+            + (
+                "a --scheduler's cluster has its own workers"
+                if scheduler is not None
+                else "the serial executor runs in this process"
+            )
+            + ": leave --workers out",
+            SourceLocation(field="--workers"),
+        )
+    # The options and the scheduler first: an unreachable scheduler is an error within 10 s.
+    _check_executor_within(executor.value, workers, scheduler, deadline)
     spec = load_study(file, samples=samples, allow_outside=allow_outside)
     total = variant_count(spec.sampler, spec.parameters)
     prepare(spec)  # requirements against the output columns, before anything is written
-    check_executor(executor.value, workers, scheduler)  # and the scheduler answers
     store = ParquetStore(out_dir, spec.identity, total, chunk, resume=resume)
     progress_bar: Any = None
     task: Any = None
@@ -110,7 +199,7 @@ def study_command(
     elapsed = time.perf_counter() - start
     data = result.to_dict()
     data["elapsed_s"] = elapsed
-    data["out"] = str(out_dir)
+    data["out"] = out_dir
     store.write_summary(data)
     if json_out:
         _emit_json(data)
@@ -118,7 +207,7 @@ def study_command(
     _print_summary(result, out_dir, elapsed)
 
 
-def _print_summary(result: Any, out_dir: Path, elapsed: float) -> None:
+def _print_summary(result: Any, out_dir: str, elapsed: float) -> None:
     from rich.markup import escape
     from rich.table import Table
 

@@ -66,6 +66,22 @@ def study_sampler(
         raise error(f"seed must be 0 to 2**63 - 1, got {spec.seed}", *at, "seed")
     n_param = len(parameters)
     count = spec.samples if samples is None else samples
+    if spec.kind in ("grid", "corners"):
+        # Their count follows from the parameters: a sample count would be ignored without a word.
+        made = "the product of the levels" if spec.kind == "grid" else "the 2^n corners"
+        if samples is not None:
+            raise InputError(
+                f"--samples does not apply to the {spec.kind} sampler, whose variants are {made}; "
+                "leave --samples out"
+                + (" or change the levels in the study file" if spec.kind == "grid" else ""),
+                SourceLocation(field="--samples"),
+            )
+        if spec.samples is not None:
+            raise error(
+                f"the {spec.kind} sampler takes no 'samples': its variants are {made}; remove 'samples'",
+                *at,
+                "samples",
+            )
     if spec.kind == "grid":
         total = math.prod(p.levels for p in parameters)
     elif spec.kind == "corners":

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, WithJsonSchema
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, WithJsonSchema
 
 __all__ = ["MODELS", "ParameterSpec", "PeakOutput", "PeakSpec", "RequirementSpec", "SamplerSpec", "StudyFile"]
 
@@ -20,15 +20,25 @@ Quantity = Annotated[
 Pair = Annotated[list[Quantity], Field(min_length=2, max_length=2)]
 
 
+def _whole_number(value: Any) -> Any:
+    """Refuse ``true``/``false`` where a count or seed stands (pydantic reads them as 1 and 0)."""
+    if isinstance(value, bool):
+        raise ValueError(f"a whole number is needed here, not {str(value).lower()}")
+    return value
+
+
+Count = Annotated[int, BeforeValidator(_whole_number)]
+
+
 class _Frozen(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
 
 class SamplerSpec(_Frozen):
     kind: Literal["random", "lhs", "sobol", "halton", "grid", "corners", "saltelli"]
-    samples: int | None = Field(default=None, description="sample count (saltelli: base samples)")
-    seed: int = 0
-    levels: int = Field(default=3, description="grid levels of every parameter without its own")
+    samples: Count | None = Field(default=None, description="sample count (saltelli: base samples)")
+    seed: Count = 0
+    levels: Count = Field(default=3, description="grid levels of every parameter without its own (grid only)")
 
 
 class ParameterSpec(_Frozen):
@@ -39,14 +49,14 @@ class ParameterSpec(_Frozen):
     high: Quantity = None
     mean: Quantity = None
     sigma: Quantity = None
-    levels: int | None = None
+    levels: Count | None = Field(default=None, description="grid levels of this parameter (grid only)")
     common: bool = False
 
 
 class PeakSpec(_Frozen):
     dof: str
     band: Pair
-    points: int = 400
+    points: Count = 400
     name: str | None = None
 
 

@@ -40,11 +40,11 @@ from mountlab._units import short_repr
 from mountlab.errors import InputError, SourceLocation
 from mountlab.io._files import SYSTEM_FILE_LIMIT, read_input_text
 from mountlab.io._locate import LocatedReader, Locator
+from mountlab.io._study_ranges import ELEMENT_FIELDS, check_inertia_box, check_reach, check_targets
 from mountlab.io._study_sampler import study_sampler
 from mountlab.io._study_schema import MODELS, ParameterSpec, PeakSpec, RequirementSpec, StudyFile
 from mountlab.io._validation import first_error, validation_message
 from mountlab.io._yaml import parse_document, plain
-from mountlab.model.limits import MAX_POSITION
 from mountlab.model.study_spec import (
     MAX_GRID_LEVELS,
     NORMAL_TRUNCATION_SIGMA,
@@ -60,23 +60,9 @@ __all__ = ["load_study", "loads_study", "study_schema"]
 
 # Most parameters of one study, and most frequencies of one FRF peak output.
 MAX_PARAMETERS = 100
-# The reach of a sampled value: a scale up to 1000x (beyond it every rate or mass bound is left anyway),
-# a position offset within the file's position bound (1 km), an orientation offset within half a turn.
-MAX_SCALE = 1.0e3
-MAX_OFFSET = {"length": MAX_POSITION, "angle": math.pi}
 MAX_PEAK_POINTS = 20_000
-# Physical dimension of each element parameter that a study can vary.
-ELEMENT_FIELDS: dict[str, str] = {
-    "k": "stiffness",
-    "c": "damping",
-    "loss_factor": "dimensionless",
-    "k_r": "stiffness",
-    "c_r": "damping",
-    "m_M": "mass",
-    "c_M": "damping",
-    "k_M": "stiffness",
-    "k0": "stiffness",
-}
+# Highest frequency of a study (the reference frequency of real modes, an FRF peak's band) [Hz].
+MAX_FREQUENCY_HZ = 1.0e6
 INERTIA_COMPONENTS = ("xx", "yy", "zz", "xy", "xz", "yz")
 SIMPLE_OUTPUTS = ("modes", "ke_fractions", "roll_purity")
 
@@ -247,7 +233,8 @@ class _Builder(LocatedReader):
         if part in ("position", "orientation"):
             if sub is None or sub not in ("x", "y", "z", "*") or (part == "orientation" and sub == "*"):
                 allowed = "x, y or z" + (" (or *)" if part == "position" else "")
-                raise self.error(f"a {part} field ends in .{allowed}, e.g. mounts[0].{part}.z", *at)
+                article = "an" if part == "orientation" else "a"
+                raise self.error(f"{article} {part} field ends in .{allowed}, e.g. mounts[0].{part}.z", *at)
             comps = [0, 1, 2] if sub == "*" else ["xyz".index(sub)]
             kind: Literal["position", "orientation"] = "position" if part == "position" else "orientation"
             pairs = [(column(m, f"{part}.{'xyz'[c]}"), Target(kind, m, c)) for m in indices for c in comps]
@@ -333,10 +320,8 @@ class _Builder(LocatedReader):
             low = mean - NORMAL_TRUNCATION_SIGMA * sigma
             high = mean + NORMAL_TRUNCATION_SIGMA * sigma
             grid_low, grid_high = mean - 2.0 * sigma, mean + 2.0 * sigma
-        self.within_reach(
-            spec, unit_kind, low, high, at, key="high" if spec.distribution == "uniform" else "sigma"
-        )
-        self.positive_result(spec, pairs, system, low, at)
+        check_reach(spec, unit_kind, low, high, at, self.error)
+        check_targets(spec, pairs, system, low, high, at, self.error)
         levels = default_levels if spec.levels is None else spec.levels
         if not 2 <= levels <= MAX_GRID_LEVELS:
             raise self.error(f"levels must be 2 to {MAX_GRID_LEVELS}, got {levels}", *at, "levels")
@@ -358,76 +343,6 @@ class _Builder(LocatedReader):
             for group in groups
         ]
 
-    def within_reach(
-        self,
-        spec: ParameterSpec,
-        unit_kind: str,
-        low: float,
-        high: float,
-        at: tuple[str | int, ...],
-        key: str,
-    ) -> None:
-        """Scales up to MAX_SCALE; offsets within MAX_OFFSET of their dimension (both ends of the range)."""
-        truncated = " (normal distributions reach mean ± 6 sigma)" if spec.distribution == "normal" else ""
-        if spec.kind == "scale":
-            if not high <= MAX_SCALE:
-                raise self.error(
-                    f"the scale reaches {high:g}{truncated}; keep every factor at or below {MAX_SCALE:g}",
-                    *at,
-                    key,
-                )
-            return
-        bound = MAX_OFFSET.get(unit_kind)
-        if bound is not None and not max(abs(low), abs(high)) <= bound:
-            shown = "1 km" if unit_kind == "length" else "180 deg"
-            raise self.error(
-                f"the offset reaches {max(abs(low), abs(high)):g} (SI){truncated}; keep it within {shown}",
-                *at,
-                key,
-            )
-
-    def positive_result(
-        self,
-        spec: ParameterSpec,
-        pairs: list[tuple[str, Target]],
-        system: System,
-        low: float,
-        at: tuple[str | int, ...],
-    ) -> None:
-        """A scale or offset that could make a rate, a mass or an inertia non-positive is refused."""
-        truncated = (
-            " (normal distributions are truncated at mean - 6 sigma)" if spec.distribution == "normal" else ""
-        )
-        key = "low" if spec.distribution == "uniform" else "sigma"
-        if spec.kind == "scale":
-            if (
-                any(t.kind in ("element", "element_field", "mass", "inertia") for _, t in pairs)
-                and not low > 0
-            ):
-                raise self.error(
-                    f"the scale reaches {low:g}{truncated}, which makes a rate, mass or inertia negative "
-                    "or zero; keep every factor above 0",
-                    *at,
-                    key,
-                )
-            return
-        for name, target in pairs:
-            nominal: float | None = None
-            if target.kind == "mass":
-                nominal = system.body.mass
-            elif target.kind == "inertia" and target.name in ("xx", "yy", "zz"):
-                j = "xyz".index(target.name[0])
-                nominal = float(system.body.inertia[j, j])
-            elif target.kind == "element_field":
-                nominal = float(getattr(system.mounts[target.mount].elements[target.axis], target.name))
-            if nominal is not None and nominal > 0 and not nominal + low > 0:
-                raise self.error(
-                    f"{name}: the offset reaches {low:g}{truncated}, which takes the nominal {nominal:g} "
-                    "(SI) to zero or below; narrow the distribution",
-                    *at,
-                    key,
-                )
-
     # -- outputs and requirements -------------------------------------------------------------------
     def peak(self, spec: PeakSpec, i: int) -> FrfPeakOutput:
         at = ("outputs", i, "frf_peak")
@@ -436,6 +351,13 @@ class _Builder(LocatedReader):
         lo, hi = (self.quantity(v, "frequency", *at, "band", j) for j, v in enumerate(spec.band))
         if not 0 < lo < hi:
             raise self.error(f"a band needs 0 < low < high, got [{lo:g} Hz, {hi:g} Hz]", *at, "band")
+        if not hi <= MAX_FREQUENCY_HZ:
+            raise self.error(
+                f"the band reaches {hi:g} Hz; keep it at or below {MAX_FREQUENCY_HZ:g} Hz (check the unit)",
+                *at,
+                "band",
+                1,
+            )
         if not 3 <= spec.points <= MAX_PEAK_POINTS:
             raise self.error(f"points must be 3 to {MAX_PEAK_POINTS}, got {spec.points}", *at, "points")
         name = spec.dof if spec.name is None else spec.name
@@ -445,7 +367,7 @@ class _Builder(LocatedReader):
             name=name, dof=DOF_NAMES.index(spec.dof), f_low_hz=lo, f_high_hz=hi, points=spec.points
         )
 
-    def requirement(self, spec: RequirementSpec, i: int) -> Requirement:
+    def requirement(self, spec: RequirementSpec, i: int, peaks: list[FrfPeakOutput]) -> Requirement:
         at = ("requirements", i)
         text = spec.output.strip()
         match = _OUTPUT_NAME.match(text)
@@ -463,8 +385,17 @@ class _Builder(LocatedReader):
         if quantity == "frequency_hz":
             kind = "frequency"
         elif quantity == "magnitude":
-            dof = stem[len("frf_peak[") : -1]
-            kind = "angle" if dof.startswith("r") else "length"
+            # The unit follows the peak's dof (a rotation in rad), not its name (a peak may be named).
+            name = stem[len("frf_peak[") : -1]
+            named = {p.name: p.dof for p in peaks}
+            if name not in named:
+                listed = (
+                    ", ".join(f"frf_peak[{n}]" for n in named) or "none: the study lists no frf_peak output"
+                )
+                raise self.error(
+                    f"no FRF peak named {short_repr(name)}; the study's peaks are {listed}", *at, "output"
+                )
+            kind = "angle" if named[name] >= 3 else "length"
         else:
             kind = "dimensionless"
         modes = sum(x is not None for x in (spec.within, spec.above, spec.below))
@@ -497,22 +428,32 @@ class _Builder(LocatedReader):
         if spec.case is not None:
             names = [c.name for c in system.load_cases]
             if spec.case not in names:
-                listed = f"the load cases of the system are {', '.join(names)}" if names else "it has none"
+                listed = (
+                    f"the load cases of the system are {', '.join(names)}"
+                    if names
+                    else "the system file defines no load_cases: remove 'case' or add the case there"
+                )
                 raise self.error(f"no load case {short_repr(spec.case)}; {listed}", "case")
         method = self.method(spec.method, system)
         reference = self.quantity(spec.reference_frequency, "frequency", "reference_frequency")
-        if not 0 <= reference <= 1e6:
+        if not 0 <= reference <= MAX_FREQUENCY_HZ:
             raise self.error(
-                f"the reference frequency must be 0 to 1e6 Hz, got {reference:g} Hz", "reference_frequency"
+                f"the reference frequency must be 0 to {MAX_FREQUENCY_HZ:g} Hz, got {reference:g} Hz",
+                "reference_frequency",
             )
         if len(spec.parameters) > MAX_PARAMETERS:
             raise self.error(f"at most {MAX_PARAMETERS} parameters, got {len(spec.parameters)}", "parameters")
         if not 2 <= spec.sampler.levels <= MAX_GRID_LEVELS:
             raise self.error(f"levels must be 2 to {MAX_GRID_LEVELS}", "sampler", "levels")
+        self.grid_only(spec)
         parameters: list[Parameter] = []
+        where: list[tuple[str | int, ...]] = []
         for i, p in enumerate(spec.parameters):
-            parameters += self.parameter(p, system, i, spec.sampler.levels)
+            made = self.parameter(p, system, i, spec.sampler.levels)
+            parameters += made
+            where += [("parameters", i)] * len(made)
         self.distinct(parameters)
+        check_inertia_box(system, parameters, where, self.error)
         sampler = study_sampler(spec.sampler, parameters, samples, self.error)
         outputs: list[str] = []
         peaks: list[FrfPeakOutput] = []
@@ -535,7 +476,13 @@ class _Builder(LocatedReader):
                         f"two FRF peaks named {peak.name!r}; give each a 'name'", "outputs", i, "frf_peak"
                     )
                 peaks.append(peak)
-        requirements = tuple(self.requirement(r, i) for i, r in enumerate(spec.requirements))
+        if not outputs and not peaks:
+            raise self.error(
+                f"outputs is empty; list at least one of {', '.join(SIMPLE_OUTPUTS)} or a frf_peak (or leave "
+                "'outputs' out for [modes])",
+                "outputs",
+            )
+        requirements = tuple(self.requirement(r, i, peaks) for i, r in enumerate(spec.requirements))
         digest = hashlib.sha256(text.encode())
         for name in inputs:
             digest.update(Path(name).read_bytes())
@@ -571,6 +518,29 @@ class _Builder(LocatedReader):
                 f"method {name!r} does not suit every element of the system; use one of {ok}", "method"
             )
         return name
+
+    def grid_only(self, spec: StudyFile) -> None:
+        """``levels`` belongs to the grid sampler: elsewhere it would be ignored without a word."""
+        kind = spec.sampler.kind
+        if kind == "grid":
+            return
+        drawn = "takes the 2 ends of each range" if kind == "corners" else "draws 'samples' points"
+        if "levels" in spec.sampler.model_fields_set:
+            raise self.error(
+                f"levels applies to the grid sampler only; the {kind} sampler {drawn}: remove 'levels' "
+                "or use kind: grid",
+                "sampler",
+                "levels",
+            )
+        for i, p in enumerate(spec.parameters):
+            if p.levels is not None:
+                raise self.error(
+                    f"levels applies to the grid sampler only; the {kind} sampler {drawn}: remove 'levels' "
+                    "or use kind: grid",
+                    "parameters",
+                    i,
+                    "levels",
+                )
 
     def distinct(self, parameters: list[Parameter]) -> None:
         seen: dict[Target, str] = {}

@@ -118,11 +118,7 @@ class ParquetStore:
                     where,
                 )
             if not isinstance(old, dict) or any(old.get(k) != v for k, v in self.manifest.items()):
-                raise InputError(
-                    f"{self.folder} holds a different study (its manifest does not match this study file, "
-                    "system, sample count and chunk size); give another folder",
-                    where,
-                )
+                raise InputError(self._mismatch(old), where)
         elif chunks:
             raise InputError(
                 f"{self.folder} holds chunk files but no {MANIFEST}; give an empty or new folder", where
@@ -134,6 +130,25 @@ class ParquetStore:
                 self._wrote_manifest = True
         except OSError as exc:
             raise InputError(f"cannot write in {self.folder}: {exc.strerror}", where) from None
+        except InputError as exc:  # the manifest's temporary file: name the option, not the manifest
+            self.discard()
+            reason = exc.message.rsplit(": ", 1)[-1]
+            raise InputError(f"cannot write in {self.folder}: {reason}", where) from None
+
+    def _mismatch(self, old: object) -> str:
+        """Why a folder's manifest is not this study's, and what would continue it."""
+        head = f"{self.folder} holds a different study"
+        if not isinstance(old, dict):
+            return f"{head} (its {MANIFEST} is not readable); give another folder"
+        if old.get("identity") == self.manifest["identity"] and old.get("chunk") != self.manifest["chunk"]:
+            return (
+                f"{self.folder} holds this study in chunks of {old.get('chunk')} variants, not "
+                f"{self.manifest['chunk']}; pass --chunk {old.get('chunk')} to continue it, or give another folder"
+            )
+        return (
+            f"{head} (its manifest does not match this study file, its system files, the sample count and "
+            "the mountlab version); give another folder"
+        )
 
     def discard(self) -> None:
         """Undo this store's traces if no chunk file exists (a study that failed before its first chunk):
