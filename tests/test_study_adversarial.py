@@ -293,3 +293,75 @@ def test_unwritable_folder_names_the_option(tmp_path: Path, monkeypatch: pytest.
         study_output.ParquetStore(out, "id", 10, 5)
     assert str(caught.value) == f"--out: cannot write in {out}: Read-only file system"
     assert not out.exists()  # the folder it made is removed again
+
+
+@pytest.mark.parametrize(("stop", "code"), [(KeyboardInterrupt, 130), (SystemExit, 143)])
+def test_interrupted_study_says_what_is_kept(
+    folder: Path, monkeypatch: pytest.MonkeyPatch, stop: type[BaseException], code: int
+) -> None:
+    # Ctrl-C (and SIGTERM, which the entry point turns into SystemExit(143)) after the first chunk: the
+    # command stopped without a word. Now one line says what is kept and how to go on; the exit code
+    # stays the shell's convention.
+    from mountlab.design import _study
+
+    real = _study.study
+
+    def interrupted(spec: object, **kwargs: object) -> object:
+        sink = kwargs["sink"]
+
+        class Stop:
+            def completed(self) -> set[int]:
+                return sink.completed()  # type: ignore[attr-defined, no-any-return]
+
+            def write(self, index: int, columns: object) -> None:
+                sink.write(index, columns)  # type: ignore[attr-defined]
+                raise stop(code) if stop is SystemExit else stop()
+
+            def read(self) -> object:
+                return sink.read()  # type: ignore[attr-defined]
+
+        return real(spec, **{**kwargs, "sink": Stop()})  # type: ignore[arg-type]
+
+    monkeypatch.setattr(_study, "study", interrupted)
+    study = write(folder)
+    out = folder / "out"
+    result = invoke("study", study, "--out", out, "--chunk", "16")
+    assert result.exit_code == code
+    assert result.stderr == f"interrupted: 1 of 4 chunks are kept in {out}: continue with --resume\n"
+    assert "Traceback" not in result.stdout + result.stderr
+    monkeypatch.setattr(_study, "study", real)
+    resumed = invoke("study", study, "--out", out, "--chunk", "16", "--resume", "--json")
+    assert resumed.exit_code == 0 and json.loads(resumed.stdout)["chunks_skipped"] == 1
+
+
+def test_parameter_cap_counts_the_expanded_wildcards(tmp_path: Path) -> None:
+    # The cap of 100 parameters was applied to the file's entries, not to the columns a wildcard makes:
+    # one entry `mounts[*].position.*` on 34 mounts is 102 columns (a 10^7-variant study: 8 GB of samples).
+    mounts = "\n".join(
+        f'  - {{name: "m{i}", position: [{300 + i} mm, {(-1) ** i * 200} mm, -90 mm], '
+        "u: {k: 100 N/mm, c: 10 N*s/m}, v: {k: 100 N/mm, c: 10 N*s/m}, w: {k: 200 N/mm, c: 20 N*s/m}}"
+        for i in range(34)
+    )
+    (tmp_path / "many.yaml").write_text(
+        "body:\n  mass: 100 kg\n  inertia: {xx: 2 kg*m^2, yy: 2 kg*m^2, zz: 2 kg*m^2, xy: 0, xz: 0, yz: 0}\n"
+        f"mounts:\n{mounts}\n"
+    )
+    (tmp_path / "study.yaml").write_text(
+        "system: many.yaml\nsampler: {kind: random, samples: 8}\nparameters:\n"
+        '  - {field: "mounts[*].position.*", kind: offset, distribution: uniform, low: -1 mm, high: 1 mm}\n'
+    )
+    cli_refused_check(
+        invoke("study", tmp_path / "study.yaml", "--out", tmp_path / "out"),
+        "study.yaml:4",
+        "parameters[0].field",
+        "102 parameters",
+        "common: true",
+    )
+
+
+def test_reference_frequency_needs_method_real(folder: Path) -> None:
+    # It applies to real modes only; with method mechanical it was ignored without a word.
+    study = write(folder, reference_frequency="10 Hz")
+    cli_refused_check(
+        invoke("study", study, "--out", folder / "out"), "reference_frequency", "method real only"
+    )

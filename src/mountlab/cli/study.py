@@ -190,8 +190,10 @@ def study_command(
             sink=store,
             progress=progress,
         )
-    except BaseException:
+    except BaseException as exc:
         store.discard()  # failed before its first chunk: no folder that would refuse a corrected rerun
+        if isinstance(exc, KeyboardInterrupt) or (isinstance(exc, SystemExit) and exc.code == 143):
+            _say_interrupted(store, out_dir)  # Ctrl-C (exit 130) or SIGTERM (143): what is kept
         raise
     finally:
         if progress_bar is not None:
@@ -205,6 +207,17 @@ def study_command(
         _emit_json(data)
         return
     _print_summary(result, out_dir, elapsed)
+
+
+def _say_interrupted(store: Any, out_dir: str) -> None:
+    """One line on stderr: how many chunks an interrupted study kept, and how to continue it."""
+    kept = len(store.completed()) if store.folder.is_dir() else 0
+    where = (
+        f"{kept:,} of {store.n_chunks:,} chunks are kept in {out_dir}: continue with --resume"
+        if kept
+        else "no chunk was finished, nothing is kept"
+    )
+    _console(stderr=True).print(f"interrupted: {where}", markup=False)
 
 
 def _print_summary(result: Any, out_dir: str, elapsed: float) -> None:

@@ -435,6 +435,12 @@ class _Builder(LocatedReader):
                 )
                 raise self.error(f"no load case {short_repr(spec.case)}; {listed}", "case")
         method = self.method(spec.method, system)
+        if method != "real" and "reference_frequency" in spec.model_fields_set:
+            raise self.error(
+                f"reference_frequency applies to method real only (the frequency its rates are taken at); "
+                f"method {method} uses K(jω) at every frequency: remove it",
+                "reference_frequency",
+            )
         reference = self.quantity(spec.reference_frequency, "frequency", "reference_frequency")
         if not 0 <= reference <= MAX_FREQUENCY_HZ:
             raise self.error(
@@ -452,6 +458,15 @@ class _Builder(LocatedReader):
             made = self.parameter(p, system, i, spec.sampler.levels)
             parameters += made
             where += [("parameters", i)] * len(made)
+            if len(parameters) > MAX_PARAMETERS:  # wildcards expand: the bound is on the columns
+                raise self.error(
+                    f"the study has {len(parameters)} parameters with this one ({p.field.strip()} makes "
+                    f"{len(made)}), more than {MAX_PARAMETERS}; share one value across a wildcard with "
+                    "common: true, or vary fewer quantities",
+                    "parameters",
+                    i,
+                    "field",
+                )
         self.distinct(parameters)
         check_inertia_box(system, parameters, where, self.error)
         sampler = study_sampler(spec.sampler, parameters, samples, self.error)
