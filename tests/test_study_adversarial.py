@@ -311,7 +311,7 @@ def test_interrupted_study_says_what_is_kept(
 
         class Stop:
             def completed(self) -> set[int]:
-                return sink.completed()  # type: ignore[attr-defined, no-any-return]
+                return sink.completed()  # type: ignore[attr-defined]
 
             def write(self, index: int, columns: object) -> None:
                 sink.write(index, columns)  # type: ignore[attr-defined]
