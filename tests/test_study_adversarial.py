@@ -365,3 +365,44 @@ def test_reference_frequency_needs_method_real(folder: Path) -> None:
     cli_refused_check(
         invoke("study", study, "--out", folder / "out"), "reference_frequency", "method real only"
     )
+
+
+def test_any_failure_to_connect_is_one_line(folder: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    # Whatever distributed raises while it connects (here a TypeError, as for a transport it cannot set
+    # up) is the scheduler's error line, not a traceback.
+    pytest.importorskip("distributed")
+    from mountlab.design import _executors
+
+    def broken(scheduler: str, timeout_s: float) -> object:
+        raise TypeError("a transport that cannot be set up")
+
+    monkeypatch.setattr(_executors, "_connect", broken)
+    study = write(folder)
+    result = invoke(
+        "study", study, "--out", folder / "out", "--executor", "dask", "--scheduler", "tcp://127.0.0.1:9"
+    )
+    cli_refused_check(
+        result, "--scheduler", "cannot reach the Dask scheduler at tcp://127.0.0.1:9", "(TypeError)"
+    )
+
+
+def test_resume_removes_temporaries_of_a_killed_run(folder: Path) -> None:
+    # A run killed (SIGKILL) while it wrote a chunk leaves .chunk-NNNNNN.parquet.PID.tmp, which nothing
+    # renames or removes; --resume now removes those whose process is gone, not those of a live one.
+    import os
+    import subprocess
+    import sys
+
+    study = write(folder)
+    out = folder / "out"
+    assert invoke("study", study, "--out", out, "--chunk", "16", "--json").exit_code == 0
+    gone = subprocess.run(
+        [sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True, text=True
+    )
+    dead_pid = int(gone.stdout)  # exited: no process has this id now (unless the system reused it at once)
+    stale = out / f".chunk-000001.parquet.{dead_pid}.tmp"
+    live = out / f".chunk-000002.parquet.{os.getpid()}.tmp"
+    stale.write_bytes(b"PAR1 half a chunk")
+    live.write_bytes(b"PAR1 being written")
+    assert invoke("study", study, "--out", out, "--chunk", "16", "--resume", "--json").exit_code == 0
+    assert not stale.exists() and live.exists()

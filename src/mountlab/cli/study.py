@@ -51,7 +51,7 @@ def _check_executor_within(kind: str, workers: int | None, scheduler: str | None
     import time
 
     from mountlab.design._executors import check_executor
-    from mountlab.errors import InputError, SourceLocation
+    from mountlab.errors import InputError, MountlabError, SourceLocation
 
     if scheduler is None or kind != "dask":  # nothing to reach (or refused for that)
         check_executor(kind, workers, scheduler)
@@ -78,6 +78,9 @@ def _check_executor_within(kind: str, workers: int | None, scheduler: str | None
             SourceLocation(field="--scheduler"),
         )
     error = outcome[0]
+    if isinstance(error, Exception) and not isinstance(error, MountlabError):
+        # distributed's own failure to connect (a TypeError for a transport it cannot set up, ...)
+        error = InputError(f"({type(error).__name__})", SourceLocation(field="--scheduler"))
     if isinstance(error, InputError) and error.location.field == "--scheduler":
         cause = re.search(r"\((\w+)\)", error.message)
         raise InputError(

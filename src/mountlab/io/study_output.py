@@ -31,6 +31,8 @@ __all__ = ["MANIFEST", "ParquetStore", "chunk_name", "read_chunk"]
 MANIFEST = "manifest.json"
 SUMMARY = "summary.json"
 _CHUNK = re.compile(r"^chunk-(\d{6,})\.parquet$")
+# The temporary file of a chunk being written by process PID (see :meth:`ParquetStore.write`).
+_TEMP = re.compile(r"^\.chunk-\d{6,}\.parquet\.(\d+)\.tmp$")
 
 
 def chunk_name(index: int) -> str:
@@ -119,6 +121,7 @@ class ParquetStore:
                 )
             if not isinstance(old, dict) or any(old.get(k) != v for k, v in self.manifest.items()):
                 raise InputError(self._mismatch(old), where)
+            self._remove_stale_temporaries()
         elif chunks:
             raise InputError(
                 f"{self.folder} holds chunk files but no {MANIFEST}; give an empty or new folder", where
@@ -134,6 +137,20 @@ class ParquetStore:
             self.discard()
             reason = exc.message.rsplit(": ", 1)[-1]
             raise InputError(f"cannot write in {self.folder}: {reason}", where) from None
+
+    def _remove_stale_temporaries(self) -> None:
+        """Temporary chunk files of a run that was killed while it wrote them (SIGKILL, power loss): the
+        writing process no longer exists, so nothing will rename them. Those of a running process stay."""
+        for entry in self.folder.iterdir():
+            match = _TEMP.match(entry.name)
+            if not match or not entry.is_file():
+                continue
+            try:
+                os.kill(int(match.group(1)), 0)
+            except ProcessLookupError:
+                entry.unlink(missing_ok=True)
+            except (OverflowError, OSError):
+                continue  # another user's live process, or not a process id: leave it
 
     def _mismatch(self, old: object) -> str:
         """Why a folder's manifest is not this study's, and what would continue it."""
