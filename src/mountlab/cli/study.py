@@ -23,7 +23,7 @@ class ExecutorChoice(str, Enum):
 # The command's share of the 10 s within which an unreachable scheduler is an error (interpreter start-up
 # and imports take the rest) [s], and the part of it left to distributed's own connect timeout (its
 # retries overshoot it by about a second).
-SCHEDULER_DEADLINE_S = 8.5
+SCHEDULER_DEADLINE_S = 8.0
 SCHEDULER_MARGIN_S = 1.5
 # A scheduler address: tcp://HOST:PORT (or HOST:PORT); other protocols (tls needs a security context,
 # ucx its own package) cannot be configured from the command line.
