@@ -12,6 +12,7 @@ import contextlib
 import logging
 import os
 import threading
+import time
 from collections.abc import Callable, Iterator
 from concurrent.futures import Executor, Future, ProcessPoolExecutor
 from typing import Any, Literal
@@ -40,6 +41,23 @@ MAX_WORKERS = 1024
 _ONE_THREAD = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
 
 
+# How often a worker process looks whether the process that started it is still there [s].
+PARENT_CHECK_S = 0.5
+
+
+def _exit_with_parent(parent: int) -> None:
+    """Pool initializer: end this worker when its parent is gone (killed with SIGKILL, say), instead of
+    computing on as an orphan that holds the parent's output pipes. A daemon thread polls the parent's
+    pid: no signal handler, no platform call."""
+
+    def watch() -> None:
+        while os.getppid() == parent:
+            time.sleep(PARENT_CHECK_S)
+        os._exit(1)
+
+    threading.Thread(target=watch, name="mountlab-parent-watch", daemon=True).start()
+
+
 def _warm_up() -> None:
     """Import the kernel's modules in a worker (submitted once per worker as the pool opens, so the
     workers start up while the parent draws the samples)."""
@@ -66,7 +84,7 @@ class SerialExecutor(Executor):
         future: Future[Any] = Future()
         try:
             future.set_result(fn(*args, **kwargs))
-        except BaseException as exc:
+        except Exception as exc:  # a Ctrl-C (KeyboardInterrupt) or SystemExit stops the study at once
             future.set_exception(exc)
         return future
 
@@ -99,7 +117,7 @@ def _connect(scheduler: str, timeout_s: float) -> Any:
 
     try:
         return Client(scheduler, timeout=f"{timeout_s}s")
-    except (OSError, TimeoutError, ValueError) as exc:
+    except Exception as exc:  # OSError, TimeoutError, ValueError; TypeError for tls:// without its setup
         raise InputError(
             f"cannot reach the Dask scheduler at {scheduler} within {timeout_s:g} s ({type(exc).__name__}); "
             "check the address (tcp://HOST:8786) and that the scheduler runs",
@@ -165,7 +183,12 @@ def open_executor(
         import multiprocessing
 
         n_workers = workers or DEFAULT_WORKERS
-        pool = ProcessPoolExecutor(n_workers, mp_context=multiprocessing.get_context("spawn"))
+        pool = ProcessPoolExecutor(
+            n_workers,
+            mp_context=multiprocessing.get_context("spawn"),
+            initializer=_exit_with_parent,
+            initargs=(os.getpid(),),
+        )
         closing = threading.Thread(target=pool.shutdown, name="mountlab-pool-shutdown", daemon=True)
         pool.mountlab_release = closing.start  # type: ignore[attr-defined]
         try:
