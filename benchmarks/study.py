@@ -28,11 +28,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 import mountlab
-from mountlab.design._sampling import sample_values
 from mountlab.design._study import evaluate_chunk, prepare, study
-from mountlab.design._variants import apply_values
-from mountlab.io.study_file import loads_study
-from mountlab.io.study_output import ParquetStore
+
+# Spawned workers import this module again (as __mp_main__): what only the parent needs (the study
+# file reader with pydantic and ruamel, Parquet output, sampling) is imported inside the functions, so
+# that a worker imports what a worker of `mountlab study` does (0.4 s of CPU each, not 0.6 s).
 
 ROOT = Path(__file__).resolve().parents[1]
 STUDY = """
@@ -49,6 +49,8 @@ outputs: [modes]
 
 
 def spec_for(samples: int) -> mountlab.StudySpec:
+    from mountlab.io.study_file import loads_study
+
     return loads_study(STUDY.format(samples=samples), file="benchmark", folder=ROOT / "examples")
 
 
@@ -66,6 +68,8 @@ def single_process_rates(rounds: int = 4, loop_designs: int = 100, chunk: int = 
     chunks' first-order matrices, and ``evaluate_chunk`` on the same two chunks (modes + KE + tracking).
     """
     from mountlab.design._batched import assemble
+    from mountlab.design._sampling import sample_values
+    from mountlab.design._variants import apply_values
 
     spec = spec_for(2 * chunk)
     kernel, _ = prepare(spec)
@@ -178,6 +182,8 @@ def ratios() -> None:
 
 def large(n_large: int) -> None:
     if n_large:
+        from mountlab.io.study_output import ParquetStore
+
         spec = spec_for(n_large)
         with tempfile.TemporaryDirectory() as folder:
             store = ParquetStore(folder, spec.identity, n_large, 4096)

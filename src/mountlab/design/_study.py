@@ -270,8 +270,21 @@ def _preload_statistics(spec: StudySpec) -> None:
             import SALib.analyze.sobol  # noqa: F401
 
 
-def _concatenate(parts: list[Columns]) -> Columns:
-    return {name: np.concatenate([p[name] for p in parts]) for name in parts[0]}
+class _Table:
+    """The variants' columns, filled chunk by chunk in place as the chunks arrive (in any order), so
+    that no concatenation is left for after the last one."""
+
+    def __init__(self, total: int) -> None:
+        self.total = total
+        self.columns: Columns = {}
+        self.rows = 0
+
+    def put(self, start: int, columns: Columns) -> None:
+        if not self.columns:
+            self.columns = {name: np.empty(self.total, dtype=c.dtype) for name, c in columns.items()}
+        for name, column in columns.items():
+            self.columns[name][start : start + column.size] = column
+        self.rows += columns["variant"].size
 
 
 def study(
@@ -307,7 +320,7 @@ def study(
         raise InputError(f"--chunk must be 1 to {MAX_CHUNK}, got {chunk}", SourceLocation(field="--chunk"))
     kernel, names = prepare(spec)
     skip = sink.completed() if sink is not None else set()
-    kept: dict[int, Columns] = {}
+    kept: _Table | None = None
     with contextlib.ExitStack() as scope:
         # A new study: the workers start up (spawn, imports) while this process draws the samples. On
         # resume the executor is opened only if chunks are missing.
@@ -341,7 +354,9 @@ def study(
                     columns = _result(future)
                     if sink is not None:
                         sink.write(i, columns)
-                    kept[i] = columns  # the summary reads these, not the files back
+                    if kept is None:
+                        kept = _Table(total)
+                    kept.put(starts[i], columns)  # the summary reads these, not the files back
                     done_rows += columns["variant"].size
                     if progress is not None:
                         progress(done_rows, total)
@@ -350,9 +365,10 @@ def study(
             release_workers(pool)
         # A resumed study reads its earlier chunks from the sink; a new one has every chunk in memory already
         # (re-reading 10^6 rows from Parquet and converting them cost several seconds after the last chunk).
-        table = sink.read() if sink is not None and skip else _concatenate([kept[i] for i in sorted(kept)])
-        if table["variant"].size != total:
-            raise NumericalError(f"the study holds {table['variant'].size} variants, expected {total}")
+        table = sink.read() if sink is not None and skip else (kept.columns if kept is not None else {})
+        held = table["variant"].size if sink is not None and skip else (kept.rows if kept is not None else 0)
+        if held != total:
+            raise NumericalError(f"the study holds {held} variants, expected {total}")
         summary = summarize(
             table,
             kernel.parameter_names,
