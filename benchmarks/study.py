@@ -153,8 +153,13 @@ def ratios() -> None:
         ("batched kernel, 1 process", single["kernel"]),
     ]
     # The executors: wall clock of a whole study (worker start-up, sampling, summary included) and in
-    # steady state; their CPU time is in other processes.
+    # steady state; their CPU time is in other processes. Each is compared with the loop's rate measured
+    # right before and right after it (their mean), so that a change of the machine's speed between the
+    # table's rows (other users) does not enter the ratio.
+    bracket = loop_rate()
     executors = [("processes, 2 workers", study_rate(131072, executor="processes", workers=2))]
+    after = loop_rate()
+    loops = [0.5 * (bracket + after)]
     from distributed import Client, LocalCluster
 
     with (
@@ -170,14 +175,32 @@ def ratios() -> None:
         executors.append(
             ("dask, 2 workers", study_rate(131072, executor="dask", scheduler=cluster.scheduler_address))
         )
+    loops.append(0.5 * (after + loop_rate()))
     print(f"{'':28s} {'designs/s':>10s} {'x loop':>7s} {'per CPU-s':>10s} {'x loop':>7s}")
     for name, r in rows:
         print(f"{name:28s} {r.wall:10,.0f} {r.wall / loop.wall:7.1f} {r.cpu:10,.0f} {r.cpu / loop.cpu:7.1f}")
     print(
-        f"{'':28s} {'whole study':>11s} {'x loop':>6s} {'steady':>10s} {'x loop':>7s}  (designs/s, wall clock)"
+        f"{'':28s} {'whole study':>11s} {'x loop':>6s} {'steady':>10s} {'x loop':>7s}  (designs/s, wall clock; "
+        "x loop: against the loop run just before and after)"
     )
-    for name, r in executors:
-        print(f"{name:28s} {r.wall:11,.0f} {r.wall / loop.wall:6.1f} {r.cpu:10,.0f} {r.cpu / loop.wall:7.1f}")
+    for (name, r), base in zip(executors, loops, strict=True):
+        print(
+            f"{name:28s} {r.wall:11,.0f} {r.wall / base:6.1f} {r.cpu:10,.0f} {r.cpu / base:7.1f}"
+            f"  (loop {base:,.0f}/s)"
+        )
+
+
+def loop_rate(designs: int = 300) -> float:
+    """Designs/s of the plain loop over ``mountlab.modes`` (wall clock), on fresh variants."""
+    from mountlab.design._sampling import sample_values
+    from mountlab.design._variants import apply_values
+
+    spec = spec_for(designs)
+    values = sample_values(spec.sampler, spec.parameters)
+    start = time.perf_counter()
+    for x in values:
+        mountlab.modes(apply_values(spec.system, spec.parameters, x), "mechanical")
+    return designs / (time.perf_counter() - start)
 
 
 def large(n_large: int) -> None:

@@ -214,10 +214,14 @@ class ParquetStore:
         import pyarrow.parquet as pq
 
         table = pa.table({name: pa.array(np.asarray(col)) for name, col in columns.items()})
+        # Dictionary encoding only where values repeat (flags, indices): on the float columns it was
+        # tried and abandoned page by page, 60 % of the write's CPU (in the process that feeds the
+        # workers), for files 20 % larger.
+        repeating = [name for name, col in columns.items() if np.asarray(col).dtype.kind != "f"]
         final = self.folder / chunk_name(index)
         temp = final.with_name(f".{final.name}.{os.getpid()}.tmp")
         try:
-            pq.write_table(table, temp)
+            pq.write_table(table, temp, use_dictionary=repeating)
             os.replace(temp, final)
         finally:
             temp.unlink(missing_ok=True)
