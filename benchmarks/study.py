@@ -12,7 +12,6 @@ The machine is shared: the rates vary from run to run by tens of per cent with t
 from __future__ import annotations
 
 import argparse
-import logging
 import os
 import sys
 import tempfile
@@ -134,17 +133,24 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=1, help="print the ratio table this many times")
     args = parser.parse_args()
     if not args.large_only:
+        tables = []
         for _ in range(args.repeat):
             print(
                 f"load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores "
                 "(shared machine: rates are noisy)"
             )
-            ratios()
+            tables.append(ratios())
+        if args.repeat > 1:
+            print(f"median of {args.repeat} tables (designs/s and x loop):")
+            for name in tables[0]:
+                wall, ratio = (float(np.median([t[name][k] for t in tables])) for k in (0, 1))
+                print(f"  {name:28s} whole study {wall:10,.0f} {ratio:6.1f}x")
     large(args.variants or (1_000_000 if args.full else 0))
     sys.stdout.flush()
 
 
-def ratios() -> None:
+def ratios() -> dict[str, tuple[float, float]]:
+    """Print the table; return each executor's whole-study rate and its ratio to the loop."""
     single = single_process_rates()
     loop = single["loop"]
     rows = [
@@ -160,18 +166,12 @@ def ratios() -> None:
     executors = [("processes, 2 workers", study_rate(131072, executor="processes", workers=2))]
     after = loop_rate()
     loops = [0.5 * (bracket + after)]
-    from distributed import Client, LocalCluster
+    from distributed import Client
 
-    with (
-        LocalCluster(
-            n_workers=2,
-            threads_per_worker=1,
-            processes=True,
-            dashboard_address=":0",
-            silence_logs=logging.ERROR,
-        ) as cluster,
-        Client(cluster),
-    ):
+    from mountlab.design._executors import embedded_cluster
+
+    # The cluster `--executor dask` embeds, started before the clock (its start-up is not the study's).
+    with embedded_cluster(2) as cluster, Client(cluster):
         executors.append(
             ("dask, 2 workers", study_rate(131072, executor="dask", scheduler=cluster.scheduler_address))
         )
@@ -188,6 +188,7 @@ def ratios() -> None:
             f"{name:28s} {r.wall:11,.0f} {r.wall / base:6.1f} {r.cpu:10,.0f} {r.cpu / base:7.1f}"
             f"  (loop {base:,.0f}/s)"
         )
+    return {name: (r.wall, r.wall / base) for (name, r), base in zip(executors, loops, strict=True)}
 
 
 def loop_rate(designs: int = 300) -> float:

@@ -25,6 +25,7 @@ __all__ = [
     "ExecutorKind",
     "SerialExecutor",
     "check_executor",
+    "embedded_cluster",
     "open_executor",
     "release_workers",
 ]
@@ -150,6 +151,41 @@ def check_executor(
         _connect(scheduler, SCHEDULER_TIMEOUT_S if timeout_s is None else timeout_s).close()
 
 
+# The embedded cluster runs beside the study on the same cores, so its monitors run at a batch job's
+# pace: the event-loop tick (20 ms), the system monitor (dashboard data, 500 ms), the nannies' memory
+# monitor (100 ms) and the workers' statistical profiler (every 10 ms) took 12 % of a 2-core machine
+# with the cluster idle (main process 0.49 s and workers 0.71 s of CPU in 5 s; 0.09 s and 0.07 s so).
+EMBEDDED_CLUSTER_CONFIG: dict[str, Any] = {
+    "distributed.admin.tick.interval": "1s",
+    "distributed.admin.system-monitor.interval": "5s",
+    "distributed.worker.memory.monitor-interval": "1s",
+    "distributed.worker.profile.enabled": False,
+}
+
+
+@contextlib.contextmanager
+def embedded_cluster(workers: int = DEFAULT_WORKERS) -> Iterator[Any]:
+    """The ``LocalCluster`` of ``--executor dask`` without ``--scheduler``: ``workers`` processes with one
+    thread each (and one BLAS thread: Dask's nanny sets it), no dashboard, quiet monitors
+    (:data:`EMBEDDED_CLUSTER_CONFIG`); closed on exit."""
+    _import_distributed()
+    import dask
+    from distributed import LocalCluster
+
+    with dask.config.set(EMBEDDED_CLUSTER_CONFIG):  # read as the scheduler, nannies and workers start
+        cluster = LocalCluster(
+            n_workers=workers,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=None,
+            silence_logs=logging.ERROR,
+        )
+    try:
+        yield cluster
+    finally:
+        cluster.close()
+
+
 def release_workers(pool: Executor) -> None:
     """Every result of ``pool`` is in: let its worker processes exit in the background (``processes``),
     so that the caller's remaining work overlaps their exit; the executor's context still joins them.
@@ -203,19 +239,11 @@ def open_executor(
             pool.shutdown(wait=True, cancel_futures=True)
         return
     _import_distributed()
-    from distributed import Client, LocalCluster
+    from distributed import Client
 
     with contextlib.ExitStack() as stack:
         if scheduler is None:
-            cluster = stack.enter_context(
-                LocalCluster(
-                    n_workers=workers or DEFAULT_WORKERS,
-                    threads_per_worker=1,
-                    processes=True,
-                    dashboard_address=":0",
-                    silence_logs=logging.ERROR,
-                )
-            )
+            cluster = stack.enter_context(embedded_cluster(workers or DEFAULT_WORKERS))
             client = stack.enter_context(Client(cluster))
         else:
             client = stack.enter_context(_connect(scheduler, timeout_s))
