@@ -78,3 +78,18 @@ print("pandas" in sys.modules, table.shape[0], result.variants is table)
 """
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.split() == ["False", "600", "600", "True", "600", "True"]
+
+
+def test_threaded_summary_equals_the_column_by_column_one(
+    examples_dir: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import mountlab.design._statistics as statistics
+
+    result = study(loads_study(STUDY, file="study.yaml", folder=examples_dir), chunk=128)
+    args = (dict(result.columns), result.parameter_names, result.output_names, result.requirements)
+    plain = statistics.summarize(*args, saltelli_base=None, seed=11)
+    monkeypatch.setattr(statistics, "THREADED_SUMMARY_ROWS", 0)
+    threaded = statistics.summarize(*args, saltelli_base=None, seed=11)
+    # Every column is summarised alone either way: the same numbers, bit for bit, in the same order.
+    assert threaded.to_dict() == plain.to_dict()
+    assert len(plain.sensitivities) >= 30 and len(plain.statistics) == len(result.output_names)

@@ -13,6 +13,7 @@
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -156,19 +157,31 @@ def _requirement_dict(r: RequirementResult) -> dict[str, Any]:
     }
 
 
+# A table of at least this many rows is summarised column by column on up to SUMMARY_THREADS threads.
+THREADED_SUMMARY_ROWS = 65_536
+SUMMARY_THREADS = 4
+
+
 def _requirement(name: str, output: str, ok: NDArray[np.bool_]) -> RequirementResult:
     met, n = int(np.count_nonzero(ok)), int(ok.size)
     low, high = wilson_interval(met, n)
     return RequirementResult(name, output, met, n, met / n if n else 0.0, low, high)
 
 
-def _ranks(x: FloatArray, order: NDArray[np.intp] | None = None) -> FloatArray:
+def _ranks(
+    x: FloatArray,
+    order: NDArray[np.intp] | None = None,
+    *,
+    ascending: FloatArray | None = None,
+    positions: FloatArray | None = None,
+) -> FloatArray:
     """Average ranks (1-based, ties share the mean of their positions), as ``scipy.stats.rankdata``.
 
-    ``order``: ``argsort(x)`` if the caller has it. The order comes from numpy's unstable argsort: ties
-    are averaged afterwards, so the order within a tie does not matter, and it is 2-3x faster than the
-    stable sort rankdata uses (10^6 values: ~60 ms against ~200 ms), which dominated the summary of a
-    million-variant study.
+    ``order``, ``ascending``: ``argsort(x)`` and ``x[order]`` if the caller has them; ``positions``:
+    ``1, 2, ... n`` (or longer) to share between columns. The order comes from numpy's unstable argsort:
+    ties are averaged afterwards, so the order within a tie does not matter, and it is 2-3x faster than
+    the stable sort rankdata uses (10^6 values: ~60 ms against ~200 ms). Every array spared counts: on
+    this machine a fresh 8 MB array costs far more than its arithmetic (first-touch page faults).
     """
     n = x.size
     ranks = np.empty(n)
@@ -176,14 +189,14 @@ def _ranks(x: FloatArray, order: NDArray[np.intp] | None = None) -> FloatArray:
         return ranks
     if order is None:
         order = np.argsort(x)
-    xs = x[order]
+    xs = x[order] if ascending is None else ascending
     new_value = np.empty(n, dtype=bool)
     new_value[0] = True
     np.not_equal(xs[1:], xs[:-1], out=new_value[1:])
-    starts = np.flatnonzero(new_value)
-    if starts.size == n:  # no ties
-        ranks[order] = np.arange(1.0, n + 1.0)
+    if new_value.all():  # no ties
+        ranks[order] = np.arange(1.0, n + 1.0) if positions is None else positions[:n]
         return ranks
+    starts = np.flatnonzero(new_value)
     bounds = np.append(starts, n)
     mean_rank = (bounds[:-1] + bounds[1:] + 1) / 2.0  # positions start..end-1, 1-based mean
     ranks[order] = mean_rank[np.cumsum(new_value) - 1]
@@ -193,7 +206,7 @@ def _ranks(x: FloatArray, order: NDArray[np.intp] | None = None) -> FloatArray:
 def _statistics(name: str, x: FloatArray, ascending: FloatArray) -> OutputStatistics:
     """Mean, std, quantiles and range of ``x``; ``ascending`` is ``x`` sorted (the quantiles of a sorted
     array are numpy's own, found without another partition)."""
-    q05, q50, q95 = np.quantile(ascending, [0.05, 0.5, 0.95])
+    q05, q50, q95 = (_sorted_quantile(ascending, q) for q in (0.05, 0.5, 0.95))
     return OutputStatistics(
         name,
         float(x.mean()),
@@ -206,20 +219,54 @@ def _statistics(name: str, x: FloatArray, ascending: FloatArray) -> OutputStatis
     )
 
 
+def _sorted_quantile(ascending: FloatArray, q: float) -> float:
+    """``numpy.quantile(x, q)`` (its default, linear method) from ``x`` sorted: the order statistics at
+    (n − 1) q and their interpolation, with numpy's own lerp; np.quantile would copy and partition the
+    column again."""
+    position = (ascending.size - 1) * q
+    below = min(math.floor(position), ascending.size - 1)
+    above = min(below + 1, ascending.size - 1)
+    t = position - below
+    a, b = float(ascending[below]), float(ascending[above])
+    return b - (b - a) * (1.0 - t) if t >= 0.5 else a + (b - a) * t
+
+
+def _column_summary(
+    name: str, x: FloatArray, want_statistics: bool, want_ranks: bool, positions: FloatArray | None = None
+) -> tuple[OutputStatistics | None, FloatArray | None]:
+    """One column's statistics (``want_statistics``) and standardised average ranks (``want_ranks``;
+    None for fewer than 3 values or a constant column, where no correlation is defined)."""
+    if x.size == 0:
+        return None, None
+    order = np.argsort(x) if want_ranks else None
+    ascending = x[order] if order is not None else np.sort(x)
+    statistics = _statistics(name, x, ascending) if want_statistics else None
+    z = None
+    if order is not None and x.size >= 3 and ascending[-1] > ascending[0]:
+        z = _standardised(_ranks(x, order, ascending=ascending, positions=positions))
+    return statistics, z
+
+
 def _standardised(r: FloatArray) -> FloatArray | None:
-    """(r − mean)/‖r − mean‖, or None for a constant column (no correlation is defined).
+    """(r − mean)/‖r − mean‖ in place of ``r``, or None for a constant column (no correlation is defined).
 
     The summary's reductions avoid BLAS (numpy's own sums and einsum): in a process whose BLAS runs
     several threads, each of these vector products cost ~10 ms of thread hand-over on a loaded machine,
     3x the whole summary of a 131,072-variant study.
     """
-    centred = r - r.mean()
+    centred = r
+    centred -= r.mean()  # in place: r is the caller's fresh ranks
     norm = math.sqrt(float(np.einsum("i,i->", centred, centred)))
-    return centred / norm if norm > 0 else None
+    if not norm > 0:
+        return None
+    centred /= norm
+    return centred
 
 
-def _column(columns: dict[str, NDArray[Any]], name: str, used: NDArray[np.bool_]) -> FloatArray:
-    return np.asarray(columns[name], dtype=float)[used]
+def _column(columns: dict[str, NDArray[Any]], name: str, used: NDArray[np.bool_] | None) -> FloatArray:
+    """The column over the used rows (``used`` None: all rows, the column itself, read only)."""
+    column = np.asarray(columns[name], dtype=float)
+    return column if used is None else column[used]
 
 
 def summarize(
@@ -245,21 +292,31 @@ def summarize(
             f"{int(ambiguous.sum())} of {n_total} variants have ambiguous mode tracking and are left out of "
             "the statistics (see the tracking_ambiguous and mode[...].mac columns)"
         )
-    # Each output column is sorted once: its quantiles and, for the rank correlations, its ranks.
+    # Each column is sorted once, for its quantiles and (rank correlations) its standardised ranks; the
+    # columns are independent, and numpy's sorts release the GIL, so a large table's run on threads.
     targets = [o for o in outputs if not o.endswith(".mac")]
     spearman = saltelli_base is None or saltelli_base < SOBOL_MIN_BASE_SAMPLES
-    orders: dict[str, NDArray[np.intp]] = {}
-    stats = []
-    for name in outputs:
-        x = _column(columns, name, used)
-        if x.size == 0:
-            continue
-        if spearman and name in targets:
-            orders[name] = np.argsort(x)
-            ascending = x[orders[name]]
-        else:
-            ascending = np.sort(x)
-        stats.append(_statistics(name, x, ascending))
+    jobs = [(name, True, spearman and name in targets) for name in outputs]
+    if spearman:
+        jobs += [(name, False, True) for name in parameters]
+    rows = int(used.sum())
+    subset = None if rows == n_total else used  # no copies of the columns when every variant counts
+    positions = np.arange(1.0, rows + 1.0)  # the ranks without ties, shared by every column
+
+    def run(job: tuple[str, bool, bool]) -> tuple[OutputStatistics | None, FloatArray | None]:
+        name, want_statistics, want_ranks = job
+        return _column_summary(name, _column(columns, name, subset), want_statistics, want_ranks, positions)
+
+    if rows >= THREADED_SUMMARY_ROWS and len(jobs) > 1:
+        from concurrent.futures import ThreadPoolExecutor
+
+        with ThreadPoolExecutor(min(len(jobs), os.cpu_count() or 1, SUMMARY_THREADS)) as pool:
+            done = list(pool.map(run, jobs))
+    else:
+        done = [run(job) for job in jobs]
+    stats = [st for st, _ in done[: len(outputs)] if st is not None]
+    ranked = {job[0]: z for job, (_, z) in zip(jobs, done, strict=True) if job[2]}
+    parameter_ranks = dict(zip(parameters, done[len(outputs) :], strict=False))
     results = []
     every = np.ones(int(used.sum()), dtype=bool)
     for req in requirements:
@@ -286,14 +343,14 @@ def summarize(
     if method == "spearman":
         # Spearman's rho = Pearson's correlation of the ranks: standardise each rank column once, then one
         # product per output gives its correlation with every parameter.
-        standardised = [(p, _standardised(_ranks(_column(columns, p, used)))) for p in parameters]
+        if not parameter_ranks:  # a Saltelli study with too few blocks: ranked here
+            parameter_ranks = {p: run((p, False, True)) for p in parameters}
+            ranked = {name: run((name, False, True))[1] for name in targets}
+        standardised = [(p, parameter_ranks[p][1]) for p in parameters]
         kept = [(p, z) for p, z in standardised if z is not None]
-        z_p = np.stack([z for _, z in kept]) if kept else np.zeros((0, int(used.sum())))
+        z_p = np.stack([z for _, z in kept]) if kept else np.zeros((0, rows))
         for name in targets:
-            y = _column(columns, name, used)
-            if y.size < 3 or np.ptp(y) == 0:
-                continue
-            z_y = _standardised(_ranks(y, orders.get(name)))
+            z_y = ranked.get(name)
             if z_y is None:
                 continue
             rho = np.clip(np.einsum("pn,n->p", z_p, z_y), -1.0, 1.0)
