@@ -9,6 +9,7 @@ lost; nothing here schedules.
 from __future__ import annotations
 
 import contextlib
+import gc
 import logging
 import os
 import threading
@@ -119,11 +120,15 @@ def _connect(scheduler: str, timeout_s: float) -> Any:
     try:
         return Client(scheduler, timeout=f"{timeout_s}s")
     except Exception as exc:  # OSError, TimeoutError, ValueError; TypeError for tls:// without its setup
-        raise InputError(
-            f"cannot reach the Dask scheduler at {scheduler} within {timeout_s:g} s ({type(exc).__name__}); "
-            "check the address (tcp://HOST:8786) and that the scheduler runs",
-            SourceLocation(field="--scheduler"),
-        ) from None
+        cause = type(exc).__name__
+    # A Client that failed half-way sits in a reference cycle; collected later, inside another cluster's
+    # start-up, its __del__ deadlocks distributed's loop runner. Collect it now, with no loop starting.
+    gc.collect()
+    raise InputError(
+        f"cannot reach the Dask scheduler at {scheduler} within {timeout_s:g} s ({cause}); "
+        "check the address (tcp://HOST:8786) and that the scheduler runs",
+        SourceLocation(field="--scheduler"),
+    )
 
 
 def check_executor(
