@@ -72,7 +72,7 @@ def test_workers_exit_when_their_parent_is_killed(examples_dir: Path, tmp_path: 
         os.kill(parent.pid, signal.SIGKILL)
         parent.wait(10)
         # Each worker looks for its parent every 0.5 s; 20 s leaves room for a loaded machine.
-        gone, alive = psutil.wait_procs(workers, timeout=20)
+        _gone, alive = psutil.wait_procs(workers, timeout=20)
         assert not alive, [p.pid for p in alive]
     finally:
         if parent.poll() is None:
@@ -82,6 +82,6 @@ def test_workers_exit_when_their_parent_is_killed(examples_dir: Path, tmp_path: 
 def test_a_scheduler_address_distributed_cannot_try_is_an_input_error() -> None:
     pytest.importorskip("distributed")
     start = time.monotonic()
-    with pytest.raises(InputError, match="cannot reach the Dask scheduler at tls://127.0.0.1:9"):
+    with pytest.raises(InputError, match=r"cannot reach the Dask scheduler at tls://127\.0\.0\.1:9"):
         check_executor("dask", None, "tls://127.0.0.1:9", timeout_s=2.0)
     assert time.monotonic() - start < 10
