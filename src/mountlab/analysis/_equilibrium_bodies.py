@@ -42,7 +42,7 @@ from mountlab.analysis._equilibrium import (
 from mountlab.errors import InputError, SourceLocation
 from mountlab.model.system import DOF_NAMES, System
 
-__all__ = ["BodiesEquilibrium", "BodiesModel", "solve_bodies_equilibrium"]
+__all__ = ["BodiesEquilibrium", "BodiesModel", "rotation_coefficients", "skews", "solve_bodies_equilibrium"]
 
 FloatArray = NDArray[np.float64]
 
@@ -123,22 +123,30 @@ def _cross(a: FloatArray, b: FloatArray) -> FloatArray:
     return out
 
 
-def _skews(v: FloatArray) -> FloatArray:
-    """[v]× row by row, shape (m, 3, 3)."""
-    out = np.zeros((v.shape[0], 3, 3))
-    out[:, 0, 1], out[:, 0, 2], out[:, 1, 2] = -v[:, 2], v[:, 1], -v[:, 0]
-    out[:, 1, 0], out[:, 2, 0], out[:, 2, 1] = v[:, 2], -v[:, 1], v[:, 0]
+def skews(v: FloatArray) -> FloatArray:
+    """[v]× of every vector of a stack, shape (..., 3) → (..., 3, 3)."""
+    out = np.zeros((*v.shape, 3))
+    out[..., 0, 1], out[..., 0, 2], out[..., 1, 2] = -v[..., 2], v[..., 1], -v[..., 0]
+    out[..., 1, 0], out[..., 2, 0], out[..., 2, 1] = v[..., 2], -v[..., 1], v[..., 0]
     return out
 
 
-def _turn(thetas: FloatArray, arms: FloatArray) -> FloatArray:
-    """(R(θ) − I) r = (sin φ/φ) θ × r + ((1 − cos φ)/φ²) θ × (θ × r) row by row, shapes (m, 3)."""
+def rotation_coefficients(thetas: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """sin φ/φ, (1 − cos φ)/φ² and (φ − sin φ)/φ³ of each row's φ = |θ| (Taylor series below
+    SMALL_ANGLE), shapes (m,): the Rodrigues and left-Jacobian coefficients of a stack of rotations."""
     phi = np.linalg.norm(thetas, axis=1)
     small = phi < SMALL_ANGLE
     safe = np.where(small, 1.0, phi)
     p2 = phi * phi
     a = np.where(small, 1.0 - p2 / 6.0, np.sin(safe) / safe)
     b = np.where(small, 0.5 - p2 / 24.0, (1.0 - np.cos(safe)) / safe**2)
+    c = np.where(small, 1.0 / 6.0 - p2 / 120.0, (safe - np.sin(safe)) / safe**3)
+    return a, b, c
+
+
+def _turn(thetas: FloatArray, arms: FloatArray) -> FloatArray:
+    """(R(θ) − I) r = (sin φ/φ) θ × r + ((1 − cos φ)/φ²) θ × (θ × r) row by row, shapes (m, 3)."""
+    a, b, _ = rotation_coefficients(thetas)
     cross = _cross(thetas, arms)
     return np.asarray(a[:, None] * cross + b[:, None] * _cross(thetas, cross), dtype=float)
 
@@ -180,8 +188,8 @@ def tangent_parts(model: BodiesModel, state: _State) -> tuple[FloatArray, FloatA
     w = np.zeros((m, 3, n6))
     rows = np.arange(m)
     eye = np.eye(3)
-    skew_a = _skews(state.arms_first)
-    skew_b = _skews(state.arms_second)
+    skew_a = skews(state.arms_first)
+    skew_b = skews(state.arms_second)
     for k in range(3):
         w[rows, :, 6 * model.first + k] += eye[:, k]
         w[rows, :, 6 * model.first + 3 + k] -= skew_a[:, :, k]
@@ -193,7 +201,7 @@ def tangent_parts(model: BodiesModel, state: _State) -> tuple[FloatArray, FloatA
     axes = model.axes_model.axes
     local = np.einsum("mia,ma,mja->mij", axes, state.rate, axes)
     k_mat = np.einsum("mip,mij,mjq->pq", w, local, w)
-    skew_f = _skews(state.mount_force)
+    skew_f = skews(state.mount_force)
     on_a = np.einsum("mij,mjk->mik", skew_f, skew_a)
     on_second = np.einsum("mij,mjk->mik", skew_f, skew_b)
     blocks = np.zeros((model.n_bodies, 3, 3))

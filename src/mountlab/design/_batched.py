@@ -226,13 +226,21 @@ def _chunk_inputs(
     plan: AssemblyPlan, values: FloatArray
 ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
     """Per variant: element factors (n, n_el), mount positions (n, n_mounts, 3), mass (n,), inertia (n, 3, 3)."""
+    return stacked_inputs(plan.system, plan.parameters, plan.positions, values)
+
+
+def stacked_inputs(
+    system: System, parameters: tuple[Parameter, ...], positions: FloatArray, values: FloatArray
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """The element factors (n, 3 n_mounts), mount positions (n, n_mounts, 3; nominal ``positions``), body
+    masses (n,) and inertias (n, 3, 3) of the variants ``values`` under parameters of the stacked kinds
+    (element scales, positions, mass, inertia)."""
     n = values.shape[0]
-    n_el = plan.element_mount.size
-    factors = np.ones((n, n_el))
-    positions = np.broadcast_to(plan.positions, (n, *plan.positions.shape)).copy()
-    mass = np.full(n, plan.system.body.mass)
-    inertia = np.broadcast_to(plan.system.body.inertia, (n, 3, 3)).copy()
-    for p, x in zip(plan.parameters, values.T, strict=True):
+    factors = np.ones((n, 3 * positions.shape[0]))
+    positions = np.broadcast_to(positions, (n, *positions.shape)).copy()
+    mass = np.full(n, system.body.mass)
+    inertia = np.broadcast_to(system.body.inertia, (n, 3, 3)).copy()
+    for p, x in zip(parameters, values.T, strict=True):
         scale = p.kind == "scale"
         for t in p.targets:
             if t.kind == "element":

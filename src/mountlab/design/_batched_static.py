@@ -21,11 +21,12 @@ from mountlab.analysis._equilibrium import (
     EQUILIBRIUM_TOLERANCE,
     MIN_LINE_STEP,
     SINGULAR_CONDITION,
-    SMALL_ANGLE,
     AxisModel,
     solve_equilibrium,
 )
+from mountlab.analysis._equilibrium_bodies import rotation_coefficients, skews
 from mountlab.analysis._operating import check_plausible, operating_point
+from mountlab.design._batched import stacked_inputs
 from mountlab.design._variants import apply_values
 from mountlab.errors import InputError, NumericalError
 from mountlab.model.limits import MAX_OPERATING_DEFLECTION, MAX_OPERATING_ROTATION
@@ -117,25 +118,10 @@ def _static_rate(system: System, mount: int, axis: int) -> float:
 
 
 def _inputs(plan: StaticPlan, values: FloatArray) -> _Variants:
-    system, model = plan.system, plan.model
-    n = values.shape[0]
-    n_m = model.positions.shape[0]
     if not plan.stacked:
         return _inputs_each(plan, values)
-    factors = np.ones((n, 3 * n_m))
-    positions = np.broadcast_to(model.positions, (n, n_m, 3)).copy()
-    mass = np.full(n, system.body.mass)
-    for p, x in zip(plan.parameters, values.T, strict=True):
-        scale = p.kind == "scale"
-        for t in p.targets:
-            if t.kind == "element":
-                factors[:, 3 * t.mount + t.axis] *= x
-            elif t.kind == "position":
-                column = positions[:, t.mount, t.axis]
-                positions[:, t.mount, t.axis] = column * x if scale else column + x
-            elif t.kind == "mass":
-                mass = mass * x if scale else mass + x
-    return _Variants(factors, positions, model.axes[None], mass)
+    factors, positions, mass, _ = stacked_inputs(plan.system, plan.parameters, plan.model.positions, values)
+    return _Variants(factors, positions, plan.model.axes[None], mass)
 
 
 def _inputs_each(plan: StaticPlan, values: FloatArray) -> _Variants:
@@ -170,27 +156,6 @@ def _inputs_each(plan: StaticPlan, values: FloatArray) -> _Variants:
     return _Variants(factors, positions, axes, mass)
 
 
-def _skew(v: FloatArray) -> FloatArray:
-    """[v]× for a stack of vectors (..., 3) → (..., 3, 3)."""
-    out = np.zeros((*v.shape, 3))
-    out[..., 0, 1], out[..., 0, 2] = -v[..., 2], v[..., 1]
-    out[..., 1, 0], out[..., 1, 2] = v[..., 2], -v[..., 0]
-    out[..., 2, 0], out[..., 2, 1] = -v[..., 1], v[..., 0]
-    return out
-
-
-def _coefficients(theta: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """sin φ/φ, (1 − cos φ)/φ², (φ − sin φ)/φ³ of each row's φ = |θ| (Taylor below SMALL_ANGLE)."""
-    phi = np.linalg.norm(theta, axis=1)
-    small = phi < SMALL_ANGLE
-    p = np.where(small, 1.0, phi)
-    p2 = phi * phi
-    a = np.where(small, 1.0 - p2 / 6.0, np.sin(p) / p)
-    b = np.where(small, 0.5 - p2 / 24.0, (1.0 - np.cos(p)) / p**2)
-    c = np.where(small, 1.0 / 6.0 - p2 / 120.0, (p - np.sin(p)) / p**3)
-    return a, b, c
-
-
 @dataclass(frozen=True, eq=False)
 class _States:
     arms: FloatArray  # (k, n_m, 3)
@@ -204,8 +169,8 @@ def _states(
     plan: StaticPlan, data: _Variants, rows: NDArray[np.intp], pose: FloatArray, load: FloatArray
 ) -> _States:
     """The residual and what the Jacobian needs at ``pose`` (k, 6) for the variants ``rows``."""
-    a, b, _ = _coefficients(pose[:, 3:])
-    k = _skew(pose[:, 3:])
+    a, b, _ = rotation_coefficients(pose[:, 3:])
+    k = skews(pose[:, 3:])
     rotation = np.eye(3) + a[:, None, None] * k + b[:, None, None] * (k @ k)
     positions = data.positions[rows]
     axes = data.axes[rows] if data.axes.shape[0] > 1 else data.axes
@@ -237,14 +202,14 @@ def _jacobian(data: _Variants, rows: NDArray[np.intp], state: _States, theta: Fl
     n_m = state.arms.shape[1]
     t = np.zeros((rows.size, n_m, 3, 6))
     t[:, :, :, :3] = np.eye(3)
-    t[:, :, :, 3:] = -_skew(state.arms)
+    t[:, :, :, 3:] = -skews(state.arms)
     local = (axes * state.rate[:, :, None, :]) @ np.swapaxes(axes, 2, 3)  # E diag(f') Eᵀ
     k_mat = (np.swapaxes(t, 2, 3) @ local @ t).sum(axis=1)
     k_geo = np.zeros_like(k_mat)
-    k_geo[:, 3:, 3:] = -(_skew(state.body_force) @ _skew(state.arms)).sum(axis=1)
+    k_geo[:, 3:, 3:] = -(skews(state.body_force) @ skews(state.arms)).sum(axis=1)
     jac = -(k_mat + k_geo)
-    _, b, c = _coefficients(theta)
-    s = _skew(theta)
+    _, b, c = rotation_coefficients(theta)
+    s = skews(theta)
     left = np.eye(3) + b[:, None, None] * s + c[:, None, None] * (s @ s)
     jac[:, :, 3:] = jac[:, :, 3:] @ left
     return jac
