@@ -365,8 +365,13 @@ def study(
             release_workers(pool)
         # A resumed study reads its earlier chunks from the sink; a new one has every chunk in memory already
         # (re-reading 10^6 rows from Parquet and converting them cost several seconds after the last chunk).
-        table = sink.read() if sink is not None and skip else (kept.columns if kept is not None else {})
-        held = table["variant"].size if sink is not None and skip else (kept.rows if kept is not None else 0)
+        if sink is not None and skip:
+            table = sink.read()
+            held = table["variant"].size
+        elif kept is not None:
+            table, held = kept.columns, kept.rows
+        else:
+            table, held = {}, 0
         if held != total:
             raise NumericalError(f"the study holds {held} variants, expected {total}")
         summary = summarize(
