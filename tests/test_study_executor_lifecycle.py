@@ -44,6 +44,15 @@ def test_ctrl_c_in_a_serial_study_stops_at_once(examples_dir: Path, monkeypatch:
     assert len(calls) == 1  # not the 8 chunks in flight that a stored interrupt let run
 
 
+def _is_resource_tracker(child: psutil.Process) -> bool:
+    """multiprocessing's resource tracker (a child too, which ends by itself); a child that is already
+    gone or whose command line cannot be read yet counts as not a worker this time round."""
+    try:
+        return "resource_tracker" in " ".join(child.cmdline())
+    except psutil.Error:
+        return True
+
+
 def test_workers_exit_when_their_parent_is_killed(examples_dir: Path, tmp_path: Path) -> None:
     script = tmp_path / "run.py"
     script.write_text(
@@ -66,7 +75,7 @@ def test_workers_exit_when_their_parent_is_killed(examples_dir: Path, tmp_path: 
         deadline = time.monotonic() + 60
         while len(workers) < 2 and time.monotonic() < deadline:
             # The pool's workers (the resource tracker is a child too, and ends by itself).
-            workers = [c for c in process.children() if "resource_tracker" not in " ".join(c.cmdline())]
+            workers = [c for c in process.children() if not _is_resource_tracker(c)]
             time.sleep(0.2)
         assert len(workers) == 2
         os.kill(parent.pid, signal.SIGKILL)
